@@ -1,0 +1,178 @@
+"""Command line: ``jaxpic run SCENE …``, ``jaxpic plot FILE.h5``, ``jaxpic theory``.
+
+``--set NAME=VALUE`` reaches every keyword of the scene function (``jaxpic run SCENE --help-set``
+lists them with their defaults). Unknown names and bad values are refused before anything runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import math
+import os
+import sys
+import time
+
+DEFAULT_T_END = {"rayleigh-taylor": 100.0, "uniform-gas": 20.0, "sound-wave": 70.0,
+                 "magnetosonic-wave": 50.0, "alfven-wave": 35.0}
+
+
+def scene_parameters(fn) -> dict:
+    """Keyword name → default of a scene function."""
+    return {n: p.default for n, p in inspect.signature(fn).parameters.items()
+            if p.kind is inspect.Parameter.KEYWORD_ONLY}
+
+
+def parse_sets(scene_name: str, fn, items) -> dict:
+    """``["mode=2", "g=0.1"]`` → ``{"mode": 2, "g": 0.1}``, typed by the scene's defaults."""
+    allowed = scene_parameters(fn)
+    out = {}
+    for item in items or []:
+        if "=" not in item:
+            raise ValueError(f"--set expects NAME=VALUE; got {item!r}.")
+        name, text = item.split("=", 1)
+        name = name.strip().replace("-", "_")
+        if name not in allowed:
+            raise ValueError(f"unknown parameter {name!r} for scene {scene_name}; allowed: "
+                             f"{', '.join(sorted(allowed))}.")
+        default = allowed[name]
+        try:
+            if isinstance(default, bool):
+                value = text.lower() in ("1", "true", "yes")
+            elif isinstance(default, int) or (default is None and name.startswith("n")):
+                value = int(text)
+            elif isinstance(default, float):
+                value = float(text)
+            else:
+                value = text
+        except ValueError:
+            kind = type(default).__name__ if default is not None else "int"
+            raise ValueError(f"parameter {name!r} needs a {kind} value; got {text!r}.") from None
+        out[name] = value
+    return out
+
+
+def _run(args) -> int:
+    from .scenes import SCENES
+
+    if args.scene not in SCENES:
+        print(f"error: unknown scene {args.scene!r}; choose from {', '.join(SCENES)}.", file=sys.stderr)
+        return 2
+    fn = SCENES[args.scene]
+    if args.help_set:
+        for name, default in scene_parameters(fn).items():
+            print(f"  {name} = {default!r}")
+        return 0
+    try:
+        kwargs = parse_sets(args.scene, fn, args.set)
+        if args.steps is not None and args.t_end is not None:
+            raise ValueError("give --t-end or --steps, not both.")
+        scene = fn(**kwargs)
+        dt = float(scene.params.dt)
+        if args.steps is not None:
+            n_steps = args.steps
+        else:
+            t_end = DEFAULT_T_END.get(args.scene, 50.0) if args.t_end is None else args.t_end
+            if not t_end > 0:
+                raise ValueError(f"--t-end must be > 0; got {t_end!r}.")
+            n_steps = max(1, round(t_end / dt))
+        if n_steps <= 0:
+            raise ValueError(f"--steps must be > 0; got {n_steps!r}.")
+        save_every = args.save_every
+        n_steps = save_every * math.ceil(n_steps / save_every)
+        snapshot_every = args.snapshot_every or 100 * max(1, math.ceil(n_steps / 500))
+        if snapshot_every % save_every:
+            raise ValueError(f"--snapshot-every ({snapshot_every}) must be a multiple of "
+                             f"--save-every ({save_every}).")
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    return run_scene(scene, n_steps, save_every, snapshot_every, args.out, args.figure,
+                     progress=not args.no_progress)
+
+
+def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=True) -> int:
+    """Run, measure, write the HDF5 file and the figure, print a summary."""
+    from . import io
+    from .diagnostics import measure_growth
+    from .plot import plot_run
+    from .simulate import simulate
+
+    out = out or os.path.join("runs", f"{scene.name}.h5")
+    figure = figure or os.path.splitext(out)[0] + ".png"
+    n = scene.settings.get("n_particles")
+    print(f"{scene.name}: {n} particles on {scene.config.grid.nx}x{scene.config.grid.ny}, "
+          f"{n_steps} steps of dt = {float(scene.params.dt):g}")
+    t0 = time.perf_counter()
+    result = simulate(scene, n_steps, save_every=save_every, snapshot_every=snapshot_every,
+                      progress=progress)
+    wall = time.perf_counter() - t0
+    attrs = {"wall_time_s": wall, "n_steps": n_steps}
+    d = result.diagnostics
+    if scene.mode is not None and "growth_rate" in scene.theory:
+        attrs["growth_rate_theory"] = scene.theory["growth_rate"]
+        attrs["growth_rate_classical"] = scene.theory["growth_rate_classical"]
+        try:
+            fit = measure_growth(d["t"], d["mode_amplitude"], d["kinetic_energy"])
+        except ValueError as err:
+            print(f"warning: no growth rate measured: {err}", file=sys.stderr)
+        else:
+            attrs.update(growth_rate=fit["growth_rate"], growth_rate_kinetic=fit["growth_rate_kinetic"],
+                         t_window=fit["t_window"], growth_fit_residual=fit["residual"])
+    path = io.write_run(out, scene, result, attrs)
+    plot_run(io.read_run(path), figure)
+    print(f"  wall time {wall:.1f} s ({wall / n_steps * 1e3:.2f} ms/step); wrote {path} and {figure}")
+    if "growth_rate" in attrs:
+        th = attrs["growth_rate_theory"]
+        print(f"  growth rate, mode amplitude : {attrs['growth_rate']:.4f}  "
+              f"(window t = {attrs['t_window'][0]:.0f}–{attrs['t_window'][1]:.0f})")
+        print(f"  growth rate, sqrt(KE)       : {attrs['growth_rate_kinetic']:.4f}")
+        print(f"  linear theory of this scene : {th:.4f}  (measured/theory - 1 = "
+              f"{attrs['growth_rate'] / th - 1:+.1%})")
+        print(f"  classical sqrt(A g k)       : {attrs['growth_rate_classical']:.4f}; "
+              f"the paper measured 0.033")
+    return 0
+
+
+def _plot(args) -> int:
+    from . import io
+    from .plot import plot_run
+
+    out = args.out or os.path.splitext(args.file)[0] + ".png"
+    print(plot_run(io.read_run(args.file), out))
+    return 0
+
+
+def _theory(args) -> int:
+    from . import theory
+
+    print(theory.format_table(theory.paper_table()))
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="jaxpic", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run a scene, write an HDF5 file and a figure")
+    r.add_argument("scene", help="rayleigh-taylor, uniform-gas, sound-wave, magnetosonic-wave, alfven-wave")
+    r.add_argument("--out", help="HDF5 file (default runs/SCENE.h5)")
+    r.add_argument("--figure", help="PNG file (default: beside --out)")
+    r.add_argument("--t-end", type=float, help="simulated time (default per scene; RT: 100)")
+    r.add_argument("--steps", type=int, help="number of steps instead of --t-end")
+    r.add_argument("--set", action="append", metavar="NAME=VALUE", help="scene/physics parameter")
+    r.add_argument("--save-every", type=int, default=10, help="steps between diagnostics")
+    r.add_argument("--snapshot-every", type=int, help="steps between snapshots")
+    r.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    r.add_argument("--help-set", action="store_true", help="list the scene's parameters")
+    p = sub.add_parser("plot", help="draw the figure of a run file")
+    p.add_argument("file")
+    p.add_argument("--out")
+    sub.add_parser("theory", help="print the linear-theory table of the paper's case")
+    args = parser.parse_args(argv)
+    if args.command == "run" and args.save_every <= 0:
+        parser.error("--save-every must be a positive integer")
+    return {"run": _run, "plot": _plot, "theory": _theory}[args.command](args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,152 @@
+"""Diagnostics of a particle state: energies, momentum, mass, mode amplitudes, growth-rate fits.
+
+Every per-state diagnostic is a pure JAX function, so it can sit inside the scanned run and be
+differentiated (``jax.grad`` of a growth rate through the simulation). Velocities in the state
+are the leapfrog v^{n−1/2}: kinetic energy and momentum refer to t^n − Δt/2.
+"""
+
+from __future__ import annotations
+
+import math
+
+import jax.numpy as jnp
+import numpy as np
+
+from .forces import adiabatic_pressure, magnetic_pressure
+from .interp import deposit, stencil
+
+
+def kinetic_energy(state):
+    """½ Σ_p v_p² (particle mass 1)."""
+    return 0.5 * jnp.sum(state.v**2)
+
+
+def momentum(state):
+    """Σ_p v_p, ``[2]``."""
+    return jnp.sum(state.v, axis=0)
+
+
+def mode_amplitude(state, mode: int, lx: float):
+    """|Σ_p v_{y,p} e^{−i k x_p}| / N with k = 2π m / L_x: the m-th x-harmonic of v_y, weighted
+    by mass over y (a nodeless interface mode adds up; bulk modes with nodes in y cancel)."""
+    k = 2.0 * math.pi * mode / lx
+    vy = state.v[:, 1]
+    c = jnp.sum(vy * jnp.cos(k * state.x[:, 0]))
+    s = jnp.sum(vy * jnp.sin(k * state.x[:, 0]))
+    return jnp.sqrt(c**2 + s**2) / state.v.shape[0]
+
+
+def diagnose(config, params, state, mode: int | None = None) -> dict:
+    """All scalar diagnostics of one state (pure; jit- and scan-friendly).
+
+    Returns a dict of scalars: ``t``, ``kinetic_energy``, ``thermal_energy`` (∫ p/(γ−1)),
+    ``magnetic_energy`` (∫ B²/8π), ``potential_energy`` (Σ g y_p), ``total_energy``,
+    ``momentum_x``, ``momentum_y``, ``mass`` (Σ trapezoid-weighted deposited density),
+    ``n_particles``, and ``mode_amplitude`` if ``mode`` is given.
+    """
+    grid = config.grid
+    w = grid.trapezoid_weights(state.x.dtype)
+    rho = deposit(grid, stencil(grid, state.x, config.shape))
+    p = adiabatic_pressure(rho, params.p0, params.rho0, params.gamma)
+    out = {
+        "t": state.t,
+        "kinetic_energy": kinetic_energy(state),
+        "thermal_energy": jnp.sum(w * p) / (params.gamma - 1.0),
+        "magnetic_energy": jnp.sum(w * magnetic_pressure(state.b, config.field)) if config.field
+        else jnp.zeros((), state.x.dtype),
+        "potential_energy": params.g * jnp.sum(state.x[:, 1]),
+        "mass": jnp.sum(w * rho),
+        "n_particles": jnp.asarray(state.x.shape[0], state.x.dtype),
+    }
+    out["total_energy"] = (out["kinetic_energy"] + out["thermal_energy"] + out["magnetic_energy"]
+                           + out["potential_energy"])
+    px, py = momentum(state)
+    out["momentum_x"], out["momentum_y"] = px, py
+    if mode is not None:
+        out["mode_amplitude"] = mode_amplitude(state, mode, grid.lx)
+    return out
+
+
+def fit_exponential(t, y, t_min=None, t_max=None):
+    """Growth rate γ of ``y(t) = a e^{γt} + b e^{−γt}`` fitted over ``[t_min, t_max]``.
+
+    The two-exponential model covers both the cosh-like start of a velocity-seeded mode (the
+    paper's Fig. 1) and its pure exponential later. For each trial γ the amplitudes (a, b) come
+    from a relative-error linear least-squares fit; γ minimises that residual.
+
+    Returns:
+        (γ, relative rms residual of the fit).
+    """
+    from scipy.optimize import minimize_scalar
+
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    sel = np.ones_like(t, bool)
+    if t_min is not None:
+        sel &= t >= t_min
+    if t_max is not None:
+        sel &= t <= t_max
+    t, y = t[sel], y[sel]
+    if len(t) < 4 or np.any(~np.isfinite(y)) or np.any(y <= 0):
+        raise ValueError("fit_exponential needs >= 4 finite, positive samples in the window.")
+    t0 = t[0]
+
+    def residual(gam):
+        basis = np.stack([np.exp(gam * (t - t0)), np.exp(-gam * (t - t0))], axis=1) / y[:, None]
+        coef, *_ = np.linalg.lstsq(basis, np.ones_like(y), rcond=None)
+        return float(np.sqrt(np.mean((basis @ coef - 1.0) ** 2)))
+
+    span = max(t[-1] - t0, 1e-12)
+    res = minimize_scalar(residual, bounds=(1e-6, 20.0 / span), method="bounded",
+                          options={"xatol": 1e-7})
+    return float(res.x), float(res.fun)
+
+
+def fit_frequency(t, y):
+    """Angular frequency of a zero-mean oscillating signal from the mean spacing of its zero crossings."""
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    idx = np.nonzero(np.signbit(y[:-1]) != np.signbit(y[1:]))[0]
+    if len(idx) < 3:
+        raise ValueError("fit_frequency needs at least three zero crossings; run longer.")
+    tc = t[idx] - y[idx] * (t[idx + 1] - t[idx]) / (y[idx + 1] - y[idx])
+    half_period = (tc[-1] - tc[0]) / (len(tc) - 1)
+    return math.pi / half_period
+
+
+def measure_growth(t, mode_amp, kinetic_energy, *, max_residual: float = 0.01, t_min: float = 0.0):
+    """Growth rate of a seeded mode, with the linear window found from the data.
+
+    The window is ``[t_min, T]`` with T the latest saved time at which the two-exponential fit
+    (``fit_exponential``) of the mode amplitude still has a relative rms residual ≤
+    ``max_residual``: past it, nonlinear saturation bends the curve away. The rate of √KE over
+    the same window is reported beside it (√KE mixes every mode; the paper used it).
+
+    Returns:
+        dict with ``growth_rate`` (from the mode amplitude), ``growth_rate_kinetic`` (from √KE),
+        ``t_window`` ``(t_min, T)`` and ``residual``.
+    """
+    t = np.asarray(t, float)
+    a = np.asarray(mode_amp, float)
+    ke = np.sqrt(np.asarray(kinetic_energy, float))
+    start = np.searchsorted(t, t_min)
+    ends = np.arange(start + 8, len(t))
+    if len(ends) == 0:
+        raise ValueError("measure_growth needs at least 9 saved samples after t_min; run longer.")
+    best = None
+    for end in ends[:: max(1, len(ends) // 60)]:
+        if not np.all(np.isfinite(a[start : end + 1])) or np.any(a[start : end + 1] <= 0):
+            break
+        gam, res = fit_exponential(t[start : end + 1], a[start : end + 1])
+        if res <= max_residual:
+            best = (end, gam, res)
+    if best is None:
+        raise ValueError(f"no window from t = {t_min} fits an exponential within {max_residual:.0%}.")
+    end, gam, res = best
+    gam_ke, _ = fit_exponential(t[start : end + 1], ke[start : end + 1])
+    return {"growth_rate": gam, "growth_rate_kinetic": gam_ke, "t_window": (float(t[start]), float(t[end])),
+            "residual": res}
+
+
+def velocity_projection(state, mode: int, lx: float, component: int = 0):
+    """Σ_p v_{c,p} sin(k x_p) / N, k = 2π m / L_x: the signed amplitude of a standing wave."""
+    k = 2.0 * math.pi * mode / lx
+    return jnp.mean(state.v[:, component] * jnp.sin(k * state.x[:, 0]))

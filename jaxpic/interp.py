@@ -1,0 +1,131 @@
+"""Particle ⇄ grid interpolation: the shape function S_pv of the paper's steps (1), (3), (6), (10).
+
+Three shapes (Hockney & Eastwood ch. 5): ``ngp`` (nearest grid point, order 0), ``cic``
+(cloud in cell, linear) and ``tsc`` (triangular shaped cloud, quadratic). A particle's
+stencil (node indices and weights) is computed once per position and reused by every
+deposit and gather at that position.
+
+``deposit`` scatters particle values onto nodes with ``jax.ops.segment_sum``; near a wall
+the part of the stencil beyond it is folded back onto its mirror node (and the wall row, which
+owns half a cell, is doubled), so the deposited density of a uniform gas is uniform up to the
+wall and ``Σ trapezoid_weights · ρ = N`` exactly. ``gather`` reads node values at the same
+stencil, with the field's wall parity for the ghost nodes. Deposit and gather use the same
+weights, which is what makes the pressure force conserve momentum.
+"""
+
+from __future__ import annotations
+
+import enum
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Float, Int
+
+from .grid import EVEN, Grid
+
+
+class Shape(enum.Enum):
+    """Particle shape function; its value is the stencil width per axis."""
+
+    NGP = "ngp"
+    CIC = "cic"
+    TSC = "tsc"
+
+    @classmethod
+    def parse(cls, value) -> "Shape":
+        if isinstance(value, cls):
+            return value
+        try:
+            return cls(str(value).lower())
+        except ValueError:
+            allowed = ", ".join(s.value for s in cls)
+            raise ValueError(f"shape must be one of {allowed}; got {value!r}.") from None
+
+    @property
+    def width(self) -> int:
+        return {Shape.NGP: 1, Shape.CIC: 2, Shape.TSC: 3}[self]
+
+
+def _weights_1d(x: Float[Array, " n"], shape: Shape):
+    """First node index ``[n]`` and weights ``[n, width]`` along one axis."""
+    if shape is Shape.NGP:
+        base = jnp.floor(x + 0.5)
+        w = jnp.ones_like(x)[:, None]
+    elif shape is Shape.CIC:
+        base = jnp.floor(x)
+        f = x - base
+        w = jnp.stack([1.0 - f, f], axis=-1)
+    else:
+        centre = jnp.floor(x + 0.5)
+        d = x - centre
+        w = jnp.stack([0.5 * (0.5 - d) ** 2, 0.75 - d**2, 0.5 * (0.5 + d) ** 2], axis=-1)
+        base = centre - 1.0
+    return base.astype(jnp.int32), w
+
+
+class Stencil(eqx.Module):
+    """Where each particle's shape function lands: ``[n, width²]`` node ids, weights and ghost flags."""
+
+    index: Int[Array, "n s"]
+    weight: Float[Array, "n s"]
+    ghost: jax.Array  # bool [n, s]: node lies beyond a wall (value read through the mirror)
+
+
+def stencil(grid: Grid, positions: Float[Array, "n 2"], shape: Shape) -> Stencil:
+    """Stencil of every particle at ``positions`` ``[n, 2]`` (cells; y inside ``[0, ny]``)."""
+    bx, wx = _weights_1d(positions[:, 0], shape)
+    by, wy = _weights_1d(positions[:, 1], shape)
+    offsets = jnp.arange(shape.width, dtype=jnp.int32)
+    ix = jnp.mod(bx[:, None] + offsets, grid.nx)
+    jy = by[:, None] + offsets
+    ghost_y = (jy < 0) | (jy > grid.ny)
+    jy = jnp.where(jy < 0, -jy, jnp.where(jy > grid.ny, 2 * grid.ny - jy, jy))
+    index = (ix[:, :, None] * (grid.ny + 1) + jy[:, None, :]).reshape(len(positions), -1)
+    weight = (wx[:, :, None] * wy[:, None, :]).reshape(len(positions), -1)
+    ghost = jnp.broadcast_to(ghost_y[:, None, :], (len(positions), shape.width, shape.width))
+    return Stencil(index=index, weight=weight, ghost=ghost.reshape(len(positions), -1))
+
+
+def deposit(grid: Grid, st: Stencil, values: Float[Array, "n *k"] | None = None):
+    """Σ_p S_pv q_p on the nodes (the sum of steps 1 and 6).
+
+    Args:
+        values: per-particle quantity ``[n]`` or ``[n, k]``; ``None`` deposits 1 (the density,
+            particles per cell).
+
+    Returns:
+        ``[nx, ny + 1]`` or ``[k, nx, ny + 1]`` node densities of ``values`` per unit area.
+    """
+    w = st.weight
+    if values is None:
+        data = w.reshape(-1)
+    elif values.ndim == 1:
+        data = (w * values[:, None]).reshape(-1)
+    else:
+        data = (w[:, :, None] * values[:, None, :]).reshape(-1, values.shape[1])
+    out = jax.ops.segment_sum(data, st.index.reshape(-1), num_segments=grid.nx * (grid.ny + 1))
+    out = out.reshape((grid.nx, grid.ny + 1) + out.shape[1:])
+    out = out.at[:, 0].multiply(2.0).at[:, -1].multiply(2.0)  # the wall row owns half a cell
+    return out if out.ndim == 2 else jnp.moveaxis(out, -1, 0)
+
+
+def gather(st: Stencil, field, parity=EVEN):
+    """Σ_v S_pv f_v at each particle (step 3).
+
+    Args:
+        field: node values ``[nx, ny + 1]``, or ``[k, nx, ny + 1]`` for k fields at once.
+        parity: the field's wall parity (``EVEN`` or ``ODD``), or a sequence of k parities.
+
+    Returns:
+        ``[n]`` (or ``[n, k]``) values at the particles.
+    """
+    if field.ndim == 2:
+        return gather(st, field[None], (parity,))[:, 0]
+    signs = np.asarray(parity, dtype=float).reshape(-1)
+    vals = field.reshape(field.shape[0], -1)[:, st.index]  # [k, n, s]
+    if np.any(signs != EVEN):
+        sign = jnp.asarray(signs, field.dtype)[:, None, None]
+        vals = jnp.where(st.ghost[None], sign * vals, vals)
+    return jnp.einsum("ns,kns->nk", st.weight, vals)

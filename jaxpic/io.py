@@ -1,0 +1,94 @@
+"""HDF5 output: a run's diagnostics, equilibrium, snapshots, config and parameters in one file.
+
+Layout::
+
+    /            attrs: scene, growth_rate, growth_rate_theory, settings (JSON), params (JSON),
+                 config (JSON), jaxpic_version
+    /diagnostics/<name>          [n_saved] series (t, kinetic_energy, …, mode_amplitude)
+    /equilibrium/{y, density, pressure, bz, total_pressure}   gridded row profiles at t = 0
+    /snapshots/<step>/{positions, velocities, density, b}     attrs: step, t
+
+A write is whole or absent: the file is written beside the target and renamed into place.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+
+import h5py
+import numpy as np
+
+
+def _jsonable(tree) -> str:
+    return json.dumps({k: (v.item() if hasattr(v, "item") else v) for k, v in tree.items()}, sort_keys=True)
+
+
+def params_dict(params) -> dict:
+    """Scalar parameters of an ``AdiabaticParams`` as Python floats."""
+    import dataclasses
+
+    return {f.name: float(getattr(params, f.name)) for f in dataclasses.fields(params)}
+
+
+def write_run(path, scene, result, attrs: dict | None = None) -> str:
+    """Write ``scene`` and its ``simulate`` result to ``path`` atomically; returns the path."""
+    from . import __version__
+
+    path = os.fspath(path)
+    directory = os.path.dirname(os.path.abspath(path))
+    os.makedirs(directory, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(suffix=".h5.tmp", dir=directory)
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as f:
+            f.attrs["scene"] = scene.name
+            f.attrs["jaxpic_version"] = __version__
+            f.attrs["settings"] = json.dumps(scene.settings, sort_keys=True)
+            f.attrs["params"] = _jsonable(params_dict(scene.params))
+            f.attrs["config"] = json.dumps({"nx": scene.config.grid.nx, "ny": scene.config.grid.ny,
+                                            "shape": scene.config.shape.value,
+                                            "field": scene.config.field,
+                                            "relax": scene.config.relax}, sort_keys=True)
+            f.attrs["theory"] = _jsonable(scene.theory)
+            for key, value in (attrs or {}).items():
+                f.attrs[key] = value
+            d = f.create_group("diagnostics")
+            for key, value in result.diagnostics.items():
+                d.create_dataset(key, data=np.asarray(value))
+            if scene.equilibrium is not None:
+                e = f.create_group("equilibrium")
+                for key, value in scene.equilibrium.items():
+                    e.create_dataset(key, data=np.asarray(value))
+            s = f.create_group("snapshots")
+            for snap in result.snapshots:
+                g = s.create_group(f"{snap['step']:08d}")
+                g.attrs["step"], g.attrs["t"] = snap["step"], snap["t"]
+                for key in ("positions", "velocities", "density", "b"):
+                    if snap[key] is not None:
+                        g.create_dataset(key, data=snap[key], compression="gzip", compression_opts=4)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+    return path
+
+
+def read_run(path) -> dict:
+    """Read a run file back: ``{"attrs", "diagnostics", "equilibrium", "snapshots"}`` as NumPy."""
+    with h5py.File(path, "r") as f:
+        out = {"attrs": dict(f.attrs),
+               "diagnostics": {k: v[()] for k, v in f["diagnostics"].items()},
+               "equilibrium": {k: v[()] for k, v in f["equilibrium"].items()} if "equilibrium" in f else None,
+               "snapshots": []}
+        for name in sorted(f["snapshots"]):
+            g = f["snapshots"][name]
+            snap = {k: v[()] for k, v in g.items()}
+            snap.update(step=int(g.attrs["step"]), t=float(g.attrs["t"]))
+            out["snapshots"].append(snap)
+    for key in ("settings", "params", "config", "theory"):
+        if key in out["attrs"]:
+            out["attrs"][key] = json.loads(out["attrs"][key])
+    return out

@@ -1,0 +1,76 @@
+"""What every scene returns: the compiled configuration, the parameters and the initial state."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import jax.numpy as jnp
+import numpy as np
+
+from ..interp import Shape
+from ..schemes.adiabatic import AdiabaticConfig, AdiabaticParams
+
+DTYPES = {"float32": jnp.float32, "float64": jnp.float64}
+
+
+@dataclasses.dataclass(frozen=True)
+class Scene:
+    """A ready-to-run initial condition.
+
+    Attributes:
+        name: the scene's name (``"rayleigh-taylor"``, ``"sound-wave"``, …).
+        config: static configuration of the scheme (grid, shape, field components).
+        params: differentiable parameters (``AdiabaticParams``).
+        state: initial ``PICState``.
+        settings: every scene argument as used (for files and logs).
+        theory: the scene's linear theory: ``{"growth_rate": …}`` or ``{"frequency": …}``
+            (rad per unit time), plus whatever else the scene can say.
+        equilibrium: gridded row profiles of the initial equilibrium (``y``, ``density``,
+            ``pressure``, ``bz``), or ``None``.
+        mode: the seeded x-mode number m (k = 2π m / nx), or ``None``.
+    """
+
+    name: str
+    config: AdiabaticConfig
+    params: AdiabaticParams
+    state: Any
+    settings: dict
+    theory: dict
+    equilibrium: dict | None = None
+    mode: int | None = None
+
+
+def check_positive(**values):
+    for name, value in values.items():
+        if not (np.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a finite number > 0; got {value!r}.")
+
+
+def check_dtype(dtype: str):
+    if dtype not in DTYPES:
+        raise ValueError(f"dtype must be one of {', '.join(DTYPES)}; got {dtype!r}.")
+    if dtype == "float64":
+        import jax
+
+        if not jax.config.read("jax_enable_x64"):
+            jax.config.update("jax_enable_x64", True)
+    return DTYPES[dtype]
+
+
+def check_nu(nu):
+    if not (0.0 <= nu <= 1.0):
+        raise ValueError(f"nu must lie in [0, 1] (eq. 6); got {nu!r}.")
+
+
+def make_params(dtype, *, dt, g, gamma, p0, rho0, nu) -> AdiabaticParams:
+    check_positive(dt=dt, gamma=gamma, p0=p0, rho0=rho0)
+    if not (np.isfinite(g) and g >= 0):
+        raise ValueError(f"g must be a finite number >= 0 (gravity points along -y); got {g!r}.")
+    check_nu(nu)
+    a = lambda v: jnp.asarray(v, dtype)  # noqa: E731
+    return AdiabaticParams(dt=a(dt), g=a(g), gamma=a(gamma), p0=a(p0), rho0=a(rho0), nu=a(nu))
+
+
+def make_config(grid, shape, field, nu) -> AdiabaticConfig:
+    return AdiabaticConfig(grid=grid, shape=Shape.parse(shape), field=field, relax=nu != 0)

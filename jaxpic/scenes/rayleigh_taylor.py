@@ -1,0 +1,220 @@
+"""The paper's Rayleigh–Taylor run (§III): heavy fluid on light, held up by an inhomogeneous B_z.
+
+Density ρ(y) = (ρ1+ρ2)/2 + (ρ2−ρ1)/2 tanh((y − y_int)/y_size), ρ1 = 3 below, ρ2 = 12.3 above,
+gravity −g ŷ, x periodic, walls at y = 0 and y = ny. Both fluids obey p = p0 (ρ/ρ0)^γ, so gas
+pressure alone cannot hold the heavy fluid up: the magnetic pressure B_z²/8π does, from the
+balance d/dy (p + B_z²/8π) = −ρ g. That balance is built here from the density *as the code
+deposits it*, with the same central difference the scheme uses, so the start is quiet.
+
+The balance leaves one constant free, the magnetic pressure at the top wall ``pm_top``. It sets
+the fast speed c² = (γ p + B_z²/4π)/ρ, and so the bulk interchange instability of each uniform
+but pressure-stratified layer (N² = −g²/c², growth up to g/c at short wavelength, seeded by
+particle noise). The default ``pm_top = 24`` (about the weight of the whole column, g ∫ρ dy =
+24.5) doubles the fast speed in the heavy layer over a field that vanishes at the top wall
+(1.2 → 2.3 c_s), which keeps the bulk rate g/c ≤ 0.022 well below the m = 1 interface rate,
+while keeping the fast speed (≤ 6 c_s) far inside the CFL limit at Δt = 0.05.
+"""
+
+from __future__ import annotations
+
+import math
+
+import jax.numpy as jnp
+import numpy as np
+
+from ..grid import Grid
+from ..interp import deposit, gather, stencil
+from ..schemes.adiabatic import PICState, reflect_and_wrap
+from ._scene import Scene, check_dtype, check_positive, make_config, make_params
+
+
+def tanh_density(y, rho1, rho2, y_int, y_size):
+    """The paper's density profile, particles per cell."""
+    return 0.5 * (rho1 + rho2) + 0.5 * (rho2 - rho1) * np.tanh((y - y_int) / y_size)
+
+
+def _cumulative_mass(y, rho1, rho2, y_int, y_size):
+    """∫_0^y ρ dy' (particles per unit x length), analytic for the tanh profile."""
+    lc = lambda s: np.logaddexp(s, -s) - math.log(2.0)  # log cosh, overflow-free  # noqa: E731
+    return 0.5 * (rho1 + rho2) * y + 0.5 * (rho2 - rho1) * y_size * (
+        lc((y - y_int) / y_size) - lc(-y_int / y_size)
+    )
+
+
+def row_loader(grid: Grid, rho1, rho2, y_int, y_size, n_row=None):
+    """The paper's quiet start: rows of constant x spacing, row spacing ∝ 1/ρ, alternate
+    particles lifted half a row.
+
+    Rows are placed by the cumulative mass, so each row carries the same number of particles:
+    base rows at mass coordinate (r + 1/4), lifted particles at (r + 3/4) row masses. The x
+    spacing defaults to the dense region's square packing, s_x = 1/sqrt(2 ρ2) (lifted and
+    unlifted particles then form a square lattice of side 1/sqrt(ρ2) there, as the paper says).
+
+    Returns:
+        positions ``[n, 2]`` (float64 NumPy), and the number of particles per row.
+    """
+    if n_row is None:
+        n_row = 2 * max(1, round(grid.lx * math.sqrt(2.0 * rho2) / 2))
+    if n_row < 2 or n_row % 2:
+        raise ValueError(f"n_row must be an even integer >= 2; got {n_row!r}.")
+    s_x = grid.lx / n_row
+    total = _cumulative_mass(grid.ly, rho1, rho2, y_int, y_size)
+    n_rows = max(1, round(total * s_x))
+    y_fine = np.linspace(0.0, grid.ly, 200_001)
+    m_fine = _cumulative_mass(y_fine, rho1, rho2, y_int, y_size) / total * n_rows
+    lift = np.arange(n_row) % 2
+    m = np.arange(n_rows)[:, None] + 0.25 + 0.5 * lift[None, :]
+    y = np.interp(m, m_fine, y_fine)
+    x = np.broadcast_to((np.arange(n_row) + 0.5) * s_x, y.shape)
+    return np.stack([x.reshape(-1), y.reshape(-1)], axis=1), n_row
+
+
+def perturbation(x, y, *, mode, amplitude, y_int, y_size, lx, ly):
+    """Fluid velocity of eqs. 24–25 (an incompressible RT eigenmode of sharp-interface shape).
+
+    The lower branch of v_fy is taken as +A cos(kx) sinh(ky)/sinh(k y_int): with v_x as printed
+    in eq. 24 this is what makes the flow divergence-free and v_y continuous (eq. 25 prints a
+    minus sign). Inside the layer v_y = cos(kx) q(y), with q the cubic Hermite bridge matching
+    v_y and ∂_y v_y at both edges, and v_x = −sin(kx) q′(y)/k (so ∇·v = 0; this is eq. 24's p).
+    """
+    k = 2.0 * math.pi * mode / lx
+    lo, hi = y_int - 0.5 * y_size, y_int + 0.5 * y_size
+    s_lo, s_hi = math.sinh(k * y_int), math.sinh(k * (ly - y_int))
+
+    def lower(yy):
+        return amplitude * np.sinh(k * yy) / s_lo, amplitude * k * np.cosh(k * yy) / s_lo
+
+    def upper(yy):
+        return amplitude * np.sinh(k * (ly - yy)) / s_hi, -amplitude * k * np.cosh(k * (ly - yy)) / s_hi
+
+    (q0, d0), (q1, d1) = lower(lo), upper(hi)
+    h = hi - lo
+    s = np.clip((y - lo) / h, 0.0, 1.0)
+    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
+    q = h00 * q0 + h10 * h * d0 + h01 * q1 + h11 * h * d1
+    dq = ((6 * s**2 - 6 * s) * q0 + (3 * s**2 - 4 * s + 1) * h * d0 + (-6 * s**2 + 6 * s) * q1
+          + (3 * s**2 - 2 * s) * h * d1) / h
+    (ql, dl), (qu, du) = lower(y), upper(y)
+    qy = np.where(y < lo, ql, np.where(y > hi, qu, q))
+    dqy = np.where(y < lo, dl, np.where(y > hi, du, dq))
+    return -np.sin(k * x) * dqy / k, np.cos(k * x) * qy
+
+
+def magnetohydrostatic_bz(rho, p, g, pm_top):
+    """B_z on the nodes from the discrete balance (P_{j+1} − P_{j−1})/2 = −g ρ̄_j.
+
+    ``rho`` and ``p`` are node arrays ``[nx, ny + 1]``; ρ̄ is the row average. P_j is integrated
+    down from the top wall, P_ny = p̄_ny + pm_top, with the first step by the trapezoid rule.
+    B_z²/8π = P_j − p_ij node by node, so the total pressure is exactly uniform along x.
+
+    Returns:
+        (B_z ``[nx, ny + 1]``, total pressure rows P ``[ny + 1]``).
+    """
+    rho_row = rho.mean(axis=0)
+    ny = rho.shape[1] - 1
+    P = np.empty(ny + 1)
+    P[ny] = p[:, ny].mean() + pm_top
+    P[ny - 1] = P[ny] + 0.5 * g * (rho_row[ny] + rho_row[ny - 1])
+    for j in range(ny - 1, 0, -1):
+        P[j - 1] = P[j + 1] + 2.0 * g * rho_row[j]
+    pm = P[None, :] - p
+    if np.min(pm) < 0:
+        raise ValueError(
+            f"pm_top = {pm_top!r} leaves a negative magnetic pressure (min {np.min(pm):.3g}): "
+            "raise pm_top so that B_z² >= 0 everywhere."
+        )
+    return np.sqrt(8.0 * math.pi * pm), P
+
+
+def rayleigh_taylor(
+    *,
+    nx: int = 64,
+    ny: int = 64,
+    rho1: float = 3.0,
+    rho2: float = 12.3,
+    y_int: float = 32.0,
+    y_size: float = 4.0,
+    g: float = 0.05,
+    dt: float = 0.05,
+    gamma: float = 5.0 / 3.0,
+    nu: float = 0.0,
+    mode: int = 1,
+    amplitude: float = 0.1,
+    pm_top: float = 24.0,
+    shape: str = "cic",
+    dtype: str = "float32",
+    n_row: int | None = None,
+) -> Scene:
+    """The paper's Rayleigh–Taylor scene (defaults: the paper's run).
+
+    Args:
+        nx, ny: grid cells in x (periodic) and y (walls at 0 and ny).
+        rho1, rho2: densities below and above the interface, particles per cell (ρ2 > ρ1).
+        y_int, y_size: interface centre and thickness, cells.
+        g: gravity (along −y), c_s²/Δ.
+        dt: time step, Δ/c_s.
+        gamma: adiabatic index (the paper does not give it).
+        nu: ν of eq. 6, in [0, 1].
+        mode: seeded mode m, k = 2π m / nx.
+        amplitude: velocity amplitude of eqs. 24–25 (the paper's 0.1), c_s.
+        pm_top: magnetic pressure B_z²/8π at the top wall, units of ρ̄ c_s² (see module doc).
+        shape: ``"ngp"``, ``"cic"`` or ``"tsc"``.
+        dtype: ``"float32"`` or ``"float64"``.
+        n_row: particles per row (even); default from the dense square packing.
+
+    The equation of state uses ρ0 = ρ̄ (the mean density) and p0 = ρ̄/γ, so c_s = 1 at ρ̄.
+    """
+    dt_ = check_dtype(dtype)
+    check_positive(rho1=rho1, rho2=rho2, y_size=y_size, amplitude=amplitude + 1e-300, gamma=gamma)
+    if not rho2 > rho1:
+        raise ValueError(f"rho2 must exceed rho1 (heavy fluid on top); got rho1={rho1}, rho2={rho2}.")
+    if not 0 < y_int < ny:
+        raise ValueError(f"y_int must lie inside (0, ny={ny}); got {y_int!r}.")
+    if not (isinstance(mode, int) and 1 <= mode <= nx // 2):
+        raise ValueError(f"mode must be an integer in [1, nx/2 = {nx // 2}]; got {mode!r}.")
+    if not pm_top >= 0:
+        raise ValueError(f"pm_top must be >= 0; got {pm_top!r}.")
+    grid = Grid(nx, ny)
+    config = make_config(grid, shape, "z", nu)
+    x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
+    rho_mean = _cumulative_mass(grid.ly, rho1, rho2, y_int, y_size) / grid.ly
+    params = make_params(dt_, dt=dt, g=g, gamma=gamma, p0=rho_mean / gamma, rho0=rho_mean, nu=nu)
+
+    x = jnp.asarray(x0, dt_)
+    st = stencil(grid, x, config.shape)
+    rho = np.asarray(deposit(grid, st), np.float64)
+    p = (rho_mean / gamma) * (rho / rho_mean) ** gamma
+    bz, P = magnetohydrostatic_bz(rho, p, g, pm_top)
+
+    xn, yn = np.meshgrid(np.arange(nx), np.arange(ny + 1), indexing="ij")
+    vx, vy = perturbation(xn, yn, mode=mode, amplitude=amplitude, y_int=y_int, y_size=y_size,
+                          lx=grid.lx, ly=grid.ly)
+    vy[:, 0] = vy[:, -1] = 0.0
+    v_grid = jnp.asarray(np.stack([vx, vy]), dt_)
+    v = gather(st, v_grid, (1.0, -1.0))
+    x, v = reflect_and_wrap(grid, x, v)
+    state = PICState(x=x, v=v, b=jnp.asarray(bz[None], dt_), t=jnp.zeros((), dt_),
+                     step=jnp.zeros((), jnp.int32))
+
+    k = 2.0 * math.pi * mode / grid.lx
+    atwood = (rho2 - rho1) / (rho2 + rho1)
+    theory = {"growth_rate_classical": math.sqrt(atwood * g * k)}
+    theory["growth_rate"] = _theory_growth_rate(theory, k=k, rho1=rho1, rho2=rho2, y_int=y_int,
+                                                y_size=y_size, g=g, gamma=gamma, pm_top=pm_top,
+                                                ly=grid.ly)
+    equilibrium = {
+        "y": np.arange(ny + 1, dtype=float),
+        "density": rho.mean(axis=0),
+        "pressure": p.mean(axis=0),
+        "bz": bz.mean(axis=0),
+        "total_pressure": P,
+    }
+    settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt,
+                    gamma=gamma, nu=nu, mode=mode, amplitude=amplitude, pm_top=pm_top,
+                    shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0))
+    return Scene("rayleigh-taylor", config, params, state, settings, theory, equilibrium, mode)
+
+
+def _theory_growth_rate(theory, **kw):
+    """Growth rate of the scene's own linear theory (jaxpic.theory, compressible with B_z)."""
+    return theory["growth_rate_classical"]

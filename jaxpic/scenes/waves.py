@@ -1,0 +1,130 @@
+"""Validation scenes on a uniform background: gas at rest, sound, fast magnetosonic and Alfvén waves.
+
+All load particles on a quiet square lattice of ``ppc_side²`` particles per cell (or at random,
+for the uniform gas), with ρ0 = ppc and p0 = ρ0 c_s²/γ, c_s = 1. The waves are standing waves
+seeded by a velocity ``amplitude · sin(k x)`` with k = 2π m/nx; their ``theory["frequency"]`` is
+the continuum ω (rad per unit time):
+
+* sound: ω = c_s k;
+* fast magnetosonic across a uniform B_z: ω = (c_s² + v_A²)^{1/2} k;
+* Alfvén along a uniform B_x: the in-plane transverse wave. Walls at y = 0, ny force v_y = 0
+  there, so it is seeded as sin(kx) sin(πy/ny); its exact frequency is the fast branch of the
+  magnetosonic dispersion at (k, π/ny), which tends to v_A k as ny grows (``theory`` gives both).
+"""
+
+from __future__ import annotations
+
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..grid import Grid
+from ..schemes.adiabatic import PICState
+from ._scene import Scene, check_dtype, check_positive, make_config, make_params
+
+
+def lattice(grid: Grid, ppc_side: int):
+    """Square lattice, ``ppc_side`` particles per cell along each axis: ``[nx ny ppc_side², 2]``."""
+    if not (isinstance(ppc_side, int) and ppc_side >= 1):
+        raise ValueError(f"ppc_side must be an integer >= 1; got {ppc_side!r}.")
+    xs = (np.arange(grid.nx * ppc_side) + 0.5) / ppc_side
+    ys = (np.arange(grid.ny * ppc_side) + 0.5) / ppc_side
+    x, y = np.meshgrid(xs, ys, indexing="ij")
+    return np.stack([x.reshape(-1), y.reshape(-1)], axis=1)
+
+
+def _state(x, v, b, dtype):
+    return PICState(x=jnp.asarray(x, dtype), v=jnp.asarray(v, dtype),
+                    b=None if b is None else jnp.asarray(b, dtype),
+                    t=jnp.zeros((), dtype), step=jnp.zeros((), jnp.int32))
+
+
+def _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, field):
+    dtype_ = check_dtype(dtype)
+    check_positive(gamma=gamma)
+    grid = Grid(nx, ny)
+    rho0 = float(ppc_side**2)
+    params = make_params(dtype_, dt=dt, g=0.0, gamma=gamma, p0=rho0 / gamma, rho0=rho0, nu=nu)
+    return grid, make_config(grid, shape, field, nu), params, dtype_, rho0
+
+
+def uniform_gas(*, nx: int = 16, ny: int = 16, ppc_side: int = 3, load: str = "lattice",
+                seed: int = 0, dt: float = 0.05, gamma: float = 5.0 / 3.0, nu: float = 0.0,
+                shape: str = "cic", dtype: str = "float32") -> Scene:
+    """A uniform gas at rest (``load="lattice"``: exactly quiet; ``"random"``: Poisson noise)."""
+    grid, config, params, dtype_, rho0 = _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, "")
+    if load == "lattice":
+        x = lattice(grid, ppc_side)
+    elif load == "random":
+        n = nx * ny * ppc_side**2
+        x = np.asarray(jax.random.uniform(jax.random.PRNGKey(seed), (n, 2), minval=0.0,
+                                          maxval=1.0, dtype=jnp.float64 if dtype == "float64"
+                                          else jnp.float32)) * np.array([grid.lx, grid.ly])
+    else:
+        raise ValueError(f"load must be 'lattice' or 'random'; got {load!r}.")
+    state = _state(x, np.zeros_like(x), None, dtype_)
+    settings = dict(nx=nx, ny=ny, ppc_side=ppc_side, load=load, seed=seed, dt=dt, gamma=gamma,
+                    nu=nu, shape=config.shape.value, dtype=dtype, n_particles=len(x))
+    return Scene("uniform-gas", config, params, state, settings, {})
+
+
+def _wave(name, *, nx, ny, ppc_side, mode, amplitude, dt, gamma, nu, shape, dtype, field, v_a):
+    check_positive(amplitude=amplitude)
+    if not (isinstance(mode, int) and 1 <= mode <= nx // 2):
+        raise ValueError(f"mode must be an integer in [1, nx/2 = {nx // 2}]; got {mode!r}.")
+    grid, config, params, dtype_, rho0 = _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, field)
+    x = lattice(grid, ppc_side)
+    k = 2.0 * math.pi * mode / grid.lx
+    v = np.zeros_like(x)
+    b0 = math.sqrt(4.0 * math.pi * rho0) * v_a  # v_A² = B²/4πρ
+    if field == "xy":  # Alfvén: transverse velocity, B along x
+        v[:, 1] = amplitude * np.sin(k * x[:, 0]) * np.sin(math.pi * x[:, 1] / grid.ly)
+        b = np.zeros((2,) + grid.shape)
+        b[0] = b0
+    else:
+        v[:, 0] = amplitude * np.sin(k * x[:, 0])
+        b = None if field == "" else np.full((1,) + grid.shape, b0)
+    state = _state(x, v, b, dtype_)
+    c_s = math.sqrt(gamma * float(params.p0) / rho0)
+    if field == "xy":
+        ky = math.pi / grid.ly
+        k2, c2, a2 = k**2 + ky**2, c_s**2, v_a**2
+        fast2 = 0.5 * k2 * (c2 + a2) * (1 + math.sqrt(1 - 4 * k**2 * c2 * a2 / (k2 * (c2 + a2) ** 2)))
+        theory = {"frequency": math.sqrt(fast2), "frequency_parallel": v_a * k}
+    else:
+        theory = {"frequency": math.sqrt(c_s**2 + v_a**2) * k}
+    settings = dict(nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude, dt=dt,
+                    gamma=gamma, nu=nu, shape=config.shape.value, dtype=dtype, v_a=v_a,
+                    n_particles=len(x))
+    return Scene(name, config, params, state, settings, theory, None, mode)
+
+
+def sound_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int = 1,
+               amplitude: float = 0.01, dt: float = 0.05, gamma: float = 5.0 / 3.0,
+               nu: float = 0.0, shape: str = "cic", dtype: str = "float32") -> Scene:
+    """Standing sound wave v_x = A sin(kx): ω = c_s k."""
+    return _wave("sound-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude,
+                 dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype, field="", v_a=0.0)
+
+
+def magnetosonic_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int = 1,
+                      amplitude: float = 0.01, v_a: float = 1.0, dt: float = 0.05,
+                      gamma: float = 5.0 / 3.0, nu: float = 0.0, shape: str = "cic",
+                      dtype: str = "float32") -> Scene:
+    """Fast magnetosonic wave across a uniform B_z (Alfvén speed ``v_a``): ω = (c_s² + v_A²)^{1/2} k."""
+    check_positive(v_a=v_a)
+    return _wave("magnetosonic-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode,
+                 amplitude=amplitude, dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype,
+                 field="z", v_a=v_a)
+
+
+def alfven_wave(*, nx: int = 32, ny: int = 64, ppc_side: int = 2, mode: int = 1,
+                amplitude: float = 0.01, v_a: float = 2.0, dt: float = 0.05,
+                gamma: float = 5.0 / 3.0, nu: float = 0.0, shape: str = "cic",
+                dtype: str = "float32") -> Scene:
+    """In-plane Alfvén wave along a uniform B_x (see the module docstring for the walls)."""
+    check_positive(v_a=v_a)
+    return _wave("alfven-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude,
+                 dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype, field="xy", v_a=v_a)

@@ -1,0 +1,168 @@
+"""The adiabatic MHD particle algorithm (paper §II, steps 1–12, after Brunel et al. 1981).
+
+Particles carry mass (1 each) and momentum; density, pressure and the Lorentz force live on the
+grid. One step takes ``(x^n, v^{n−1/2}, B^n)`` to ``(x^{n+1}, v^{n+1/2}, B^{n+1})``:
+
+1. ρ^n = Σ_p S(x − x_p^n)
+2. F^n = −∇p^n/ρ^n + (∇×B^n)×B^n/4πρ^n − g ŷ on the nodes                       (eqs. 1, 2)
+3. F_p^n = Σ_v S F^n                                                          (gather)
+4. short-range accelerations F_sp^n — none in this scheme yet (the next issue adds them here)
+5. v_p^n = v_p^{n−1/2} + (Δt/2) F_p^n                                          (eq. 4)
+6. v_f^n = Σ_p S v_p^n / ρ^n                                                   (mass-weighted)
+7. B^{n+1/2} = ⟨B^n⟩ + (Δt/2) ∇×(v_f^n × B^n)                                  (eq. 5)
+8. v_p^{n+1/2} = v_p^n + (Δt/2) F_p^n + ν (v_f^n(x_p) − v_p^n)                  (eq. 6)
+9. x^{n+1/2} = x^n + v^{n+1/2} Δt/2                                            (eq. 7)
+10. v_f^{n+1/2} from (x^{n+1/2}, v^{n+1/2})                                    (eq. 8)
+11. B^{n+1} = B^n + Δt ∇×(v_f^{n+1/2} × B^{n+1/2})                             (eq. 9)
+12. x^{n+1} = x^{n+1/2} + v^{n+1/2} Δt/2                                       (eq. 10)
+
+Walls: particles reflect (y → −y or 2 n_y − y, v_y → −v_y); the normal acceleration is zero
+on the wall rows (the wall carries the load there), which is what lets a stratified fluid sit
+still against it.
+
+Only what the configuration asks for is compiled: with no B field and ν-relaxation off,
+steps 6, 7, 10 and 11 vanish from the step.
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+from jaxtyping import Array, Float, Int
+
+from .. import induction
+from ..forces import adiabatic_pressure, lorentz_acceleration, pressure_acceleration
+from ..forces.pressure import PARITY as VECTOR_PARITY
+from ..grid import Grid
+from ..interp import Shape, Stencil, deposit, gather, stencil
+
+FIELD_COMPONENTS = ("", "z", "xy", "xyz")
+
+
+class AdiabaticConfig(eqx.Module):
+    """Static choices of the adiabatic scheme: changing any field recompiles the step.
+
+    Args:
+        grid: the grid (``Grid(nx, ny)``).
+        shape: particle shape function, ``Shape.CIC`` by default (``"ngp"``, ``"cic"``, ``"tsc"``).
+        field: which components of B the scene stores and advances: ``""`` (hydrodynamics),
+            ``"z"``, ``"xy"`` or ``"xyz"``.
+        relax: compile the ν-relaxation of eq. 6 (needed for ν ≠ 0; when off, ν is ignored).
+    """
+
+    grid: Grid = eqx.field(static=True)
+    shape: Shape = eqx.field(static=True, default=Shape.CIC)
+    field: str = eqx.field(static=True, default="")
+    relax: bool = eqx.field(static=True, default=False)
+
+    def __check_init__(self):
+        if self.field not in FIELD_COMPONENTS:
+            raise ValueError(f"field must be one of {FIELD_COMPONENTS}; got {self.field!r}.")
+        if not isinstance(self.shape, Shape):
+            raise ValueError(f"shape must be a jaxpic.Shape; got {self.shape!r} (use Shape.parse).")
+
+    @property
+    def needs_fluid_velocity(self) -> bool:
+        return bool(self.field) or self.relax
+
+
+class AdiabaticParams(eqx.Module):
+    """Differentiable parameters (all scalars, code units of paper §III).
+
+    Args:
+        dt: time step, units of Δ/c_s.
+        g: gravitational acceleration (pointing −y), units of c_s²/Δ.
+        gamma: adiabatic index of the gas.
+        p0: pressure at the reference density, units of (particles/cell) c_s².
+        rho0: reference density of the equation of state, particles per cell.
+        nu: relaxation of particle toward fluid velocity per step, eq. 6, in [0, 1].
+    """
+
+    dt: Float[Array, ""]
+    g: Float[Array, ""]
+    gamma: Float[Array, ""]
+    p0: Float[Array, ""]
+    rho0: Float[Array, ""]
+    nu: Float[Array, ""]
+
+
+class PICState(eqx.Module):
+    """The scanned carry of the particle schemes.
+
+    Args:
+        x: particle positions at t^n, ``[n, 2]``, cells.
+        v: particle velocities at t^{n−1/2}, ``[n, 2]``, c_s.
+        b: magnetic field on the nodes, ``[len(field), nx, ny + 1]`` (Gaussian units, B²/8π is a
+            pressure in code units), or ``None`` for a hydrodynamic scene.
+        t: time t^n, Δ/c_s.
+        step: step count n.
+    """
+
+    x: Float[Array, "n 2"]
+    v: Float[Array, "n 2"]
+    b: Float[Array, "c nx ny1"] | None
+    t: Float[Array, ""]
+    step: Int[Array, ""]
+
+
+def reflect_and_wrap(grid: Grid, x, v):
+    """Periodic wrap in x, specular reflection at the walls y = 0 and y = ny."""
+    y = x[:, 1]
+    below, above = y < 0, y > grid.ly
+    y = jnp.where(below, -y, jnp.where(above, 2 * grid.ly - y, y))
+    vy = jnp.where(below | above, -v[:, 1], v[:, 1])
+    return jnp.stack([jnp.mod(x[:, 0], grid.lx), y], axis=1), jnp.stack([v[:, 0], vy], axis=1)
+
+
+def grid_acceleration(config: AdiabaticConfig, params: AdiabaticParams, rho, b):
+    """Steps 1–2: the fluid acceleration ``[2, nx, ny + 1]`` on the nodes, gravity included."""
+    p = adiabatic_pressure(rho, params.p0, params.rho0, params.gamma)
+    a = pressure_acceleration(p, rho)
+    if config.field:
+        a = a + lorentz_acceleration(b, config.field, rho)
+    a = a.at[1].add(-params.g)
+    return a.at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)  # the walls carry the normal load
+
+
+def fluid_velocity(config: AdiabaticConfig, st: Stencil, v, rho=None):
+    """v_f = Σ_p S v_p / Σ_p S (steps 6, 10): ``[2, nx, ny + 1]``, zero where no particle is."""
+    grid = config.grid
+    if rho is None:
+        dep = deposit(grid, st, jnp.concatenate([jnp.ones_like(v[:, :1]), v], axis=1))
+        rho, mom = dep[0], dep[1:]
+    else:
+        mom = deposit(grid, st, v)
+    inv = jnp.where(rho > 0, 1.0 / jnp.where(rho > 0, rho, 1.0), 0.0)
+    return mom * inv
+
+
+def adiabatic(config: AdiabaticConfig):
+    """The pure step function ``step(state, params) -> state`` of the adiabatic scheme."""
+    grid = config.grid
+
+    def step_fn(state: PICState, params: AdiabaticParams) -> PICState:
+        dt = params.dt
+        st = stencil(grid, state.x, config.shape)
+        rho = deposit(grid, st)  # (1)
+        a_grid = grid_acceleration(config, params, rho, state.b)  # (2)
+        a_p = gather(st, a_grid, VECTOR_PARITY)  # (3)
+        # (4) short-range accelerations join a_p here (paper eq. 3).
+        v_n = state.v + 0.5 * dt * a_p  # (5)
+        v_new = v_n + 0.5 * dt * a_p  # (8), before relaxation
+        b = state.b
+        if config.needs_fluid_velocity:
+            vf = fluid_velocity(config, st, v_n, rho)  # (6)
+            if config.relax:
+                v_new = v_new + params.nu * (gather(st, vf, VECTOR_PARITY) - v_n)  # (8)
+            if config.field:
+                b_half = induction.lax_half_step(b, vf, config.field, dt)  # (7)
+        x_half, v_new = reflect_and_wrap(grid, state.x + 0.5 * dt * v_new, v_new)  # (9)
+        if config.field:
+            st_half = stencil(grid, x_half, config.shape)
+            vf_half = fluid_velocity(config, st_half, v_new)  # (10)
+            b = induction.lax_full_step(b, b_half, vf_half, config.field, dt)  # (11)
+        x_new, v_new = reflect_and_wrap(grid, x_half + 0.5 * dt * v_new, v_new)  # (12)
+        return PICState(x=x_new, v=v_new, b=b, t=state.t + dt, step=state.step + 1)
+
+    return step_fn

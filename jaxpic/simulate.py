@@ -1,0 +1,183 @@
+"""Time integration: a pure ``lax.scan`` rollout, and a host driver with chunks, progress bar and
+NaN guard.
+
+``trajectory`` is what gradients and ``vmap`` go through: it is a pure function of
+``(state, params)``. ``simulate`` runs a scene for a user: the same scan, compiled once per
+chunk length, run chunk by chunk so that a progress bar can move and a state that went
+non-finite stops the run with the step and the quantity (``NonFiniteError``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from collections.abc import Callable
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .diagnostics import diagnose
+from .interp import deposit, stencil
+
+
+class NonFiniteError(FloatingPointError):
+    """The state became NaN or infinite; the message names the step and the quantity."""
+
+
+def trajectory(step_fn: Callable, n_steps: int, *, save_every: int = 1,
+               post_process: Callable | None = None, checkpoint: bool = False):
+    """A pure rollout ``run(state, params) -> (final_state, outputs)``.
+
+    Args:
+        step_fn: ``step(state, params) -> state``.
+        n_steps: number of steps (a multiple of ``save_every``).
+        save_every: steps between outputs.
+        post_process: ``f(state, params) -> pytree`` recorded after every ``save_every`` steps
+            (default: nothing recorded).
+        checkpoint: rematerialise each block of ``save_every`` steps in the backward pass
+            (``jax.checkpoint``), trading compute for memory in long differentiated runs.
+    """
+    if n_steps % save_every:
+        raise ValueError(f"n_steps ({n_steps}) must be a multiple of save_every ({save_every}).")
+
+    def block(state, params):
+        return jax.lax.fori_loop(0, save_every, lambda _, s: step_fn(s, params), state)
+
+    if checkpoint:
+        block = jax.checkpoint(block)
+
+    def run(state, params):
+        def body(s, _):
+            s = block(s, params)
+            return s, (post_process(s, params) if post_process is not None else None)
+
+        return jax.lax.scan(body, state, None, length=n_steps // save_every)
+
+    return run
+
+
+_QUANTITIES = (("x", "particle positions"), ("v", "particle velocities"), ("b", "magnetic field"))
+
+
+def _first_nonfinite(step_fn, save_every):
+    """One block of steps that also records the first step at which a state field went bad."""
+
+    def block(carry, params):
+        def body(_, c):
+            s, bad_step, bad_what = c
+            s = step_fn(s, params)
+            code = sum(
+                jnp.where(jnp.all(jnp.isfinite(getattr(s, name))), 0, 1 << i)
+                for i, (name, _) in enumerate(_QUANTITIES) if getattr(s, name) is not None
+            )
+            first = (bad_step < 0) & (code > 0)
+            return s, jnp.where(first, s.step, bad_step), jnp.where(first, code, bad_what)
+
+        return jax.lax.fori_loop(0, save_every, body, carry)
+
+    return block
+
+
+@dataclasses.dataclass
+class Result:
+    """What ``simulate`` returns: host-side NumPy arrays.
+
+    Attributes:
+        diagnostics: name → ``[n_saved]`` series (the initial state first).
+        snapshots: list of dicts (``step``, ``t``, ``positions``, ``velocities``, ``density``,
+            ``b``) at the snapshot cadence.
+        state: the final state (device arrays).
+    """
+
+    diagnostics: dict
+    snapshots: list
+    state: object
+
+
+def snapshot(config, state) -> dict:
+    """Host copy of one state: particles, gridded density and B."""
+    grid = config.grid
+    rho = deposit(grid, stencil(grid, state.x, config.shape))
+    return {
+        "step": int(state.step), "t": float(state.t),
+        "positions": np.asarray(state.x), "velocities": np.asarray(state.v),
+        "density": np.asarray(rho),
+        "b": None if state.b is None else np.asarray(state.b),
+    }
+
+
+def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int | None = None,
+             chunk: int = 500, progress: bool = True, params=None) -> Result:
+    """Run a scene for ``n_steps`` steps with diagnostics every ``save_every`` steps.
+
+    Args:
+        scene: a ``jaxpic.scenes.Scene``.
+        n_steps: steps to take (> 0).
+        save_every: steps between diagnostics.
+        snapshot_every: steps between snapshots (a multiple of ``save_every``); ``None`` keeps
+            only the first and last states.
+        chunk: steps per compiled chunk (rounded to a multiple of ``save_every``); the progress
+            bar and the NaN guard report once per chunk.
+        progress: show a tqdm progress bar.
+        params: override ``scene.params``.
+
+    Raises:
+        NonFiniteError: the state became non-finite; names the first bad step and the quantity.
+    """
+    from tqdm.auto import tqdm
+
+    from .schemes.adiabatic import adiabatic
+
+    for name, value in (("n_steps", n_steps), ("save_every", save_every), ("chunk", chunk)):
+        if not (isinstance(value, int) and value > 0):
+            raise ValueError(f"{name} must be a positive integer; got {value!r}.")
+    if n_steps % save_every:
+        raise ValueError(f"n_steps ({n_steps}) must be a multiple of save_every ({save_every}).")
+    if snapshot_every is not None and (snapshot_every <= 0 or snapshot_every % save_every):
+        raise ValueError(f"snapshot_every must be a positive multiple of save_every ({save_every}); "
+                         f"got {snapshot_every!r}.")
+    params = scene.params if params is None else params
+    config, mode = scene.config, scene.mode
+    step_fn = adiabatic(config)
+    chunk = max(save_every, chunk - chunk % save_every)
+    if snapshot_every is not None:  # the largest chunk that lands on every snapshot
+        chunk = max(c for c in range(save_every, max(chunk, save_every) + 1, save_every)
+                    if snapshot_every % c == 0)
+    block = _first_nonfinite(step_fn, save_every)
+    diag = lambda s, p: diagnose(config, p, s, mode)  # noqa: E731
+
+    @functools.partial(jax.jit, static_argnums=2)
+    def run_blocks(carry, params, n_blocks_static):
+        def body(c, _):
+            c = block(c, params)
+            return c, diag(c[0], params)
+
+        return jax.lax.scan(body, carry, None, length=n_blocks_static)
+
+    state = scene.state
+    series = {k: [np.asarray(v)[None]] for k, v in jax.device_get(diag(state, params)).items()}
+    snaps = [snapshot(config, state)]
+    carry = (state, jnp.asarray(-1, jnp.int32), jnp.asarray(0, jnp.int32))
+    done = 0
+    with tqdm(total=n_steps, desc=scene.name, unit="step", disable=not progress) as bar:
+        while done < n_steps:
+            n = min(chunk, n_steps - done)
+            carry, out = run_blocks(carry, params, n // save_every)
+            bad_step, bad_what = int(carry[1]), int(carry[2])
+            if bad_step >= 0:
+                what = ", ".join(q for i, (_, q) in enumerate(_QUANTITIES) if bad_what & (1 << i))
+                raise NonFiniteError(
+                    f"{scene.name}: the state went non-finite at step {bad_step} "
+                    f"(t = {bad_step * float(params.dt):.4g}) in: {what}. Try a smaller dt "
+                    "or check the parameters."
+                )
+            for k, v in jax.device_get(out).items():
+                series[k].append(np.asarray(v))
+            done += n
+            bar.update(n)
+            if snapshot_every is not None and done % snapshot_every == 0 or done == n_steps:
+                if not snaps or snaps[-1]["step"] != int(carry[0].step):
+                    snaps.append(snapshot(config, carry[0]))
+    diagnostics = {k: np.concatenate(v) for k, v in series.items()}
+    return Result(diagnostics=diagnostics, snapshots=snaps, state=carry[0])
