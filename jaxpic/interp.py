@@ -78,8 +78,8 @@ def stencil(grid: Grid, positions: Float[Array, "n 2"], shape: Shape) -> Stencil
     bx, wx = _weights_1d(positions[:, 0], shape)
     by, wy = _weights_1d(positions[:, 1], shape)
     offsets = jnp.arange(shape.width, dtype=jnp.int32)
-    ix = jnp.mod(bx[:, None] + offsets, grid.nx)
-    jy = by[:, None] + offsets
+    ix = jnp.mod(bx[:, None] + offsets[None, :], grid.nx)
+    jy = by[:, None] + offsets[None, :]
     ghost_y = (jy < 0) | (jy > grid.ny)
     jy = jnp.where(jy < 0, -jy, jnp.where(jy > grid.ny, 2 * grid.ny - jy, jy))
     index = (ix[:, :, None] * (grid.ny + 1) + jy[:, None, :]).reshape(len(positions), -1)

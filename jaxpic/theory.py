@@ -36,7 +36,7 @@ The four levels of theory
 
    i.e. the symmetric generalised eigenproblem ``g k² ρ' w = γ² (k² ρ w − (ρ w')')`` whose
    right-hand operator is positive definite.  The growth rate falls below the sharp value as the
-   interface thickens (about 13 % for the paper's m = 1) and, at short wavelengths, tends to
+   interface thickens (12.5 % for the paper's m = 1) and, at short wavelengths, tends to
    ``sqrt(g · max ρ'/ρ)`` (:func:`short_wave_limit`) instead of growing without bound.
    See :func:`diffuse_incompressible`, :func:`diffuse_incompressible_mode`.
 
@@ -162,9 +162,10 @@ DEFAULT_GAMMA = 5.0 / 3.0
 DEFAULT_PM_TOP = 10.0
 """Default magnetic pressure B_z²/8π at the top wall (units ρ̄ c_s² with c_s = 1 at ρ̄).
 
-With the paper's profile this keeps the fast speed within about 1.8–5.3 c_s and the bulk
-convection of both layers at most about half the interface growth rate for m = 1…4
-(see :func:`paper_table`)."""
+With the paper's profile (γgas = 5/3) the fast speed then lies in 1.73–5.44 c_s, and bulk
+convection grows at most at max g/c = 0.029 (its k → ∞ bound; 0.018 at m = 1), against
+0.049 for the m = 1 interface mode (see :func:`paper_table`).  pm_top = 0 lets the bulk
+reach 0.043; pm_top = 25 caps it at 0.021 with c up to 6.3."""
 DEFAULT_N = 2000
 """Default number of grid intervals on [0, Ly] for the diffuse solvers."""
 
@@ -282,7 +283,7 @@ def sharp_gamma2(k, g: float, rho1: float, rho2: float, h1: float = math.inf,
     Surface tension here is that of a mathematically sharp interface.  For a diffuse interface
     of thickness ``d`` it is the thin-interface limit ``k d ≪ 1``: in the CSF model the diffuse
     result is ``γ²_diffuse(σ) = γ²_diffuse(0) (1 − k²/k_c²)``, so the relative error of this
-    formula at any ``σ`` equals the thickness error at ``σ = 0`` (about 13 % in γ for the
+    formula at any ``σ`` equals the thickness error at ``σ = 0`` (12.5 % in γ for the
     paper's m = 1, k d = 0.39, and larger at higher m; use :func:`diffuse_incompressible` with
     ``sigma`` for the exact value), while the cut-off ``k_c`` is exact for any thickness.
 
@@ -492,7 +493,7 @@ def short_wave_limit(g: float, profile, Ly: float = PAPER_LY, n: int = DEFAULT_N
     """Short-wavelength limit ``sqrt(g · max ρ'/ρ)`` of the incompressible diffuse growth rate.
 
     It bounds :func:`diffuse_incompressible` from above at every ``k`` (Rayleigh quotient) and
-    is approached as ``k → ∞``; ≈ 0.087 for the paper's profile.  ``ρ'/ρ`` is taken as the
+    is approached as ``k → ∞``; 0.092 for the paper's profile (ρ'/ρ peaks below the centre).  ``ρ'/ρ`` is taken as the
     cell-integrated gradient on ``n`` intervals, as in the solvers.
 
     Args:
@@ -575,9 +576,9 @@ def diffuse_incompressible_mode(k: float, g: float, profile, Ly: float = PAPER_L
     Raises:
         ValueError: bad input, a non-monotone profile, or a profile without density contrast.
     """
-    k = float(_check_k(k).reshape(-1)[0]) if np.ndim(k) == 0 else None
-    if k is None:
+    if np.ndim(k) != 0:
         raise ValueError("k must be a scalar here (loop over wavenumbers)")
+    k = _check_scalar("k", k, lo=0.0)
     g = _check_scalar("g", g, lo=0.0, lo_open=False)
     Ly = _check_scalar("Ly", Ly, lo=0.0)
     n = _check_n(n)
@@ -606,8 +607,9 @@ def diffuse_incompressible_mode(k: float, g: float, profile, Ly: float = PAPER_L
     A = sp.diags(a, 0, format="csc")
     bound = float(np.max(np.abs(dr) / (h * r_node[1:-1])))
     shift = sign * bound * (1.0 + 1e-3)
-    y_int = yh[1:-1:2][np.argmax(np.abs(dr))] if n > 1 else 0.5 * Ly
-    v0 = np.exp(-k * np.abs(yh[2:-1:2] - y_int)) * np.sin(np.pi * yh[2:-1:2] / Ly)
+    y_in = yh[2:-1:2]                          # interior nodes
+    y_c = y_in[np.argmax(np.abs(dr))]
+    v0 = np.exp(-k * np.abs(y_in - y_c)) * np.sin(np.pi * y_in / Ly)
     vals, vecs = spla.eigsh(A, k=1, M=B, sigma=shift, which="LM", v0=v0, tol=1e-13)
     mu = float(vals[0])
     w = np.zeros(n + 1)
@@ -623,8 +625,8 @@ def diffuse_incompressible(k: float, g: float, profile, Ly: float = PAPER_LY, *,
                            n: int = DEFAULT_N, sigma: float = 0.0) -> float:
     """Growth rate ``γ = sqrt(max(γ², 0))`` of :func:`diffuse_incompressible_mode`.
 
-    For the paper (m = 1, tanh thickness 4, walls at 0 and 64): 0.0474, 13 % below the sharp
-    interface with the same walls.
+    For the paper (m = 1, tanh thickness 4, walls at 0 and 64): 0.0477, 12.5 % below the
+    sharp interface with the same walls (0.0545); m = 4: 0.0719, 34 % below.
 
     Args:
         k: wavenumber, 1/cells (> 0).
@@ -684,19 +686,20 @@ class Equilibrium:
 
 
 def _equilibrium_fine(profile, g, Ly, n_fine, pm_top, gamma, rho0, p0):
-    """Equilibrium on ``n_fine`` intervals (nodes), P by per-interval Simpson (4th order)."""
-    yq = np.linspace(0.0, Ly, 2 * n_fine + 1)          # nodes and interval midpoints
-    rq = _eval_rho(profile, yq)
+    """Equilibrium on the nodes of ``n_fine`` intervals; ∫ρ by 3-point Gauss per interval."""
     hf = Ly / n_fine
-    seg = hf / 6.0 * (rq[0:-2:2] + 4.0 * rq[1::2] + rq[2::2])   # ∫ρ over each interval
+    y = np.linspace(0.0, Ly, n_fine + 1)
+    rho = _eval_rho(profile, y)
+    mid = 0.5 * (y[:-1] + y[1:])
+    x = math.sqrt(0.6) * 0.5 * hf
+    seg = hf / 18.0 * (5.0 * _eval_rho(profile, mid - x) + 8.0 * _eval_rho(profile, mid)
+                       + 5.0 * _eval_rho(profile, mid + x))    # ∫ρ over each interval
     if rho0 is None:
         rho0 = float(seg.sum() / Ly)
     rho0 = _check_scalar("rho0", rho0, lo=0.0)
     if p0 is None:
         p0 = rho0 / gamma
     p0 = _check_scalar("p0", p0, lo=0.0)
-    y = yq[0::2]
-    rho = rq[0::2]
     above = np.concatenate([np.cumsum(seg[::-1])[::-1], [0.0]])   # ∫_y^Ly ρ dy'
     p = p0 * (rho / rho0) ** gamma
     P = p[-1] + pm_top + g * above
@@ -714,7 +717,7 @@ def _equilibrium_fine(profile, g, Ly, n_fine, pm_top, gamma, rho0, p0):
     return dict(y=y, rho=rho, p=p, pm=pm, P=P, rc2=rc2, rho0=rho0, p0=p0)
 
 
-def magnetohydrostatic_equilibrium(profile, g: float = PAPER_G, Ly: float = PAPER_LY, *,
+def magnetohydrostatic_equilibrium(profile=None, g: float = PAPER_G, Ly: float = PAPER_LY, *,
                                    n: int = 128, pm_top: float = DEFAULT_PM_TOP,
                                    gamma: float = DEFAULT_GAMMA, rho0: float | None = None,
                                    p0: float | None = None) -> Equilibrium:
@@ -727,11 +730,13 @@ def magnetohydrostatic_equilibrium(profile, g: float = PAPER_G, Ly: float = PAPE
     * ``pm = P − p`` must be >= 0 everywhere (else ValueError with the ``pm_top`` needed).
       For a heavy-on-top profile pm rises monotonically downward, so any ``pm_top >= 0`` works.
 
-    The mass integral is by Simpson's rule per interval (fourth order).  For values at the cell
+    The mass integral is by 3-point Gauss–Legendre quadrature per interval (sixth order; ≤ 1e-10
+    relative per interval for the paper's profile at n = 128).  For values at the cell
     centres of an ``N``-cell grid call with ``n = 2 N`` and take ``[1::2]``.
 
     Args:
-        profile: callable ρ(y) or :class:`TanhProfile` (particles/cell, > 0).
+        profile: callable ρ(y) or :class:`TanhProfile` (particles/cell, > 0); default
+            :func:`paper_profile`.
         g: gravity, c_s²/Δ (>= 0), pointing −y.
         Ly: wall separation, cells (> 0).
         n: number of intervals (>= 16); the nodes are ``j Ly/n``, j = 0…n.
@@ -748,6 +753,8 @@ def magnetohydrostatic_equilibrium(profile, g: float = PAPER_G, Ly: float = PAPE
     n = _check_n(n)
     pm_top = _check_scalar("pm_top", pm_top, lo=0.0, lo_open=False)
     gamma = _check_scalar("gamma", gamma, lo=1.0)
+    if profile is None:
+        profile = paper_profile()
     e = _equilibrium_fine(profile, g, Ly, n, pm_top, gamma, rho0, p0)
     rho, p, pm, rc2 = e["rho"], e["p"], e["pm"], e["rc2"]
     return Equilibrium(y=e["y"], rho=rho, p=p, pm=pm, P=e["P"], Bz=np.sqrt(8.0 * np.pi * pm),
@@ -767,8 +774,9 @@ def bulk_growth_bound(eq: Equilibrium, y_split: float | None = None) -> BulkBoun
     """Largest convective growth rate ``g/c`` a uniform-density layer can reach (k → ∞).
 
     A uniform layer stratified only in total pressure has ``N² = −g²/c²`` (module docstring,
-    item 3), so its modes grow at most at ``max g/c`` over the layer, approached at short
-    wavelengths; finite depth lowers it, roughly by ``k²/(k² + (π/h)²)`` in γ².
+    item 3), so its modes grow at most at ``max g/c`` over the layer (Rayleigh quotient),
+    approached only at short wavelengths: at finite k the walls and the interface lower it
+    (for the paper's upper layer at m = 1 to about half; see :attr:`RTModes.bulk_gamma`).
 
     Args:
         eq: an :class:`Equilibrium`.

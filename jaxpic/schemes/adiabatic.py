@@ -121,8 +121,8 @@ def grid_acceleration(config: AdiabaticConfig, params: AdiabaticParams, rho, b):
     a = pressure_acceleration(p, rho)
     if config.field:
         a = a + lorentz_acceleration(b, config.field, rho)
-    a = a.at[1].add(-params.g)
-    return a.at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)  # the walls carry the normal load
+    ay = (a[1] - params.g).at[:, 0].set(0.0).at[:, -1].set(0.0)  # the walls carry the load
+    return jnp.stack([a[0], ay])
 
 
 def fluid_velocity(config: AdiabaticConfig, st: Stencil, v, rho=None):
@@ -134,7 +134,7 @@ def fluid_velocity(config: AdiabaticConfig, st: Stencil, v, rho=None):
     else:
         mom = deposit(grid, st, v)
     inv = jnp.where(rho > 0, 1.0 / jnp.where(rho > 0, rho, 1.0), 0.0)
-    return mom * inv
+    return mom * inv[None]
 
 
 def adiabatic(config: AdiabaticConfig):
