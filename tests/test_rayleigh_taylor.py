@@ -24,8 +24,10 @@ def test_perturbation_is_divergence_free_and_continuous():
     div = k * vx_amp + np.gradient(vy_amp, y)  # ∂x(sin kx · p) + ∂y(cos kx · q) at x = 0
     assert np.max(np.abs(div[1:-1])) < 1e-5  # 0.1 % of k·A; the differencing error at the edges
     for edge in (30.0, 34.0):
-        i = np.searchsorted(y, edge)
-        assert abs(vy_amp[i + 1] - vy_amp[i - 1]) < 1e-5 and abs(vx_amp[i + 1] - vx_amp[i - 1]) < 1e-5
+        ye = np.array([edge - 1e-9, edge + 1e-9])
+        vx_e, _ = perturbation(np.full(2, 16.0), ye, **kw)
+        _, vy_e = perturbation(np.zeros(2), ye, **kw)
+        assert abs(vx_e[1] - vx_e[0]) < 1e-9 and abs(vy_e[1] - vy_e[0]) < 1e-9
     assert vy_amp[0] == 0.0 and abs(vy_amp[-1]) < 1e-15  # no flow through the walls
     assert np.all(vy_amp[1:-1] > 0)  # one sign: the interface mode, no sign slip
 
