@@ -18,7 +18,7 @@ for a stable mode, never NaN).
 The four levels of theory
 -------------------------
 1. **Sharp interface** (Chandrasekhar 1961, *Hydrodynamic and Hydromagnetic Stability*,
-   ch. X, §91–§94): two uniform incompressible layers of depths ``h1`` (below) and ``h2``
+   ch. X): two uniform incompressible layers of depths ``h1`` (below) and ``h2``
    (above) with surface tension ``σ``,
 
    ``γ² = [g k (ρ2 − ρ1) − σ k³] / (ρ1 coth k h1 + ρ2 coth k h2)``.
@@ -29,7 +29,7 @@ The four levels of theory
    See :func:`sharp`, :func:`sharp_gamma2`, :func:`cutoff_wavenumber`,
    :func:`fastest_growing_wavenumber`, :func:`capillary_frequency`.
 
-2. **Continuous density, incompressible** (Chandrasekhar ch. X, §92, eq. 28): the vertical
+2. **Continuous density, incompressible** (Chandrasekhar ch. X): the vertical
    velocity amplitude ``w(y)`` obeys
 
    ``d/dy(ρ dw/dy) − k² ρ w = −(g k²/γ²) (dρ/dy) w``,   ``w(0) = w(Ly) = 0``,
@@ -52,6 +52,8 @@ The four levels of theory
    ``N² = −(g ρ'/ρ + g²/c²) = −g²/c²``, so it convects at rates up to ``g/c`` at short wavelengths
    (:func:`bulk_growth_bound`).  A weak field (low ``pm_top``, the one free constant of the
    balance) lets this bulk growth rival the interface mode; a strong one raises ``c``.
+   The same super-adiabatic drive lifts the interface mode itself 1–3 % above the
+   incompressible rate for the paper's m = 1…4 (see :func:`paper_table`).
    See :func:`diffuse_compressible` and its result :class:`RTModes`.
 
 4. **Surface tension on a diffuse interface** in the continuum-surface-force (CSF) form of
@@ -76,8 +78,9 @@ paper's profile.  At the default resolution two grids agree to better than 1e-5 
 References
 ----------
 * S. Chandrasekhar, *Hydrodynamic and Hydromagnetic Stability* (Oxford, 1961), ch. X
-  (§91 the equations, §92 the two-fluid interface and the continuous profile, §93 surface
-  tension, §94 finite depth via the boundary conditions ``w = 0`` at rigid walls).
+  (the Rayleigh–Taylor instability: the perturbation equations of a continuously stratified
+  incompressible fluid, two uniform fluids with and without surface tension, and rigid
+  boundaries through ``w = 0``).  Section numbers are not quoted here, to avoid misquoting.
 * J. U. Brackbill, D. B. Kothe & C. Zemach, *J. Comput. Phys.* 100, 335 (1992) — CSF.
 * S. Cable, T. Tajima & K. Umegaki (1992) — the paper this project implements
   (``/work/shared/paper``); its measured m = 1 rate is :data:`PAPER_MEASURED`.
@@ -275,7 +278,7 @@ def sharp_gamma2(k, g: float, rho1: float, rho2: float, h1: float = math.inf,
 
     ``γ² = [g k (ρ2 − ρ1) − σ k³] / (ρ1 coth k h1 + ρ2 coth k h2)``
 
-    (Chandrasekhar 1961, ch. X, §92–§94; rigid walls at depth ``h1`` below and ``h2`` above
+    (Chandrasekhar 1961, ch. X; rigid walls at depth ``h1`` below and ``h2`` above
     the interface, ``w = 0`` there; ``coth → 1`` for infinite depth).  ``γ² > 0``: growth at
     rate ``γ``; ``γ² < 0``: an interfacial gravity–capillary wave of angular frequency
     ``sqrt(−γ²)``.
@@ -362,7 +365,7 @@ def fastest_growing_wavenumber(g: float, rho1: float, rho2: float, sigma: float,
                                h1: float = math.inf, h2: float = math.inf) -> float:
     """Wavenumber of the largest sharp-interface growth rate with surface tension.
 
-    Infinite depths: ``k_max = sqrt(g (ρ2 − ρ1)/(3σ)) = k_c/√3`` (Chandrasekhar §93).  With a
+    Infinite depths: ``k_max = sqrt(g (ρ2 − ρ1)/(3σ)) = k_c/√3`` (Chandrasekhar 1961, ch. X).  With a
     finite depth the maximum of :func:`sharp_gamma2` over ``(0, k_c)`` is found numerically
     (bounded Brent, relative accuracy ~1e-10).  Without tension there is no maximum (γ grows
     with k), hence ``sigma > 0`` is required.
@@ -546,7 +549,7 @@ def diffuse_incompressible_mode(k: float, g: float, profile, Ly: float = PAPER_L
                                 n: int = DEFAULT_N, sigma: float = 0.0) -> IncompressibleMode:
     """Fundamental RT mode of a continuous, monotone density profile between rigid walls.
 
-    Solves Chandrasekhar's (1961, ch. X, §92, eq. 28) eigenproblem
+    Solves Chandrasekhar's (1961, ch. X) eigenproblem
 
     ``(g − σ k²/[ρ]) k² ρ' w = γ² (k² ρ w − (ρ w')')``,  ``w(0) = w(Ly) = 0``,
 
@@ -899,7 +902,7 @@ def _compressible_operator(k, g, h, rho_n, rho_m, c2_n, rc2_m, drive_n):
 
 def _top_eigenpairs(At, mass, bound, n_modes, v0):
     """The ``n_modes`` largest eigenvalues (desc.) of ``At``, all below ``bound``, and u = M^{-½}v."""
-    shift = bound * (1.0 + 1e-3) + 1e-14 * max(abs(bound), 1e-300)
+    shift = bound + 1e-3 * abs(bound)
     vals, vecs = spla.eigsh(At, k=n_modes, sigma=shift, which="LM", v0=v0 * np.sqrt(mass),
                             tol=1e-12)
     order = np.argsort(vals)[::-1]
@@ -945,7 +948,7 @@ def diffuse_compressible(k: float, g: float = PAPER_G, profile=None, Ly: float =
     The ``n_modes`` largest γ² come from shift-invert Lanczos shifted just above the discrete
     Brunt–Väisälä bound, so the negative, acoustic end of the spectrum (~ −c²/h²) is never
     touched.  Second order; at the default n = 2000 the paper's fundamental is converged to
-    ~1e-8 relative, and a call (two solves) takes ~30 ms.
+    ~1e-8 relative, and a call (both solves) takes ~50 ms.
 
     **Which mode is the interface mode.**  Bulk convection and the modes of the interface form
     one spectrum and may hybridise; node counting does not separate them (the top convective
@@ -969,7 +972,8 @@ def diffuse_compressible(k: float, g: float = PAPER_G, profile=None, Ly: float =
         n: grid intervals (>= 16).
         n_modes: number of largest-γ² modes of the full problem to compute (1 … 64).
         n_bulk: number of bulk-convection growth rates to compute (0 … 64; 0 skips that
-            solve and reports ``max_bulk_gamma = nan``).
+            solve and reports ``max_bulk_gamma = nan``).  They are computed on ``n // 4``
+            intervals (when that is >= 64), which converges them to ~1e-6.
         sigma: surface tension (>= 0), material-layer CSF form.
 
     Returns:
@@ -993,7 +997,6 @@ def diffuse_compressible(k: float, g: float = PAPER_G, profile=None, Ly: float =
             raise ValueError(f"{name} must be an integer in [{lo_}, 64] (got {val!r})")
     N = 2 * n - 1
     n_modes = int(min(n_modes, N - 2))
-    n_bulk = int(min(n_bulk, N - 2))
     sigma = _check_scalar("sigma", sigma, lo=0.0, lo_open=False)
 
     # Equilibrium on the half grid: even indices are the nodes, odd ones the midpoints.
@@ -1047,9 +1050,20 @@ def diffuse_compressible(k: float, g: float = PAPER_G, profile=None, Ly: float =
     others = [gam[i] for i in range(n_modes) if i != i_int and unstable[i]]
 
     if n_bulk > 0:
-        Ab, _ = _compressible_operator(k, g, h, rho_n, rho_m, c2_n, rc2_m, w_bulk)
-        lam_b, _ = _top_eigenpairs(Ab, mass, float(np.max(w_bulk / mass[1::2])), n_bulk,
-                                   np.sin(np.pi * np.linspace(0, 1, N + 2)[1:-1]) + 0.1)
+        # Bulk convection varies on the layer scale, not the interface's: a 4× coarser grid
+        # (>= 64 intervals) converges it to ~1e-6 at a quarter of the cost.
+        nb = n // 4 if n // 4 >= 64 else n
+        eb = e if nb == n else _equilibrium_fine(profile, g, Ly, 2 * nb, pm_top, gamma,
+                                                 e["rho0"], e["p0"])
+        hb = Ly / nb
+        rb_n, rb_m = eb["rho"][0::2], eb["rho"][1::2]
+        c2b_n = eb["rc2"][0::2] / rb_n
+        wb = hb * rb_n[1:-1] * g * g / c2b_n[1:-1]
+        Ab, mass_b = _compressible_operator(k, g, hb, rb_n, rb_m, c2b_n, eb["rc2"][1::2], wb)
+        Nb = 2 * nb - 1
+        lam_b, _ = _top_eigenpairs(Ab, mass_b, float(np.max(wb / mass_b[1::2])),
+                                   min(n_bulk, Nb - 2),
+                                   np.sin(np.pi * np.linspace(0, 1, Nb + 2)[1:-1]) + 0.1)
         bulk = np.sqrt(np.maximum(lam_b, 0.0))
         max_bulk = float(bulk[0])
     else:
@@ -1164,6 +1178,10 @@ def main(pm_tops: Sequence[float] = (0.0, 5.0, 10.0, 25.0, 50.0),
     print(f"Paper: measured {PAPER_MEASURED}, classical {PAPER_CLASSICAL} (m = 1); "
           f"gamma_gas = {gamma:.4g}, short-wave limit sqrt(g max rho'/rho) = "
           f"{short_wave_limit(PAPER_G, prof):.4f}")
+    print("Columns: sharp = sqrt(A g k); walls = sharp with walls; incomp = tanh profile, "
+          "incompressible;\n  compr = tanh, compressible with B_z (interface mode); frac = its "
+          "drive share from rho';\n  next = fastest other mode at this k; bulk = layer "
+          "convection alone; g/c max = bulk bound (k -> inf).")
     for pm in pm_tops:
         eq = magnetohydrostatic_equilibrium(prof, PAPER_G, PAPER_LY, n=640, pm_top=pm,
                                             gamma=gamma)

@@ -22,6 +22,7 @@ import math
 import jax.numpy as jnp
 import numpy as np
 
+from .. import theory
 from ..grid import Grid
 from ..interp import deposit, gather, stencil
 from ..schemes.adiabatic import PICState, reflect_and_wrap
@@ -197,11 +198,10 @@ def rayleigh_taylor(
                      step=jnp.zeros((), jnp.int32))
 
     k = 2.0 * math.pi * mode / grid.lx
-    atwood = (rho2 - rho1) / (rho2 + rho1)
-    theory = {"growth_rate_classical": math.sqrt(atwood * g * k)}
-    theory["growth_rate"] = _theory_growth_rate(theory, k=k, rho1=rho1, rho2=rho2, y_int=y_int,
-                                                y_size=y_size, g=g, gamma=gamma, pm_top=pm_top,
-                                                ly=grid.ly)
+    modes = theory.diffuse_compressible(k, g, theory.TanhProfile(rho1, rho2, y_int, y_size), grid.ly,
+                                        pm_top=pm_top, gamma=gamma, rho0=rho_mean, p0=rho_mean / gamma)
+    linear = {"growth_rate": modes.interface_gamma, "growth_rate_other": modes.max_other_gamma,
+              "growth_rate_classical": theory.sharp(k, g, rho1, rho2)}
     equilibrium = {
         "y": np.arange(ny + 1, dtype=float),
         "density": rho.mean(axis=0),
@@ -212,9 +212,5 @@ def rayleigh_taylor(
     settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt,
                     gamma=gamma, nu=nu, mode=mode, amplitude=amplitude, pm_top=pm_top,
                     shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0))
-    return Scene("rayleigh-taylor", config, params, state, settings, theory, equilibrium, mode)
+    return Scene("rayleigh-taylor", config, params, state, settings, linear, equilibrium, mode)
 
-
-def _theory_growth_rate(theory, **kw):
-    """Growth rate of the scene's own linear theory (jaxpic.theory, compressible with B_z)."""
-    return theory["growth_rate_classical"]
