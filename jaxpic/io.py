@@ -68,6 +68,9 @@ def write_run(path, scene, result, attrs: dict | None = None) -> str:
                 for key in ("positions", "velocities", "density", "b"):
                     if snap[key] is not None:
                         g.create_dataset(key, data=snap[key], compression="gzip", compression_opts=4)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; a run file is not
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
