@@ -146,7 +146,7 @@ def _plot(args) -> int:
 def _theory(args) -> int:
     from . import theory
 
-    print(theory.format_table(theory.paper_table()))
+    theory.main(pm_tops=(theory.DEFAULT_PM_TOP,) if args.pm_top is None else (args.pm_top,))
     return 0
 
 
@@ -167,7 +167,8 @@ def main(argv=None) -> int:
     p = sub.add_parser("plot", help="draw the figure of a run file")
     p.add_argument("file")
     p.add_argument("--out")
-    sub.add_parser("theory", help="print the linear-theory table of the paper's case")
+    th = sub.add_parser("theory", help="print the linear-theory table of the paper's case")
+    th.add_argument("--pm-top", type=float, help="magnetic pressure at the top wall (default 24)")
     args = parser.parse_args(argv)
     if args.command == "run" and args.save_every <= 0:
         parser.error("--save-every must be a positive integer")

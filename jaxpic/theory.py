@@ -162,13 +162,15 @@ PAPER_G = 0.05
 
 DEFAULT_GAMMA = 5.0 / 3.0
 """Default adiabatic index of the gas (the paper does not give one)."""
-DEFAULT_PM_TOP = 10.0
-"""Default magnetic pressure B_z²/8π at the top wall (units ρ̄ c_s² with c_s = 1 at ρ̄).
+DEFAULT_PM_TOP = 24.0
+"""Default magnetic pressure B_z²/8π at the top wall (units ρ̄ c_s² with c_s = 1 at ρ̄), the
+same default as the Rayleigh–Taylor scene's.
 
-With the paper's profile (γgas = 5/3) the fast speed then lies in 1.73–5.44 c_s, and bulk
-convection grows at most at max g/c = 0.029 (its k → ∞ bound; 0.018 at m = 1), against
-0.049 for the m = 1 interface mode (see :func:`paper_table`).  pm_top = 0 lets the bulk
-reach 0.043; pm_top = 25 caps it at 0.021 with c up to 6.3."""
+About the weight of the whole column (g ∫ρ dy = 24.5). With the paper's profile (γgas = 5/3)
+the fast speed then lies in 2.30–6.24 c_s, and bulk convection grows at most at
+max g/c = 0.022 (its k → ∞ bound; 0.015 at m = 1), against 0.048 for the m = 1 interface mode
+(see :func:`paper_table`). pm_top = 0 lets the bulk reach 0.043, close to the interface rate;
+pm_top = 10 gives 0.029 with c in 1.73–5.44."""
 DEFAULT_N = 2000
 """Default number of grid intervals on [0, Ly] for the diffuse solvers."""
 
@@ -744,7 +746,7 @@ def magnetohydrostatic_equilibrium(profile=None, g: float = PAPER_G, Ly: float =
         Ly: wall separation, cells (> 0).
         n: number of intervals (>= 16); the nodes are ``j Ly/n``, j = 0…n.
         pm_top: magnetic pressure at the top wall (>= 0), ρ̄ c_s².
-        gamma: adiabatic index of the gas (> 1).
+        gamma: adiabatic index of the gas (>= 1; 1 is isothermal).
         rho0: reference density of the adiabatic law (> 0); default the mean density.
         p0: pressure at ρ0 (> 0); default ``rho0/gamma``.
 
@@ -755,7 +757,7 @@ def magnetohydrostatic_equilibrium(profile=None, g: float = PAPER_G, Ly: float =
     Ly = _check_scalar("Ly", Ly, lo=0.0)
     n = _check_n(n)
     pm_top = _check_scalar("pm_top", pm_top, lo=0.0, lo_open=False)
-    gamma = _check_scalar("gamma", gamma, lo=1.0)
+    gamma = _check_scalar("gamma", gamma, lo=1.0, lo_open=False)
     if profile is None:
         profile = paper_profile()
     e = _equilibrium_fine(profile, g, Ly, n, pm_top, gamma, rho0, p0)
@@ -966,7 +968,7 @@ def diffuse_compressible(k: float, g: float = PAPER_G, profile=None, Ly: float =
         profile: callable ρ(y) or :class:`TanhProfile`; default :func:`paper_profile`.
         Ly: wall separation, cells (> 0).
         pm_top: magnetic pressure ``B_z²/8π`` at the top wall (>= 0).
-        gamma: adiabatic index of the gas (> 1).
+        gamma: adiabatic index of the gas (>= 1; 1 is isothermal).
         rho0: reference density of the adiabatic law; default the mean density.
         p0: pressure at ρ0; default ``rho0/gamma`` (sound speed 1 at ρ0).
         n: grid intervals (>= 16).
@@ -989,7 +991,7 @@ def diffuse_compressible(k: float, g: float = PAPER_G, profile=None, Ly: float =
         profile = paper_profile()
     Ly = _check_scalar("Ly", Ly, lo=0.0)
     pm_top = _check_scalar("pm_top", pm_top, lo=0.0, lo_open=False)
-    gamma = _check_scalar("gamma", gamma, lo=1.0)
+    gamma = _check_scalar("gamma", gamma, lo=1.0, lo_open=False)
     n = _check_n(n)
     for name, val, lo_ in (("n_modes", n_modes, 1), ("n_bulk", n_bulk, 0)):
         if isinstance(val, bool) or not isinstance(val, (int, np.integer)) \
@@ -1130,7 +1132,7 @@ def paper_table(modes: Iterable[int] = (1, 2, 3, 4), pm_top: float = DEFAULT_PM_
     Args:
         modes: mode numbers m (> 0).
         pm_top: magnetic pressure at the top wall (>= 0).
-        gamma: adiabatic index of the gas (> 1).
+        gamma: adiabatic index of the gas (>= 1; 1 is isothermal).
         n: grid intervals for the diffuse solvers.
         profile: the density profile; default :func:`paper_profile`.
         g: gravity.

@@ -151,7 +151,7 @@ def _step(y):
     (lambda: T.diffuse_incompressible(K1, G, "rho"), "profile"),
     (lambda: T.diffuse_compressible(0.0), "k"),
     (lambda: T.diffuse_compressible(K1, pm_top=-1.0), "pm_top"),
-    (lambda: T.diffuse_compressible(K1, gamma=1.0), "gamma"),
+    (lambda: T.diffuse_compressible(K1, gamma=0.9), "gamma"),
     (lambda: T.diffuse_compressible(K1, n_modes=0), "n_modes"),
     (lambda: T.diffuse_compressible(K1, n=10), "n"),
     (lambda: T.magnetohydrostatic_equilibrium(PROFILE, p0=0.0), "p0"),

@@ -9,10 +9,11 @@ deposits it*, with the same central difference the scheme uses, so the start is 
 The balance leaves one constant free, the magnetic pressure at the top wall ``pm_top``. It sets
 the fast speed c² = (γ p + B_z²/4π)/ρ, and so the bulk interchange instability of each uniform
 but pressure-stratified layer (N² = −g²/c², growth up to g/c at short wavelength, seeded by
-particle noise). The default ``pm_top = 24`` (about the weight of the whole column, g ∫ρ dy =
-24.5) doubles the fast speed in the heavy layer over a field that vanishes at the top wall
-(1.2 → 2.3 c_s), which keeps the bulk rate g/c ≤ 0.022 well below the m = 1 interface rate,
-while keeping the fast speed (≤ 6 c_s) far inside the CFL limit at Δt = 0.05.
+particle noise). The default ``pm_top = 24`` (``jaxpic.theory.DEFAULT_PM_TOP``, about the
+weight of the whole column, g ∫ρ dy = 24.5) raises the slowest fast speed, at the top of the
+heavy layer, from 1.17 c_s (a field vanishing at the top wall) to 2.30 c_s. That caps the bulk
+growth at max g/c = 0.022 at any wavelength (0.015 at m = 1), well below the m = 1 interface
+rate 0.048, while the fastest speed (6.2 c_s) stays far inside the CFL limit at Δt = 0.05.
 """
 
 from __future__ import annotations
@@ -141,7 +142,7 @@ def rayleigh_taylor(
     nu: float = 0.0,
     mode: int = 1,
     amplitude: float = 0.1,
-    pm_top: float = 24.0,
+    pm_top: float = theory.DEFAULT_PM_TOP,
     shape: str = "cic",
     dtype: str = "float32",
     n_row: int | None = None,
