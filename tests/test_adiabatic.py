@@ -124,3 +124,18 @@ def test_only_required_physics_is_compiled():
 
     assert n_scatters(hydro) == 1
     assert n_scatters(mhd) == 3
+
+
+def test_full_field_with_zero_in_plane_part_matches_bz_only():
+    # "xyz" stores all three components; with B_x = B_y = 0 it must reproduce the B_z-only
+    # scheme step for step (the in-plane terms vanish identically).
+    scene = magnetosonic_wave(nx=8, ny=4, ppc_side=2, dtype="float64")
+    full_b = jnp.concatenate([jnp.zeros((2,) + scene.state.b.shape[1:]), scene.state.b])
+    full = jaxpic.AdiabaticConfig(grid=scene.config.grid, shape=scene.config.shape, field="xyz")
+    state_full = jaxpic.PICState(x=scene.state.x, v=scene.state.v, b=full_b, t=scene.state.t,
+                                 step=scene.state.step)
+    a, _ = jaxpic.trajectory(jaxpic.adiabatic(scene.config), 50)(scene.state, scene.params)
+    b, _ = jaxpic.trajectory(jaxpic.adiabatic(full), 50)(state_full, scene.params)
+    np.testing.assert_allclose(b.x, a.x, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(b.b[2], a.b[0], rtol=1e-13)
+    assert float(jnp.max(jnp.abs(b.b[:2]))) == 0.0
