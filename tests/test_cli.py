@@ -39,7 +39,8 @@ def test_run_writes_the_file_contract(tmp_path, capsys):
                  "total_energy", "momentum_x", "momentum_y", "mass", "mode_amplitude"):
         assert d[name].shape == (21,)
     np.testing.assert_allclose(d["mass"], d["n_particles"], rtol=1e-12)
-    assert np.isfinite(a["growth_rate_theory"]) and a["settings"]["nx"] == 16
+    assert a["growth_rate_theory"] == a["theory"]["growth_rate"] and a["settings"]["nx"] == 16
+    assert a["growth_rate_theory"] < a["growth_rate_classical"]  # the diffuse profile is slower
     assert a["params"]["g"] == pytest.approx(0.05) and a["config"]["shape"] == "cic"
     assert set(run["equilibrium"]) >= {"y", "density", "pressure", "bz"}
     assert [s["step"] for s in run["snapshots"]] == [0, 100, 200]

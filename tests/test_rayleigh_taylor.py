@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import jaxpic
+from jaxpic import theory
 from jaxpic.diagnostics import measure_growth
 from jaxpic.interp import deposit, stencil
 from jaxpic.scenes import rayleigh_taylor
@@ -32,8 +33,22 @@ def test_perturbation_is_divergence_free_and_continuous():
     assert np.all(vy_amp[1:-1] > 0)  # one sign: the interface mode, no sign slip
 
 
-def test_magnetohydrostatic_start_is_quiet():
-    scene = rayleigh_taylor(amplitude=1e-9, dtype="float64")
+@pytest.fixture(scope="module")
+def paper_scene():
+    """The paper's scene at rest (a vanishing perturbation), float64."""
+    return rayleigh_taylor(amplitude=1e-9, dtype="float64")
+
+
+def test_scene_reports_the_compressible_theory(paper_scene):
+    # growth_rate is item 3 of jaxpic.theory (diffuse, compressible, B_z), computed here
+    # independently from the theory module's own paper defaults; not the classical rate.
+    ref = theory.diffuse_compressible(theory.wavenumber(1), pm_top=24.0)
+    assert paper_scene.theory["growth_rate"] == pytest.approx(ref.interface_gamma, rel=1e-9)
+    assert paper_scene.theory["growth_rate_classical"] == pytest.approx(0.0546, abs=1e-4)
+
+
+def test_magnetohydrostatic_start_is_quiet(paper_scene):
+    scene = paper_scene
     grid = scene.config.grid
     rho = deposit(grid, stencil(grid, scene.state.x, scene.config.shape))
     a = np.asarray(grid_acceleration(scene.config, scene.params, rho, scene.state.b))
