@@ -98,17 +98,13 @@ def deposit(grid: Grid, st: Stencil, values: Float[Array, "n *k"] | None = None)
     Returns:
         ``[nx, ny + 1]`` or ``[k, nx, ny + 1]`` node densities of ``values`` per unit area.
     """
-    w = st.weight
-    if values is None:
-        data = w.reshape(-1)
-    elif values.ndim == 1:
-        data = (w * values[:, None]).reshape(-1)
-    else:
-        data = (w[:, :, None] * values[:, None, :]).reshape(-1, values.shape[1])
-    out = jax.ops.segment_sum(data, st.index.reshape(-1), num_segments=grid.nx * (grid.ny + 1))
-    out = out.reshape((grid.nx, grid.ny + 1) + out.shape[1:])
-    out = out.at[:, 0].multiply(2.0).at[:, -1].multiply(2.0)  # the wall row owns half a cell
-    return out if out.ndim == 2 else jnp.moveaxis(out, -1, 0)
+    if values is not None and values.ndim == 2:  # k one-column scatters beat one k-column one
+        return jnp.stack([deposit(grid, st, values[:, i]) for i in range(values.shape[1])])
+    data = st.weight if values is None else st.weight * values[:, None]
+    out = jax.ops.segment_sum(data.reshape(-1), st.index.reshape(-1),
+                              num_segments=grid.nx * (grid.ny + 1))
+    out = out.reshape(grid.nx, grid.ny + 1)
+    return out.at[:, 0].multiply(2.0).at[:, -1].multiply(2.0)  # the wall row owns half a cell
 
 
 def gather(st: Stencil, field, parity=EVEN):

@@ -112,8 +112,9 @@ def test_non_finite_run_stops_with_step_and_quantity():
 
 
 def test_only_required_physics_is_compiled():
-    # A hydrodynamic scene carries no B and deposits once per step (density); a B_z scene
-    # also deposits the fluid velocity twice (steps 6 and 10) for the induction equation.
+    # A hydrodynamic scene carries no B and scatters once per step (density); a B_z scene
+    # also deposits the fluid velocity for the induction equation: momentum at step 6 (2
+    # scatters) and density and momentum at the half-step positions of step 10 (3 scatters).
     hydro = sound_wave(nx=8, ny=4, ppc_side=2)
     mhd = magnetosonic_wave(nx=8, ny=4, ppc_side=2)
     assert hydro.state.b is None and mhd.state.b.shape == (1, 8, 5)
@@ -123,7 +124,7 @@ def test_only_required_physics_is_compiled():
         return str(jaxpr).count("scatter-add") + str(jaxpr).count("scatter_add")
 
     assert n_scatters(hydro) == 1
-    assert n_scatters(mhd) == 3
+    assert n_scatters(mhd) == 6
 
 
 def test_full_field_with_zero_in_plane_part_matches_bz_only():

@@ -24,8 +24,11 @@ class Scene:
         params: differentiable parameters (``AdiabaticParams``).
         state: initial ``PICState``.
         settings: every scene argument as used (for files and logs).
-        theory: the scene's linear theory: ``{"growth_rate": …}`` or ``{"frequency": …}``
-            (rad per unit time), plus whatever else the scene can say.
+        theory: the scene's linear theory. Rayleigh–Taylor: ``growth_rate`` (the interface
+            mode of the exact compressible theory, ``jaxpic.theory.diffuse_compressible``),
+            ``growth_rate_other`` (the fastest other mode at the same k) and
+            ``growth_rate_classical`` (sqrt(A g k)), per unit time. Waves: ``frequency`` (rad per
+            unit time; the Alfvén wave adds ``frequency_parallel`` = v_A k).
         equilibrium: gridded row profiles of the initial equilibrium (``y``, ``density``,
             ``pressure``, ``bz``), or ``None``.
         mode: the seeded x-mode number m (k = 2π m / nx), or ``None``.
