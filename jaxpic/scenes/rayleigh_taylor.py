@@ -27,6 +27,7 @@ from .. import theory
 from ..grid import Grid
 from ..interp import deposit, gather, stencil
 from ..schemes.adiabatic import PICState, reflect_and_wrap
+from ..stability import check_time_step
 from ._scene import Scene, check_dtype, check_positive, make_config, make_params
 
 
@@ -187,6 +188,8 @@ def rayleigh_taylor(
     rho = np.asarray(deposit(grid, st), np.float64)
     p = (rho_mean / gamma) * (rho / rho_mean) ** gamma
     bz, P = magnetohydrostatic_bz(rho, p, g, pm_top)
+    fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
+    check_time_step(dt, float(fast.max()))
 
     xn, yn = np.meshgrid(np.arange(nx), np.arange(ny + 1), indexing="ij")
     vx, vy = perturbation(xn, yn, mode=mode, amplitude=amplitude, y_int=y_int, y_size=y_size,

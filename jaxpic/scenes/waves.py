@@ -22,6 +22,7 @@ import numpy as np
 
 from ..grid import Grid
 from ..schemes.adiabatic import PICState
+from ..stability import check_time_step
 from ._scene import Scene, check_dtype, check_positive, make_config, make_params
 
 
@@ -41,9 +42,10 @@ def _state(x, v, b, dtype):
                     t=jnp.zeros((), dtype), step=jnp.zeros((), jnp.int32))
 
 
-def _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, field):
+def _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, field, v_a=0.0):
     dtype_ = check_dtype(dtype)
     check_positive(gamma=gamma)
+    check_time_step(dt, math.sqrt(1.0 + v_a**2))  # c_s = 1
     grid = Grid(nx, ny)
     rho0 = float(ppc_side**2)
     params = make_params(dtype_, dt=dt, g=0.0, gamma=gamma, p0=rho0 / gamma, rho0=rho0, nu=nu)
@@ -74,7 +76,8 @@ def _wave(name, *, nx, ny, ppc_side, mode, amplitude, dt, gamma, nu, shape, dtyp
     check_positive(amplitude=amplitude)
     if not (isinstance(mode, int) and 1 <= mode <= nx // 2):
         raise ValueError(f"mode must be an integer in [1, nx/2 = {nx // 2}]; got {mode!r}.")
-    grid, config, params, dtype_, rho0 = _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, field)
+    grid, config, params, dtype_, rho0 = _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype,
+                                                 field, v_a)
     x = lattice(grid, ppc_side)
     k = 2.0 * math.pi * mode / grid.lx
     v = np.zeros_like(x)
