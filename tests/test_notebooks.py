@@ -1,6 +1,5 @@
 """Every notebook runs top to bottom at a small size, so none of them rots."""
 
-import os
 import pathlib
 
 import nbformat

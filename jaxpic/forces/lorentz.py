@@ -13,7 +13,8 @@ import math
 
 import jax.numpy as jnp
 
-from ..grid import EVEN, ODD, ddx, ddy
+from ..grid import EVEN, ddx, ddy
+from .pressure import inverse_density
 
 
 def magnetic_pressure(b, components: str):
@@ -23,8 +24,7 @@ def magnetic_pressure(b, components: str):
 
 def lorentz_acceleration(b, components: str, rho):
     """``[2, nx, ny + 1]`` acceleration of the field ``b`` ``[len(components), nx, ny + 1]``."""
-    safe = jnp.where(rho > 0, rho, 1.0)
-    inv = jnp.where(rho > 0, 1.0 / safe, 0.0)
+    inv = inverse_density(rho)
     ax = jnp.zeros_like(rho)
     ay = jnp.zeros_like(rho)
     if "z" in components:

@@ -13,13 +13,14 @@ def adiabatic_pressure(rho, p0, rho0, gamma):
 
 
 def pressure_acceleration(p, rho):
-    """F_pr = −∇p/ρ (eq. 1) at the nodes: ``[2, nx, ny + 1]`` (x even, y odd at the walls).
-
-    Nodes with no particles (ρ = 0) get no acceleration.
-    """
-    safe = jnp.where(rho > 0, rho, 1.0)
-    inv = jnp.where(rho > 0, 1.0 / safe, 0.0)
+    """F_pr = −∇p/ρ (eq. 1) at the nodes: ``[2, nx, ny + 1]`` (x even, y odd at the walls)."""
+    inv = inverse_density(rho)
     return jnp.stack([-ddx(p) * inv, -ddy(p, EVEN) * inv])
+
+
+def inverse_density(rho):
+    """1/ρ, and 0 on nodes no particle reaches (so they get no acceleration); grad-safe."""
+    return jnp.where(rho > 0, 1.0 / jnp.where(rho > 0, rho, 1.0), 0.0)
 
 
 PARITY = (EVEN, ODD)  # wall parities of an in-plane vector (x, y)

@@ -27,13 +27,13 @@ steps 6, 7, 10 and 11 vanish from the step.
 from __future__ import annotations
 
 import equinox as eqx
-import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float, Int
 
 from .. import induction
 from ..forces import adiabatic_pressure, lorentz_acceleration, pressure_acceleration
 from ..forces.pressure import PARITY as VECTOR_PARITY
+from ..forces.pressure import inverse_density
 from ..grid import Grid
 from ..interp import Shape, Stencil, deposit, gather, stencil
 
@@ -133,8 +133,7 @@ def fluid_velocity(config: AdiabaticConfig, st: Stencil, v, rho=None):
         rho, mom = dep[0], dep[1:]
     else:
         mom = deposit(grid, st, v)
-    inv = jnp.where(rho > 0, 1.0 / jnp.where(rho > 0, rho, 1.0), 0.0)
-    return mom * inv[None]
+    return mom * inverse_density(rho)[None]
 
 
 def adiabatic(config: AdiabaticConfig):
