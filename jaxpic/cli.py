@@ -118,14 +118,16 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
             print(f"warning: no growth rate measured: {err}", file=sys.stderr)
         else:
             attrs.update(growth_rate=fit["growth_rate"], growth_rate_kinetic=fit["growth_rate_kinetic"],
-                         t_window=fit["t_window"], growth_fit_residual=fit["residual"])
+                         growth_rate_spread=fit["growth_rate_spread"], t_window=fit["t_window"],
+                         growth_fit_residual=fit["residual"])
     path = io.write_run(out, scene, result, attrs)
     plot_run(io.read_run(path), figure)
     print(f"  wall time {wall:.1f} s ({wall / n_steps * 1e3:.2f} ms/step); wrote {path} and {figure}")
     if "growth_rate" in attrs:
         th = attrs["growth_rate_theory"]
-        print(f"  growth rate, mode amplitude : {attrs['growth_rate']:.4f}  "
-              f"(window t = {attrs['t_window'][0]:.0f}–{attrs['t_window'][1]:.0f})")
+        print(f"  growth rate, mode amplitude : {attrs['growth_rate']:.4f} ± "
+              f"{attrs['growth_rate_spread']:.4f}  (window t = {attrs['t_window'][0]:.0f}–"
+              f"{attrs['t_window'][1]:.0f}; ± = change when the window ends 10–40 % earlier)")
         print(f"  growth rate, sqrt(KE)       : {attrs['growth_rate_kinetic']:.4f}")
         print(f"  linear theory of this scene : {th:.4f}  (measured/theory - 1 = "
               f"{attrs['growth_rate'] / th - 1:+.1%})")

@@ -122,7 +122,8 @@ def measure_growth(t, mode_amp, kinetic_energy, *, max_residual: float = 0.01, t
 
     Returns:
         dict with ``growth_rate`` (from the mode amplitude), ``growth_rate_kinetic`` (from √KE),
-        ``t_window`` ``(t_min, T)`` and ``residual``.
+        ``t_window`` ``(t_min, T)``, ``residual``, and ``growth_rate_spread``: the largest change
+        of the mode rate when the window ends at 60–90 % of T instead, a rough uncertainty.
     """
     t = np.asarray(t, float)
     a = np.asarray(mode_amp, float)
@@ -142,8 +143,10 @@ def measure_growth(t, mode_amp, kinetic_energy, *, max_residual: float = 0.01, t
         raise ValueError(f"no window from t = {t_min} fits an exponential within {max_residual:.0%}.")
     end, gam, res = best
     gam_ke, _ = fit_exponential(t[start : end + 1], ke[start : end + 1])
-    return {"growth_rate": gam, "growth_rate_kinetic": gam_ke, "t_window": (float(t[start]), float(t[end])),
-            "residual": res}
+    shorter = {max(start + 4, start + round(f * (end - start))) for f in (0.6, 0.7, 0.8, 0.9)}
+    spread = max(abs(fit_exponential(t[start : e + 1], a[start : e + 1])[0] - gam) for e in shorter)
+    return {"growth_rate": gam, "growth_rate_kinetic": gam_ke, "growth_rate_spread": spread,
+            "t_window": (float(t[start]), float(t[end])), "residual": res}
 
 
 def velocity_projection(state, mode: int, lx: float, component: int = 0):

@@ -41,6 +41,7 @@ def test_run_writes_the_file_contract(tmp_path, capsys):
     np.testing.assert_allclose(d["mass"], d["n_particles"], rtol=1e-12)
     assert a["growth_rate_theory"] == a["theory"]["growth_rate"] and a["settings"]["nx"] == 16
     assert a["growth_rate_theory"] < a["growth_rate_classical"]  # the diffuse profile is slower
+    assert 0 <= a["growth_rate_spread"] < a["growth_rate"]
     assert a["params"]["g"] == pytest.approx(0.05) and a["config"]["shape"] == "cic"
     assert set(run["equilibrium"]) >= {"y", "density", "pressure", "bz"}
     assert [s["step"] for s in run["snapshots"]] == [0, 100, 200]
