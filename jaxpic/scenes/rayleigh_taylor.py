@@ -168,7 +168,9 @@ def rayleigh_taylor(
     The equation of state uses ρ0 = ρ̄ (the mean density) and p0 = ρ̄/γ, so c_s = 1 at ρ̄.
     """
     dt_ = check_dtype(dtype)
-    check_positive(rho1=rho1, rho2=rho2, y_size=y_size, amplitude=amplitude + 1e-300, gamma=gamma)
+    check_positive(rho1=rho1, rho2=rho2, y_size=y_size, gamma=gamma)
+    if not (np.isfinite(amplitude) and amplitude >= 0):
+        raise ValueError(f"amplitude must be a finite number >= 0; got {amplitude!r}.")
     if not rho2 > rho1:
         raise ValueError(f"rho2 must exceed rho1 (heavy fluid on top); got rho1={rho1}, rho2={rho2}.")
     if not 0 < y_int < ny:
