@@ -23,6 +23,10 @@ def scene_parameters(fn) -> dict:
             if p.kind is inspect.Parameter.KEYWORD_ONLY}
 
 
+def _annotation(fn, name) -> str:
+    return str(inspect.signature(fn).parameters[name].annotation)
+
+
 def parse_sets(scene_name: str, fn, items) -> dict:
     """``["mode=2", "g=0.1"]`` → ``{"mode": 2, "g": 0.1}``, typed by the scene's defaults."""
     allowed = scene_parameters(fn)
@@ -39,7 +43,7 @@ def parse_sets(scene_name: str, fn, items) -> dict:
         try:
             if isinstance(default, bool):
                 value = text.lower() in ("1", "true", "yes")
-            elif isinstance(default, int) or (default is None and name.startswith("n")):
+            elif isinstance(default, int) or _annotation(fn, name).startswith("int"):
                 value = int(text)
             elif isinstance(default, float):
                 value = float(text)

@@ -79,6 +79,27 @@ def _first_nonfinite(step_fn, save_every):
     return block
 
 
+@functools.lru_cache(maxsize=32)
+def _compiled_blocks(config, mode, save_every):
+    """``run(carry, params, n_blocks)``: n_blocks guarded blocks with diagnostics after each.
+
+    Cached on the static configuration, so repeated ``simulate`` calls of one scene compile once.
+    """
+    from .schemes.adiabatic import adiabatic
+
+    block = _first_nonfinite(adiabatic(config), save_every)
+
+    @functools.partial(jax.jit, static_argnums=2)
+    def run_blocks(carry, params, n_blocks):
+        def body(c, _):
+            c = block(c, params)
+            return c, diagnose(config, params, c[0], mode)
+
+        return jax.lax.scan(body, carry, None, length=n_blocks)
+
+    return run_blocks
+
+
 @dataclasses.dataclass
 class Result:
     """What ``simulate`` returns: host-side NumPy arrays.
@@ -127,8 +148,6 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
     """
     from tqdm.auto import tqdm
 
-    from .schemes.adiabatic import adiabatic
-
     for name, value in (("n_steps", n_steps), ("save_every", save_every), ("chunk", chunk)):
         if not (isinstance(value, int) and value > 0):
             raise ValueError(f"{name} must be a positive integer; got {value!r}.")
@@ -139,21 +158,12 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
                          f"got {snapshot_every!r}.")
     params = scene.params if params is None else params
     config, mode = scene.config, scene.mode
-    step_fn = adiabatic(config)
     chunk = max(save_every, chunk - chunk % save_every)
     if snapshot_every is not None:  # the largest chunk that lands on every snapshot
         chunk = max(c for c in range(save_every, max(chunk, save_every) + 1, save_every)
                     if snapshot_every % c == 0)
-    block = _first_nonfinite(step_fn, save_every)
+    run_blocks = _compiled_blocks(config, mode, save_every)
     diag = lambda s, p: diagnose(config, p, s, mode)  # noqa: E731
-
-    @functools.partial(jax.jit, static_argnums=2)
-    def run_blocks(carry, params, n_blocks_static):
-        def body(c, _):
-            c = block(c, params)
-            return c, diag(c[0], params)
-
-        return jax.lax.scan(body, carry, None, length=n_blocks_static)
 
     state = scene.state
     series = {k: [np.asarray(v)[None]] for k, v in jax.device_get(diag(state, params)).items()}
@@ -176,7 +186,7 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
                 series[k].append(np.asarray(v))
             done += n
             bar.update(n)
-            if snapshot_every is not None and done % snapshot_every == 0 or done == n_steps:
+            if (snapshot_every is not None and done % snapshot_every == 0) or done == n_steps:
                 if not snaps or snaps[-1]["step"] != int(carry[0].step):
                     snaps.append(snapshot(config, carry[0]))
     diagnostics = {k: np.concatenate(v) for k, v in series.items()}

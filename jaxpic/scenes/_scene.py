@@ -51,6 +51,7 @@ def check_positive(**values):
 
 
 def check_dtype(dtype: str):
+    """The JAX dtype of a scene; ``"float64"`` switches on ``jax_enable_x64`` process-wide."""
     if dtype not in DTYPES:
         raise ValueError(f"dtype must be one of {', '.join(DTYPES)}; got {dtype!r}.")
     if dtype == "float64":

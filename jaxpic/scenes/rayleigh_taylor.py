@@ -162,7 +162,8 @@ def rayleigh_taylor(
         amplitude: velocity amplitude of eqs. 24–25 (the paper's 0.1), c_s.
         pm_top: magnetic pressure B_z²/8π at the top wall, units of ρ̄ c_s² (see module doc).
         shape: ``"ngp"``, ``"cic"`` or ``"tsc"``.
-        dtype: ``"float32"`` or ``"float64"``.
+        dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64`` for the
+            process).
         n_row: particles per row (even); default from the dense square packing.
 
     The equation of state uses ρ0 = ρ̄ (the mean density) and p0 = ρ̄/γ, so c_s = 1 at ρ̄.
