@@ -42,6 +42,7 @@ def diagnose(config, params, state, mode: int | None = None) -> dict:
     Returns a dict of scalars: ``t``, ``kinetic_energy``, ``thermal_energy`` (∫ p/(γ−1)),
     ``magnetic_energy`` (∫ B²/8π), ``potential_energy`` (Σ g y_p), ``total_energy``,
     ``momentum_x``, ``momentum_y``, ``mass`` (Σ trapezoid-weighted deposited density),
+    (``total_energy`` is the sum of every ``*_energy`` term, see ``total_energy``)
     ``n_particles``, and ``mode_amplitude`` if ``mode`` is given.
     """
     grid = config.grid
@@ -58,13 +59,18 @@ def diagnose(config, params, state, mode: int | None = None) -> dict:
         "mass": jnp.sum(w * rho),
         "n_particles": jnp.asarray(state.x.shape[0], state.x.dtype),
     }
-    out["total_energy"] = (out["kinetic_energy"] + out["thermal_energy"] + out["magnetic_energy"]
-                           + out["potential_energy"])
+    out["total_energy"] = total_energy(out)
     px, py = momentum(state)
     out["momentum_x"], out["momentum_y"] = px, py
     if mode is not None:
         out["mode_amplitude"] = mode_amplitude(state, mode, grid.lx)
     return out
+
+
+def total_energy(terms: dict):
+    """The sum of every ``*_energy`` entry of a diagnostics dict: a scheme or force that adds an
+    energy (``short_range_energy``, …) joins the books by its name alone."""
+    return sum(v for k, v in terms.items() if k.endswith("_energy") and k != "total_energy")
 
 
 def fit_exponential(t, y, t_min=None, t_max=None):

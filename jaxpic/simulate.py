@@ -57,7 +57,22 @@ def trajectory(step_fn: Callable, n_steps: int, *, save_every: int = 1,
     return run
 
 
-_QUANTITIES = (("x", "particle positions"), ("v", "particle velocities"), ("b", "magnetic field"))
+_QUANTITY_NAMES = {"x": "particle positions", "v": "particle velocities", "b": "magnetic field"}
+
+
+def _float_fields(state):
+    """``(name, array)`` of the state's top-level floating-point array fields, in field order."""
+    out = []
+    for f in dataclasses.fields(state):
+        value = getattr(state, f.name)
+        if isinstance(value, jax.Array) and jnp.issubdtype(value.dtype, jnp.floating) and f.name != "t":
+            out.append((f.name, value))
+    return out
+
+
+def quantity_names(state) -> list[str]:
+    """Readable names of the fields the NaN guard watches (bit i of its code is field i)."""
+    return [_QUANTITY_NAMES.get(name, name) for name, _ in _float_fields(state)]
 
 
 def _first_nonfinite(step_fn, save_every):
@@ -67,10 +82,8 @@ def _first_nonfinite(step_fn, save_every):
         def body(_, c):
             s, bad_step, bad_what = c
             s = step_fn(s, params)
-            code = sum(
-                jnp.where(jnp.all(jnp.isfinite(getattr(s, name))), 0, 1 << i)
-                for i, (name, _) in enumerate(_QUANTITIES) if getattr(s, name) is not None
-            )
+            code = sum(jnp.where(jnp.all(jnp.isfinite(value)), 0, 1 << i)
+                       for i, (_, value) in enumerate(_float_fields(s)))
             first = (bad_step < 0) & (code > 0)
             return s, jnp.where(first, s.step, bad_step), jnp.where(first, code, bad_what)
 
@@ -85,9 +98,9 @@ def _compiled_blocks(config, mode, save_every):
 
     Cached on the static configuration, so repeated ``simulate`` calls of one scene compile once.
     """
-    from .schemes.adiabatic import adiabatic
+    from .schemes import make_step
 
-    block = _first_nonfinite(adiabatic(config), save_every)
+    block = _first_nonfinite(make_step(config), save_every)
 
     @functools.partial(jax.jit, static_argnums=2)
     def run_blocks(carry, params, n_blocks):
@@ -176,7 +189,7 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
             carry, out = run_blocks(carry, params, n // save_every)
             bad_step, bad_what = int(carry[1]), int(carry[2])
             if bad_step >= 0:
-                what = ", ".join(q for i, (_, q) in enumerate(_QUANTITIES) if bad_what & (1 << i))
+                what = ", ".join(q for i, q in enumerate(quantity_names(carry[0])) if bad_what & (1 << i))
                 raise NonFiniteError(
                     f"{scene.name}: the state went non-finite at step {bad_step} "
                     f"(t = {bad_step * float(params.dt):.4g}) in: {what}. Try a smaller dt "
