@@ -14,6 +14,7 @@ import numpy as np
 
 from .forces import adiabatic_pressure, magnetic_pressure
 from .interp import deposit, stencil
+from .schemes.energy import books as energy_books
 
 
 def kinetic_energy(state):
@@ -44,21 +45,28 @@ def diagnose(config, params, state, mode: int | None = None) -> dict:
     ``momentum_x``, ``momentum_y``, ``mass`` (Σ trapezoid-weighted deposited density),
     (``total_energy`` is the sum of every ``*_energy`` term, see ``total_energy``)
     ``n_particles``, and ``mode_amplitude`` if ``mode`` is given.
+
+    With ``config.forces == "energy"`` the energies are the terms of the scheme's own E
+    (``jaxpic.schemes.energy.books``): the kinetic energy is then that of the synchronous
+    velocity v^n, and ν-relaxation adds ``relaxation_dissipation``.
     """
     grid = config.grid
     w = grid.trapezoid_weights(state.x.dtype)
     rho = deposit(grid, stencil(grid, state.x, config.shape))
-    p = adiabatic_pressure(rho, params.p0, params.rho0, params.gamma)
-    out = {
-        "t": state.t,
-        "kinetic_energy": kinetic_energy(state),
-        "thermal_energy": jnp.sum(w * p) / (params.gamma - 1.0),
-        "magnetic_energy": jnp.sum(w * magnetic_pressure(state.b, config.field)) if config.field
-        else jnp.zeros((), state.x.dtype),
-        "potential_energy": params.g * jnp.sum(state.x[:, 1]),
-        "mass": jnp.sum(w * rho),
-        "n_particles": jnp.asarray(state.x.shape[0], state.x.dtype),
-    }
+    out = {"t": state.t}
+    if getattr(config, "forces", "brunel") == "energy":
+        out.update(energy_books(config, params, state))
+    else:
+        p = adiabatic_pressure(rho, params.p0, params.rho0, params.gamma)
+        out.update({
+            "kinetic_energy": kinetic_energy(state),
+            "thermal_energy": jnp.sum(w * p) / (params.gamma - 1.0),
+            "magnetic_energy": jnp.sum(w * magnetic_pressure(state.b, config.field)) if config.field
+            else jnp.zeros((), state.x.dtype),
+            "potential_energy": params.g * jnp.sum(state.x[:, 1]),
+        })
+    out["mass"] = jnp.sum(w * rho)
+    out["n_particles"] = jnp.asarray(state.x.shape[0], state.x.dtype)
     out["total_energy"] = total_energy(out)
     px, py = momentum(state)
     out["momentum_x"], out["momentum_y"] = px, py

@@ -50,7 +50,8 @@ def write_run(path, scene, result, attrs: dict | None = None) -> str:
             f.attrs["config"] = json.dumps({"nx": scene.config.grid.nx, "ny": scene.config.grid.ny,
                                             "shape": scene.config.shape.value,
                                             "field": scene.config.field,
-                                            "relax": scene.config.relax}, sort_keys=True)
+                                            "relax": scene.config.relax,
+                                            "forces": scene.config.forces}, sort_keys=True)
             f.attrs["theory"] = _jsonable(scene.theory)
             for key, value in (attrs or {}).items():
                 f.attrs[key] = value

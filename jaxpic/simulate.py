@@ -57,7 +57,8 @@ def trajectory(step_fn: Callable, n_steps: int, *, save_every: int = 1,
     return run
 
 
-_QUANTITY_NAMES = {"x": "particle positions", "v": "particle velocities", "b": "magnetic field"}
+_QUANTITY_NAMES = {"x": "particle positions", "v": "particle velocities", "b": "magnetic field",
+                   "flux": "particle fluxes", "dissipated": "relaxation dissipation"}
 
 
 def _float_fields(state):

@@ -9,7 +9,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..interp import Shape
-from ..schemes.adiabatic import AdiabaticConfig, AdiabaticParams
+from ..schemes.adiabatic import AdiabaticConfig, AdiabaticParams, PICState
+from ..schemes.energy import magnetic_field
 
 DTYPES = {"float32": jnp.float32, "float64": jnp.float64}
 
@@ -76,5 +77,23 @@ def make_params(dtype, *, dt, g, gamma, p0, rho0, nu) -> AdiabaticParams:
     return AdiabaticParams(dt=a(dt), g=a(g), gamma=a(gamma), p0=a(p0), rho0=a(rho0), nu=a(nu))
 
 
-def make_config(grid, shape, field, nu) -> AdiabaticConfig:
-    return AdiabaticConfig(grid=grid, shape=Shape.parse(shape), field=field, relax=nu != 0)
+def make_config(grid, shape, field, nu, forces="brunel") -> AdiabaticConfig:
+    """The scheme's static configuration; ``forces`` is ``"brunel"`` (the paper's) or ``"energy"``."""
+    return AdiabaticConfig(grid=grid, shape=Shape.parse(shape), field=field, relax=nu != 0,
+                           forces=forces)
+
+
+def make_state(config, x, v, b, dtype, flux=None) -> PICState:
+    """The ``PICState`` at t = 0.
+
+    With ``forces="energy"`` and B_z, ``flux`` (φ_p = B_z/ρ per particle, ``[n]``) is the state
+    and ``b`` is deposited from it (``b`` is ignored); ν-relaxation starts its dissipation at 0.
+    """
+    a = lambda q: None if q is None else jnp.asarray(q, dtype)  # noqa: E731
+    zero = jnp.zeros((), dtype)
+    if config.forces == "energy":
+        x, flux = a(x), a(flux) if config.field else None
+        b = magnetic_field(config, x, flux) if config.field else None
+        return PICState(x=x, v=a(v), b=b, t=zero, step=jnp.zeros((), jnp.int32), flux=flux,
+                        dissipated=zero if config.relax else None)
+    return PICState(x=a(x), v=a(v), b=a(b), t=zero, step=jnp.zeros((), jnp.int32))

@@ -21,9 +21,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..grid import Grid
-from ..schemes.adiabatic import PICState
 from ..stability import check_time_step
-from ._scene import Scene, check_dtype, check_positive, make_config, make_params
+from ._scene import Scene, check_dtype, check_positive, make_config, make_params, make_state
 
 
 def lattice(grid: Grid, ppc_side: int):
@@ -36,27 +35,25 @@ def lattice(grid: Grid, ppc_side: int):
     return np.stack([x.reshape(-1), y.reshape(-1)], axis=1)
 
 
-def _state(x, v, b, dtype):
-    return PICState(x=jnp.asarray(x, dtype), v=jnp.asarray(v, dtype),
-                    b=None if b is None else jnp.asarray(b, dtype),
-                    t=jnp.zeros((), dtype), step=jnp.zeros((), jnp.int32))
-
-
-def _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, field, v_a=0.0):
+def _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, field, forces, v_a=0.0):
     dtype_ = check_dtype(dtype)
     check_positive(gamma=gamma)
     check_time_step(dt, math.sqrt(1.0 + v_a**2))  # c_s = 1
     grid = Grid(nx, ny)
     rho0 = float(ppc_side**2)
     params = make_params(dtype_, dt=dt, g=0.0, gamma=gamma, p0=rho0 / gamma, rho0=rho0, nu=nu)
-    return grid, make_config(grid, shape, field, nu), params, dtype_, rho0
+    return grid, make_config(grid, shape, field, nu, forces), params, dtype_, rho0
 
 
 def uniform_gas(*, nx: int = 16, ny: int = 16, ppc_side: int = 3, load: str = "lattice",
                 seed: int = 0, dt: float = 0.05, gamma: float = 5.0 / 3.0, nu: float = 0.0,
-                shape: str = "cic", dtype: str = "float32") -> Scene:
-    """A uniform gas at rest (``load="lattice"``: exactly quiet; ``"random"``: Poisson noise)."""
-    grid, config, params, dtype_, rho0 = _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, "")
+                shape: str = "cic", dtype: str = "float32", forces: str = "brunel") -> Scene:
+    """A uniform gas at rest (``load="lattice"``: exactly quiet; ``"random"``: Poisson noise).
+
+    ``forces``: ``"brunel"`` (the paper's) or ``"energy"`` (``jaxpic.schemes.energy``).
+    """
+    grid, config, params, dtype_, rho0 = _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, "",
+                                                 forces)
     if load == "lattice":
         x = lattice(grid, ppc_side)
     elif load == "random":
@@ -66,18 +63,19 @@ def uniform_gas(*, nx: int = 16, ny: int = 16, ppc_side: int = 3, load: str = "l
                                           else jnp.float32)) * np.array([grid.lx, grid.ly])
     else:
         raise ValueError(f"load must be 'lattice' or 'random'; got {load!r}.")
-    state = _state(x, np.zeros_like(x), None, dtype_)
+    state = make_state(config, x, np.zeros_like(x), None, dtype_)
     settings = dict(nx=nx, ny=ny, ppc_side=ppc_side, load=load, seed=seed, dt=dt, gamma=gamma,
-                    nu=nu, shape=config.shape.value, dtype=dtype, n_particles=len(x))
+                    nu=nu, shape=config.shape.value, dtype=dtype, forces=forces, n_particles=len(x))
     return Scene("uniform-gas", config, params, state, settings, {})
 
 
-def _wave(name, *, nx, ny, ppc_side, mode, amplitude, dt, gamma, nu, shape, dtype, field, v_a):
+def _wave(name, *, nx, ny, ppc_side, mode, amplitude, dt, gamma, nu, shape, dtype, field, v_a,
+          forces):
     check_positive(amplitude=amplitude)
     if not (isinstance(mode, int) and 1 <= mode <= nx // 2):
         raise ValueError(f"mode must be an integer in [1, nx/2 = {nx // 2}]; got {mode!r}.")
     grid, config, params, dtype_, rho0 = _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype,
-                                                 field, v_a)
+                                                 field, forces, v_a)
     x = lattice(grid, ppc_side)
     k = 2.0 * math.pi * mode / grid.lx
     v = np.zeros_like(x)
@@ -89,7 +87,8 @@ def _wave(name, *, nx, ny, ppc_side, mode, amplitude, dt, gamma, nu, shape, dtyp
     else:
         v[:, 0] = amplitude * np.sin(k * x[:, 0])
         b = None if field == "" else np.full((1,) + grid.shape, b0)
-    state = _state(x, v, b, dtype_)
+    flux = np.full(len(x), b0 / rho0) if field == "z" else None  # φ = B_z/ρ, frozen in
+    state = make_state(config, x, v, b, dtype_, flux)
     c_s = math.sqrt(gamma * float(params.p0) / rho0)
     if field == "xy":
         ky = math.pi / grid.ly
@@ -100,34 +99,44 @@ def _wave(name, *, nx, ny, ppc_side, mode, amplitude, dt, gamma, nu, shape, dtyp
         theory = {"frequency": math.sqrt(c_s**2 + v_a**2) * k}
     settings = dict(nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude, dt=dt,
                     gamma=gamma, nu=nu, shape=config.shape.value, dtype=dtype, v_a=v_a,
-                    n_particles=len(x))
+                    forces=forces, n_particles=len(x))
     return Scene(name, config, params, state, settings, theory, None, mode)
 
 
 def sound_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int = 1,
                amplitude: float = 0.01, dt: float = 0.05, gamma: float = 5.0 / 3.0,
-               nu: float = 0.0, shape: str = "cic", dtype: str = "float32") -> Scene:
+               nu: float = 0.0, shape: str = "cic", dtype: str = "float32",
+               forces: str = "brunel") -> Scene:
     """Standing sound wave v_x = A sin(kx): ω = c_s k."""
     return _wave("sound-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude,
-                 dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype, field="", v_a=0.0)
+                 dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype, field="", v_a=0.0,
+                 forces=forces)
 
 
 def magnetosonic_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int = 1,
                       amplitude: float = 0.01, v_a: float = 1.0, dt: float = 0.05,
                       gamma: float = 5.0 / 3.0, nu: float = 0.0, shape: str = "cic",
-                      dtype: str = "float32") -> Scene:
-    """Fast magnetosonic wave across a uniform B_z (Alfvén speed ``v_a``): ω = (c_s² + v_A²)^{1/2} k."""
+                      dtype: str = "float32", forces: str = "brunel") -> Scene:
+    """Fast magnetosonic wave across a uniform B_z (Alfvén speed ``v_a``): ω = (c_s² + v_A²)^{1/2} k.
+
+    With ``forces="energy"`` each particle carries the flux B_z/ρ and B_z is deposited from it.
+    """
     check_positive(v_a=v_a)
     return _wave("magnetosonic-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode,
                  amplitude=amplitude, dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype,
-                 field="z", v_a=v_a)
+                 field="z", v_a=v_a, forces=forces)
 
 
 def alfven_wave(*, nx: int = 32, ny: int = 64, ppc_side: int = 2, mode: int = 1,
                 amplitude: float = 0.01, v_a: float = 2.0, dt: float = 0.05,
                 gamma: float = 5.0 / 3.0, nu: float = 0.0, shape: str = "cic",
-                dtype: str = "float32") -> Scene:
-    """In-plane Alfvén wave along a uniform B_x (see the module docstring for the walls)."""
+                dtype: str = "float32", forces: str = "brunel") -> Scene:
+    """In-plane Alfvén wave along a uniform B_x (see the module docstring for the walls).
+
+    ``forces="energy"`` is refused: in-plane B is not frozen into the particles as a scalar
+    flux, it needs the paper's induction step (eqs. 5, 9).
+    """
     check_positive(v_a=v_a)
     return _wave("alfven-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude,
-                 dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype, field="xy", v_a=v_a)
+                 dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype, field="xy", v_a=v_a,
+                 forces=forces)

@@ -38,6 +38,7 @@ from ..grid import Grid
 from ..interp import Shape, Stencil, deposit, gather, stencil
 
 FIELD_COMPONENTS = ("", "z", "xy", "xyz")
+FORCES = ("brunel", "energy")
 
 
 class AdiabaticConfig(eqx.Module):
@@ -49,18 +50,31 @@ class AdiabaticConfig(eqx.Module):
         field: which components of B the scene stores and advances: ``""`` (hydrodynamics),
             ``"z"``, ``"xy"`` or ``"xyz"``.
         relax: compile the ν-relaxation of eq. 6 (needed for ν ≠ 0; when off, ν is ignored).
+        forces: ``"brunel"`` (the paper's steps 1–12, below) or ``"energy"``: every force
+            −∂E/∂x_p of one discrete energy (``jaxpic.schemes.energy``; CIC or TSC, no in-plane B).
     """
 
     grid: Grid = eqx.field(static=True)
     shape: Shape = eqx.field(static=True, default=Shape.CIC)
     field: str = eqx.field(static=True, default="")
     relax: bool = eqx.field(static=True, default=False)
+    forces: str = eqx.field(static=True, default="brunel")
 
     def __check_init__(self):
         if self.field not in FIELD_COMPONENTS:
             raise ValueError(f"field must be one of {FIELD_COMPONENTS}; got {self.field!r}.")
         if not isinstance(self.shape, Shape):
             raise ValueError(f"shape must be a jaxpic.Shape; got {self.shape!r} (use Shape.parse).")
+        if self.forces not in FORCES:
+            raise ValueError(f"forces must be one of {', '.join(FORCES)}; got {self.forces!r}.")
+        if self.forces == "energy" and self.field not in ("", "z"):
+            raise ValueError(
+                f"forces='energy' cannot evolve in-plane B (field={self.field!r}): only B_z is frozen "
+                "into the particles as a flux B_z/rho; in-plane B needs the paper's induction step "
+                "(eqs. 5, 9), so use forces='brunel'.")
+        if self.forces == "energy" and self.shape is Shape.NGP:
+            raise ValueError("forces='energy' needs shape 'cic' or 'tsc': NGP weights are piecewise "
+                             "constant, so the gradient of the energy (the force) vanishes.")
 
     @property
     def needs_fluid_velocity(self) -> bool:
@@ -97,6 +111,10 @@ class PICState(eqx.Module):
             pressure in code units), or ``None`` for a hydrodynamic scene.
         t: time t^n, Δ/c_s.
         step: step count n.
+        flux: ``forces="energy"`` with B_z only: each particle's frozen-in flux φ_p = B_z/ρ
+            ``[n]`` (``b`` is then deposited from it); else ``None``.
+        dissipated: ``forces="energy"`` with ν-relaxation: kinetic energy removed by eq. 6 since
+            t = 0 (a scalar); else ``None``.
     """
 
     x: Float[Array, "n 2"]
@@ -104,6 +122,8 @@ class PICState(eqx.Module):
     b: Float[Array, "c nx ny1"] | None
     t: Float[Array, ""]
     step: Int[Array, ""]
+    flux: Float[Array, " n"] | None = None
+    dissipated: Float[Array, ""] | None = None
 
 
 def reflect_and_wrap(grid: Grid, x, v):
@@ -137,7 +157,12 @@ def fluid_velocity(config: AdiabaticConfig, st: Stencil, v, rho=None):
 
 
 def adiabatic(config: AdiabaticConfig):
-    """The pure step function ``step(state, params) -> state`` of the adiabatic scheme."""
+    """The pure step function ``step(state, params) -> state`` of the adiabatic scheme
+    (``config.forces == "energy"``: its energy-conserving variant, ``schemes/energy.py``)."""
+    if config.forces == "energy":
+        from .energy import energy_conserving  # imports this module
+
+        return energy_conserving(config)
     grid = config.grid
 
     def step_fn(state: PICState, params: AdiabaticParams) -> PICState:
