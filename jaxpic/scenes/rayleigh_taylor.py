@@ -26,9 +26,10 @@ import numpy as np
 from .. import theory
 from ..grid import Grid
 from ..interp import deposit, gather, stencil
-from ..schemes.adiabatic import PICState, reflect_and_wrap
+from ..schemes.adiabatic import reflect_and_wrap
 from ..stability import check_time_step
-from ._scene import Scene, check_dtype, check_positive, make_config, make_params
+from . import energy_start
+from ._scene import Scene, check_dtype, check_positive, make_config, make_params, make_state
 
 
 def tanh_density(y, rho1, rho2, y_int, y_size):
@@ -147,6 +148,7 @@ def rayleigh_taylor(
     shape: str = "cic",
     dtype: str = "float32",
     n_row: int | None = None,
+    forces: str = "brunel",
 ) -> Scene:
     """The paper's Rayleigh–Taylor scene (defaults: the paper's run).
 
@@ -165,6 +167,9 @@ def rayleigh_taylor(
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64`` for the
             process).
         n_row: particles per row (even); default from the dense square packing.
+        forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (every force −∂E/∂x_p,
+            ``jaxpic.schemes.energy``); the energy scheme's quiet start relaxes the loaded
+            positions to its own discrete balance (``jaxpic.scenes.energy_start``).
 
     The equation of state uses ρ0 = ρ̄ (the mean density) and p0 = ρ̄/γ, so c_s = 1 at ρ̄.
     """
@@ -181,7 +186,7 @@ def rayleigh_taylor(
     if not pm_top >= 0:
         raise ValueError(f"pm_top must be >= 0; got {pm_top!r}.")
     grid = Grid(nx, ny)
-    config = make_config(grid, shape, "z", nu)
+    config = make_config(grid, shape, "z", nu, forces)
     x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
     rho_mean = _cumulative_mass(grid.ly, rho1, rho2, y_int, y_size) / grid.ly
     params = make_params(dt_, dt=dt, g=g, gamma=gamma, p0=rho_mean / gamma, rho0=rho_mean, nu=nu)
@@ -194,6 +199,18 @@ def rayleigh_taylor(
     fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
     check_time_step(dt, float(fast.max()))
 
+    flux, residual = None, None
+    if config.forces == "energy":  # the particles carry φ = B_z/ρ; relax to −∂E/∂x = 0
+        phi_rows = bz.mean(axis=0) / rho.mean(axis=0)
+        flux = jnp.asarray(np.interp(x0[:, 1], np.arange(ny + 1.0), phi_rows), dt_)
+        x = energy_start.relax(config, params, x, flux, float(fast.max()))
+        residual = energy_start.residual(config, params, x, flux)
+        st = stencil(grid, x, config.shape)
+        rho = np.asarray(deposit(grid, st), np.float64)
+        p = (rho_mean / gamma) * (rho / rho_mean) ** gamma
+        bz = np.asarray(deposit(grid, st, flux), np.float64)
+        P = (p + bz**2 / (8.0 * math.pi)).mean(axis=0)
+
     xn, yn = np.meshgrid(np.arange(nx), np.arange(ny + 1), indexing="ij")
     vx, vy = perturbation(xn, yn, mode=mode, amplitude=amplitude, y_int=y_int, y_size=y_size,
                           lx=grid.lx, ly=grid.ly)
@@ -201,8 +218,7 @@ def rayleigh_taylor(
     v_grid = jnp.asarray(np.stack([vx, vy]), dt_)
     v = gather(st, v_grid, (1.0, -1.0))
     x, v = reflect_and_wrap(grid, x, v)
-    state = PICState(x=x, v=v, b=jnp.asarray(bz[None], dt_), t=jnp.zeros((), dt_),
-                     step=jnp.zeros((), jnp.int32))
+    state = make_state(config, x, v, bz[None], dt_, flux)
 
     k = 2.0 * math.pi * mode / grid.lx
     modes = theory.diffuse_compressible(k, g, theory.TanhProfile(rho1, rho2, y_int, y_size), grid.ly,
@@ -216,8 +232,14 @@ def rayleigh_taylor(
         "bz": bz.mean(axis=0),
         "total_pressure": P,
     }
+    if residual is not None:  # |a_p|/g left at t = 0 by the energy scheme's relaxed start
+        equilibrium["residual_acceleration"] = residual["row_rms"]
     settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt,
                     gamma=gamma, nu=nu, mode=mode, amplitude=amplitude, pm_top=pm_top,
-                    shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0))
+                    shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0),
+                    forces=forces)
+    if residual is not None:
+        settings.update(residual_acceleration_max=residual["max"],
+                        residual_acceleration_rms=residual["rms"])
     return Scene("rayleigh-taylor", config, params, state, settings, linear, equilibrium, mode)
 
