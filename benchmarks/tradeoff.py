@@ -45,11 +45,11 @@ def _steps(dt: float, t_end: float):
     return save_every, n_blocks * save_every
 
 
-def _scene(shape, dt, scale):
+def _scene(shape, dt, scale, forces="brunel"):
     from jaxpic.scenes import rayleigh_taylor
 
     return rayleigh_taylor(rho1=3.0 * scale, rho2=12.3 * scale, pm_top=24.0 * scale, dt=dt,
-                           shape=shape)
+                           shape=shape, forces=forces)
 
 
 def step_cost(scene, n_steps: int, repeats: int) -> float:
@@ -69,14 +69,14 @@ def step_cost(scene, n_steps: int, repeats: int) -> float:
     return best / n_steps
 
 
-def run_one(shape, dt, scale, plan, step_costs: dict) -> dict:
+def run_one(shape, dt, scale, plan, step_costs: dict, forces="brunel") -> dict:
     from jaxpic.diagnostics import measure_growth
     from jaxpic.simulate import NonFiniteError, simulate
 
-    scene = _scene(shape, dt, scale)
+    scene = _scene(shape, dt, scale, forces)
     save_every, n_steps = _steps(dt, plan["t_end"])
     theory = float(scene.theory["growth_rate"])
-    row = dict(shape=shape, dt=dt, scale=scale, n_particles=int(scene.settings["n_particles"]),
+    row = dict(forces=forces, shape=shape, dt=dt, scale=scale, n_particles=int(scene.settings["n_particles"]),
                ppc=(3.0 * scale, 12.3 * scale), save_dt=save_every * dt, n_steps=n_steps,
                theory=theory, theory_is_classical=np.isclose(
                    theory, scene.theory.get("growth_rate_classical", np.nan), rtol=1e-12),
@@ -103,9 +103,9 @@ def run_one(shape, dt, scale, plan, step_costs: dict) -> dict:
                        error_ke=fit["growth_rate_kinetic"] / theory - 1.0)
     # The compiled step is the same for every dt (dt is a traced parameter), so its cost is
     # measured once per (shape, particles); that also keeps load noise from ranking the dts.
-    if (shape, scale) not in step_costs:
-        step_costs[shape, scale] = step_cost(scene, plan["cost_steps"], plan["repeats"])
-    row["step_s"] = step_costs[shape, scale]
+    if (forces, shape, scale) not in step_costs:
+        step_costs[forces, shape, scale] = step_cost(scene, plan["cost_steps"], plan["repeats"])
+    row["step_s"] = step_costs[forces, shape, scale]
     row["cost"] = row["step_s"] / dt  # s per simulated time unit
     return row
 
@@ -120,18 +120,19 @@ def pareto(rows):
 
 
 def label(r) -> str:
-    return f"{r['shape']} dt={r['dt']:g} {r['scale']}x"
+    forces = "" if r.get("forces", "brunel") == "brunel" else f"{r['forces']} "
+    return f"{forces}{r['shape']} dt={r['dt']:g} {r['scale']}x"
 
 
 def table(rows, markdown: bool):
-    header = ["front", "shape", "dt", "particles", "status", "growth (mode)", "error",
+    header = ["front", "forces", "shape", "dt", "particles", "status", "growth (mode)", "error",
               "growth (sqrt KE)", "error KE", "fit window", "cost ms / time unit",
               "simulate wall s"]
     body = []
     for r in rows:
         fitted = r["status"] == "ok"
         body.append([
-            "*" if r["front"] else "", r["shape"], f"{r['dt']:g}",
+            "*" if r["front"] else "", r.get("forces", "brunel"), r["shape"], f"{r['dt']:g}",
             f"{r['n_particles']:,} ({r['scale']}x)", r["status"],
             f"{r['growth']:.4f}" if fitted else "-", f"{100 * r['error']:+.1f}%" if fitted else "-",
             f"{r['growth_ke']:.4f}" if fitted else "-",
@@ -236,30 +237,35 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="tiny smoke run (well under 30 s)")
     parser.add_argument("--out-dir", type=Path, default=None, help="where the .md and .png go")
+    parser.add_argument("--forces", nargs="+", default=["brunel"], choices=["brunel", "energy"],
+                        help="schemes to run (energy: cic and tsc at the paper's particles only; "
+                             "output tradeoff_energy.* unless brunel is among them)")
     parser.add_argument("--replot", action="store_true",
                         help="redraw tradeoff.png from the tradeoff.json of an earlier run")
     args = parser.parse_args(argv)
     plan = QUICK if args.quick else FULL
+    stem = "tradeoff" if "brunel" in args.forces else "tradeoff_" + "_".join(args.forces)
     out_dir = args.out_dir or HERE / "results" / ("quick" if args.quick else "")
     out_dir.mkdir(parents=True, exist_ok=True)
     if args.replot:
-        rows = json.loads((out_dir / "tradeoff.json").read_text())
-        plot(rows, out_dir / "tradeoff.png", describe_theory(rows))
-        print(f"redrew {out_dir / 'tradeoff.png'}")
+        rows = json.loads((out_dir / f"{stem}.json").read_text())
+        plot(rows, out_dir / f"{stem}.png", describe_theory(rows))
+        print(f"redrew {out_dir / (stem + '.png')}")
         return
 
     t0, load0 = time.perf_counter(), os.getloadavg()[0]
     rows, step_costs = [], {}
-    for scale in plan["scales"]:
-        for shape in plan["shapes"]:
-            for dt in plan["dts"]:
-                print(f"  {shape} dt={dt:g} {scale}x ...", end=" ", flush=True)
-                t1 = time.perf_counter()
-                rows.append(run_one(shape, dt, scale, plan, step_costs))
-                r = rows[-1]
-                print(f"{r['status']}"
-                      + (f", growth {r['growth']:.4f}" if r["status"] == "ok" else "")
-                      + f" ({time.perf_counter() - t1:.0f} s)", flush=True)
+    settings = [(f, scale, shape, dt) for f in args.forces for scale in plan["scales"]
+                for shape in plan["shapes"] for dt in plan["dts"]
+                if f == "brunel" or (shape != "ngp" and scale == 1)]  # energy: no NGP gradient
+    for forces, scale, shape, dt in settings:
+        print(f"  {forces} {shape} dt={dt:g} {scale}x ...", end=" ", flush=True)
+        t1 = time.perf_counter()
+        rows.append(run_one(shape, dt, scale, plan, step_costs, forces))
+        r = rows[-1]
+        print(f"{r['status']}"
+              + (f", growth {r['growth']:.4f}" if r["status"] == "ok" else "")
+              + f" ({time.perf_counter() - t1:.0f} s)", flush=True)
     pareto(rows)
     wall = time.perf_counter() - t0
 
@@ -276,7 +282,7 @@ def main(argv=None):
         f"cost = compiled step time / dt: the step time is the best of {plan['repeats']} warm "
         f"runs of a jitted {plan['cost_steps']}-step trajectory, measured once per shape and "
         "particle count (the step does not depend on dt; compile excluded). Step ms: "
-        + ", ".join(f"{k[0]} {k[1]}x {1e3 * v:.2f}" for k, v in step_costs.items())
+        + ", ".join(f"{k[0]} {k[1]} {k[2]}x {1e3 * v:.2f}" for k, v in step_costs.items())
         + ". simulate wall = the whole "
         f"simulate() call (compile, diagnostics, NaN guard). Total benchmark {wall:.0f} s; "
         f"load average {load0:.1f} at start, {os.getloadavg()[0]:.1f} at end (shared cores).",
@@ -300,15 +306,16 @@ def main(argv=None):
     print("\n".join("  " + s for s in recs))
 
     md = (["# Speed/accuracy trade: Rayleigh-Taylor m = 1", "",
-           "Generated by `python benchmarks/tradeoff.py" + (" --quick" if args.quick else "") + "`.",
-           "", "![error against cost](tradeoff.png)", ""]
+           "Generated by `python benchmarks/tradeoff.py" + (" --quick" if args.quick else "")
+           + ("" if args.forces == ["brunel"] else " --forces " + " ".join(args.forces)) + "`.",
+           "", f"![error against cost]({stem}.png)", ""]
           + table(rows, markdown=True) + ["", "## Notes", ""] + [f"- {n}" for n in notes]
           + ["", "## Recommendation", ""] + [f"- {s}" for s in recs] + [""])
-    (out_dir / "tradeoff.md").write_text("\n".join(md))
-    plot(rows, out_dir / "tradeoff.png", theory_note)
+    (out_dir / f"{stem}.md").write_text("\n".join(md))
+    plot(rows, out_dir / f"{stem}.png", theory_note)
     raw = [{k: (v.item() if isinstance(v, np.generic) else v) for k, v in r.items()} for r in rows]
-    (out_dir / "tradeoff.json").write_text(json.dumps(raw, indent=1, allow_nan=True))
-    print(f"\nwrote {out_dir / 'tradeoff.md'}, tradeoff.png and tradeoff.json")
+    (out_dir / f"{stem}.json").write_text(json.dumps(raw, indent=1, allow_nan=True))
+    print(f"\nwrote {out_dir / (stem + '.md')}, {stem}.png and {stem}.json")
 
 
 if __name__ == "__main__":

@@ -157,3 +157,18 @@ def test_only_the_energy_terms_are_compiled():
         return str(jaxpr).count("scatter-add") + str(jaxpr).count("scatter_add")
 
     assert n_scatters(hydro) == 1 and n_scatters(mhd) == 3
+
+
+def test_cli_runs_the_energy_scheme_and_refuses_in_plane_b(tmp_path, capsys):
+    from jaxpic import cli, io
+
+    out = tmp_path / "gas.h5"
+    assert cli.main(["run", "uniform-gas", "--set", "forces=energy", "--set", "nu=0.1",
+                     "--set", "load=random", "--set", "dtype=float64", "--steps", "40",
+                     "--out", str(out), "--no-progress"]) == 0
+    run = io.read_run(out)
+    assert run["attrs"]["config"]["forces"] == "energy"
+    d = run["diagnostics"]
+    assert d["relaxation_dissipation"][-1] > 0 and d["relaxation_dissipation"][0] == 0
+    assert cli.main(["run", "alfven-wave", "--set", "forces=energy", "--no-progress"]) == 2
+    assert "in-plane B needs the paper's induction step" in capsys.readouterr().err
