@@ -7,8 +7,8 @@ the Δt² law), and a randomly loaded uniform gas (32 × 32, 9 per cell, float64
 scheme's books are its own diagnostics: the paper's with the half-step kinetic energy it has
 always reported, the energy scheme's with the synchronous v^n (``jaxpic.schemes.energy.books``).
 Reported: |ΔE|/ΔKE at t = 20 and 40 (the issue's "130 %" is the paper's at t = 40), and the cost
-per particle-step of each compiled step on the RT scene in float32 (best of 5 warm runs of a
-40-step trajectory).
+per particle-step of each compiled step on the RT scene in float32 (best of 3 interleaved rounds
+of 3 warm runs of a 40-step trajectory each).
 
 Run: ``python benchmarks/energy.py`` (≈5 minutes on 2 shared CPU cores). Writes
 ``benchmarks/results/energy.md``, ``energy.png`` and ``energy.json``.
@@ -45,21 +45,28 @@ def series(scene, t_end, save_dt=0.5):
             for k, v in d.items() if k in ("t", "kinetic_energy", "total_energy", "mode_amplitude")}
 
 
-def step_cost(forces, shape, repeats=5, n_steps=40):
+def step_costs(cases, rounds=3, repeats=3, n_steps=40):
+    """ns per particle-step of each compiled step on the RT scene (float32), measured in
+    interleaved rounds (best of all) so that the shared cores' load hits every scheme alike."""
     import jax
 
     import jaxpic
     from jaxpic.scenes import rayleigh_taylor
 
-    scene = rayleigh_taylor(forces=forces, shape=shape)
-    run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), n_steps))
-    jax.block_until_ready(run(scene.state, scene.params))
-    best = float("inf")
-    for _ in range(repeats):
-        t0 = time.perf_counter()
+    runs = {}
+    for key in cases:
+        scene = rayleigh_taylor(forces=key[0], shape=key[1])
+        run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), n_steps))
         jax.block_until_ready(run(scene.state, scene.params))
-        best = min(best, time.perf_counter() - t0)
-    return best / n_steps / scene.state.x.shape[0] * 1e9
+        runs[key] = (run, scene)
+    best = dict.fromkeys(cases, float("inf"))
+    for _ in range(rounds):
+        for key, (run, scene) in runs.items():
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                jax.block_until_ready(run(scene.state, scene.params))
+                best[key] = min(best[key], time.perf_counter() - t0)
+    return {k: v / n_steps / runs[k][1].state.x.shape[0] * 1e9 for k, v in best.items()}
 
 
 def ratio_at(d, t):
@@ -75,11 +82,10 @@ def main():
     from jaxpic.scenes import rayleigh_taylor, uniform_gas
 
     t_start, load0 = time.perf_counter(), os.getloadavg()[0]
-    costs = {}
-    for forces, shape, _ in CASES:  # float32 first: x64 is switched on by the float64 scenes
-        if (forces, shape) not in costs:
-            costs[forces, shape] = step_cost(forces, shape)
-            print(f"cost {forces} {shape}: {costs[forces, shape]:.0f} ns/particle/step", flush=True)
+    # float32 first: x64 is switched on by the float64 scenes
+    costs = step_costs(list(dict.fromkeys((f, s) for f, s, _ in CASES)))
+    for (forces, shape), c in costs.items():
+        print(f"cost {forces} {shape}: {c:.0f} ns/particle/step", flush=True)
     jax.config.update("jax_enable_x64", True)
     rows = []
     for forces, shape, dt in CASES:

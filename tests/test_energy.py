@@ -86,12 +86,14 @@ def test_noisy_gas_energy_error_is_small_and_falls_as_dt_squared(noisy_gas):
 
 def test_energy_scheme_x_momentum_drift_is_small_but_not_round_off(noisy_gas):
     # E is invariant under whole-cell shifts only, so Σ a_x = −Σ_v w h_v ∂_x ρ(x_v) is the
-    # grid's aliasing, not zero (module docstring). Bound it against the x-momentum scale.
+    # grid's aliasing, not zero (module docstring). Bound it against the momentum scale N v_rms.
+    # Measured: 1.5 % (TSC), about √N v_rms / 1.4, the size of a random sum of the thermal
+    # momenta: at the grid scale there is no momentum law at all.
     d = noisy_gas["energy", 0.1]
     px = d["momentum_x"]
-    scale = np.sqrt(2 * d["kinetic_energy"].max() * 16 * 16 * 9)  # ≈ Σ |v_x| of the noise
+    scale = np.sqrt(2 * d["kinetic_energy"].max() * 16 * 16 * 9)  # N v_rms of the noise
     drift = np.max(np.abs(px - px[0])) / scale
-    assert drift < 0.05
+    assert 1e-4 < drift < 0.05
     d = noisy_gas["brunel", 0.1]
     assert np.max(np.abs(d["momentum_x"] - d["momentum_x"][0])) < 1e-10 * scale  # the paper's: exact
 
