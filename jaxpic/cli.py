@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import inspect
+import json
 import math
 import os
 import sys
@@ -17,18 +18,14 @@ DEFAULT_T_END = {"rayleigh-taylor": 100.0, "uniform-gas": 20.0, "sound-wave": 70
                  "magnetosonic-wave": 50.0, "alfven-wave": 35.0}
 
 
-def scene_parameters(fn) -> dict:
-    """Keyword name → default of a scene function."""
-    return {n: p.default for n, p in inspect.signature(fn).parameters.items()
-            if p.kind is inspect.Parameter.KEYWORD_ONLY}
-
-
 def _annotation(fn, name) -> str:
     return str(inspect.signature(fn).parameters[name].annotation)
 
 
 def parse_sets(scene_name: str, fn, items) -> dict:
     """``["mode=2", "g=0.1"]`` → ``{"mode": 2, "g": 0.1}``, typed by the scene's defaults."""
+    from .scenes import scene_parameters
+
     allowed = scene_parameters(fn)
     out = {}
     for item in items or []:
@@ -56,6 +53,51 @@ def parse_sets(scene_name: str, fn, items) -> dict:
     return out
 
 
+def check_writable(path: str, what: str = "--out") -> str:
+    """Refuse, before anything runs, an output path that cannot be written: its directory is
+    made if missing and a scratch file is created and removed there (as the final write will)."""
+    import tempfile
+
+    if os.path.isdir(path):
+        raise ValueError(f"{what} {path!r} is a directory; give a file name.")
+    directory = os.path.dirname(os.path.abspath(path))
+    try:
+        os.makedirs(directory, exist_ok=True)
+        with tempfile.TemporaryFile(dir=directory):
+            pass
+    except OSError as err:
+        raise ValueError(f"{what} {path!r} cannot be written: {err.strerror} ({directory}).") from None
+    if os.path.exists(path) and not os.access(path, os.W_OK):
+        raise ValueError(f"{what} {path!r} exists and is not writable.")
+    return path
+
+
+def _steps(args, dt: float, default_t_end: float) -> int | None:
+    if args.steps is not None and args.t_end is not None:
+        raise ValueError("give --t-end or --steps, not both.")
+    if args.steps is not None:
+        if args.steps <= 0:
+            raise ValueError(f"--steps must be > 0; got {args.steps!r}.")
+        return args.steps
+    t_end = default_t_end if args.t_end is None else args.t_end
+    if t_end is None:
+        return None
+    if not t_end > 0:
+        raise ValueError(f"--t-end must be > 0; got {t_end!r}.")
+    return max(1, round(t_end / dt))
+
+
+def _help_set(fn) -> int:
+    from .scenes import describe_parameters, scene_parameters
+
+    doc = describe_parameters(fn)
+    params = scene_parameters(fn)
+    width = max(len(f"{n} = {d!r}") for n, d in params.items())
+    for name, default in params.items():
+        print(f"  {f'{name} = {default!r}':<{width}}  {doc.get(name, '')}")
+    return 0
+
+
 def _run(args) -> int:
     from .scenes import SCENES
 
@@ -64,54 +106,84 @@ def _run(args) -> int:
         return 2
     fn = SCENES[args.scene]
     if args.help_set:
-        for name, default in scene_parameters(fn).items():
-            print(f"  {name} = {default!r}")
-        return 0
+        return _help_set(fn)
+    start, restarts = None, []
     try:
-        kwargs = parse_sets(args.scene, fn, args.set)
-        if args.steps is not None and args.t_end is not None:
-            raise ValueError("give --t-end or --steps, not both.")
-        scene = fn(**kwargs)
-        dt = float(scene.params.dt)
-        if args.steps is not None:
-            n_steps = args.steps
+        if args.restart is not None:
+            from .restart import resume
+
+            if args.set:
+                raise ValueError("--restart continues a run with the physics of its file; "
+                                 "--set cannot change it.")
+            scene, start, info = resume(args.restart)
+            if scene.name != args.scene:
+                raise ValueError(f"--restart {args.restart!r} is a {scene.name} run, not {args.scene}.")
+            for name, given, stored in (("--save-every", args.save_every, info["save_every"]),
+                                        ("--snapshot-every", args.snapshot_every, info["snapshot_every"])):
+                if given is not None and given != stored:
+                    raise ValueError(f"{name} must stay {stored} on a restart (the file's cadence); "
+                                     f"got {given}.")
+            save_every, snapshot_every = info["save_every"], info["snapshot_every"]
+            total = _steps(args, float(scene.params.dt), None) or info["n_steps"]
+            if total <= info["step"]:
+                raise ValueError(f"the run in {args.restart!r} is at step {info['step']} already; "
+                                 f"ask for more with --steps or --t-end (total from t = 0).")
+            restarts = info["restarts"] + [{"file": os.path.abspath(args.restart), "step": info["step"]}]
+            out = args.out or args.restart
         else:
-            t_end = DEFAULT_T_END.get(args.scene, 50.0) if args.t_end is None else args.t_end
-            if not t_end > 0:
-                raise ValueError(f"--t-end must be > 0; got {t_end!r}.")
-            n_steps = max(1, round(t_end / dt))
-        if n_steps <= 0:
-            raise ValueError(f"--steps must be > 0; got {n_steps!r}.")
-        save_every = args.save_every
-        n_steps = save_every * math.ceil(n_steps / save_every)
-        snapshot_every = args.snapshot_every or 100 * max(1, math.ceil(n_steps / 500))
-        if snapshot_every % save_every:
-            raise ValueError(f"--snapshot-every ({snapshot_every}) must be a multiple of "
-                             f"--save-every ({save_every}).")
+            scene = fn(**parse_sets(args.scene, fn, args.set))
+            total = _steps(args, float(scene.params.dt), DEFAULT_T_END.get(args.scene, 50.0))
+            save_every = args.save_every or 10
+            if save_every <= 0:
+                raise ValueError(f"--save-every must be a positive integer; got {save_every!r}.")
+            snapshot_every = args.snapshot_every or save_every * max(1, math.ceil(total / save_every / 5))
+            if snapshot_every <= 0 or snapshot_every % save_every:
+                raise ValueError(f"--snapshot-every ({snapshot_every}) must be a positive multiple "
+                                 f"of --save-every ({save_every}).")
+            out = args.out or os.path.join("runs", f"{scene.name}.h5")
+        figure = args.figure or os.path.splitext(out)[0] + ".png"
+        check_writable(out)
+        check_writable(figure, "--figure")
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
-    return run_scene(scene, n_steps, save_every, snapshot_every, args.out, args.figure,
-                     progress=not args.no_progress)
+    return run_scene(scene, total, save_every, snapshot_every, out, figure,
+                     progress=not args.no_progress, start=start, restarts=restarts,
+                     checkpoint_every_s=args.checkpoint_every)
 
 
-def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=True) -> int:
-    """Run, measure, write the HDF5 file and the figure, print a summary."""
+def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=True, start=None,
+              restarts=(), checkpoint_every_s: float = 60.0) -> int:
+    """Run to step ``n_steps`` (from ``start`` if given), measure, write the HDF5 file and the
+    figure, print a summary. While it runs, the file is rewritten (whole) at a snapshot once
+    ``checkpoint_every_s`` seconds have passed since the last write, with ``complete = False``,
+    so a stopped run can be continued with ``--restart``."""
     from . import io
     from .diagnostics import measure_growth
     from .plot import plot_run
     from .simulate import simulate
 
-    out = out or os.path.join("runs", f"{scene.name}.h5")
-    figure = figure or os.path.splitext(out)[0] + ".png"
+    step0 = 0 if start is None else int(start.state.step)
     n = scene.settings.get("n_particles")
     print(f"{scene.name}: {n} particles on {scene.config.grid.nx}x{scene.config.grid.ny}, "
-          f"{n_steps} steps of dt = {float(scene.params.dt):g}")
+          f"{n_steps - step0} steps of dt = {float(scene.params.dt):g}"
+          + (f", continuing from step {step0} of {restarts[-1]['file']}" if restarts else ""))
+    attrs = {"n_steps": n_steps, "save_every": save_every, "snapshot_every": snapshot_every,
+             "restarts": json.dumps(list(restarts))}
+    if restarts:
+        attrs.update(restarted_from=restarts[-1]["file"], restart_step=restarts[-1]["step"])
+    last_write = [time.perf_counter()]
+
+    def checkpoint(partial):
+        if time.perf_counter() - last_write[0] >= checkpoint_every_s:
+            io.write_run(out, scene, partial, {**attrs, "complete": False})
+            last_write[0] = time.perf_counter()
+
     t0 = time.perf_counter()
-    result = simulate(scene, n_steps, save_every=save_every, snapshot_every=snapshot_every,
-                      progress=progress)
+    result = simulate(scene, n_steps - step0, save_every=save_every, snapshot_every=snapshot_every,
+                      progress=progress, start=start, on_snapshot=checkpoint)
     wall = time.perf_counter() - t0
-    attrs = {"wall_time_s": wall, "n_steps": n_steps}
+    attrs.update(wall_time_s=wall, complete=True)
     d = result.diagnostics
     if scene.mode is not None and "growth_rate" in scene.theory:
         attrs["growth_rate_theory"] = scene.theory["growth_rate"]
@@ -126,7 +198,8 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
                          growth_fit_residual=fit["residual"])
     path = io.write_run(out, scene, result, attrs)
     plot_run(io.read_run(path), figure)
-    print(f"  wall time {wall:.1f} s ({wall / n_steps * 1e3:.2f} ms/step); wrote {path} and {figure}")
+    print(f"  wall time {wall:.1f} s ({wall / max(1, n_steps - step0) * 1e3:.2f} ms/step); "
+          f"wrote {path} and {figure}")
     if "growth_rate" in attrs:
         th = attrs["growth_rate_theory"]
         print(f"  growth rate, mode amplitude : {attrs['growth_rate']:.4f} ± "
@@ -166,18 +239,24 @@ def main(argv=None) -> int:
     r.add_argument("--t-end", type=float, help="simulated time (default per scene; RT: 100)")
     r.add_argument("--steps", type=int, help="number of steps instead of --t-end")
     r.add_argument("--set", action="append", metavar="NAME=VALUE", help="scene/physics parameter")
-    r.add_argument("--save-every", type=int, default=10, help="steps between diagnostics")
-    r.add_argument("--snapshot-every", type=int, help="steps between snapshots")
+    r.add_argument("--save-every", type=int, help="steps between diagnostics (default 10); "
+                   "--steps need not be a multiple: the last interval is the remainder")
+    r.add_argument("--snapshot-every", type=int,
+                   help="steps between snapshots (default: about 5 per run)")
+    r.add_argument("--restart", metavar="FILE.h5",
+                   help="continue the run in FILE from its last snapshot, to --steps/--t-end "
+                        "(total from t = 0; default: the run's own end); writes to FILE unless --out")
+    r.add_argument("--checkpoint-every", type=float, default=60.0, metavar="SECONDS",
+                   help="while running, rewrite the file at a snapshot this often (default 60 s)")
     r.add_argument("--no-progress", action="store_true", help="hide the progress bar")
-    r.add_argument("--help-set", action="store_true", help="list the scene's parameters")
+    r.add_argument("--help-set", action="store_true",
+                   help="list the scene's parameters with defaults, meanings and units")
     p = sub.add_parser("plot", help="draw the figure of a run file")
     p.add_argument("file")
     p.add_argument("--out")
     th = sub.add_parser("theory", help="print the linear-theory table of the paper's case")
     th.add_argument("--pm-top", type=float, help="magnetic pressure at the top wall (default 24)")
     args = parser.parse_args(argv)
-    if args.command == "run" and args.save_every <= 0:
-        parser.error("--save-every must be a positive integer")
     return {"run": _run, "plot": _plot, "theory": _theory}[args.command](args)
 
 

@@ -7,6 +7,8 @@ Layout::
     /diagnostics/<name>          [n_saved] series (t, kinetic_energy, …, mode_amplitude)
     /equilibrium/{y, density, pressure, bz, total_pressure}   gridded row profiles at t = 0
     /snapshots/<step>/{positions, velocities, density, b}     attrs: step, t
+    /snapshots/<step>/state/<leaf>   every leaf of the state (x, v, b, t, step, …) for restarts;
+                                     positions, velocities and b are hard links to state/x, v, b
 
 A write is whole or absent: the file is written beside the target and renamed into place.
 """
@@ -63,11 +65,7 @@ def write_run(path, scene, result, attrs: dict | None = None) -> str:
                     e.create_dataset(key, data=np.asarray(value))
             s = f.create_group("snapshots")
             for snap in result.snapshots:
-                g = s.create_group(f"{snap['step']:08d}")
-                g.attrs["step"], g.attrs["t"] = snap["step"], snap["t"]
-                for key in ("positions", "velocities", "density", "b"):
-                    if snap[key] is not None:
-                        g.create_dataset(key, data=snap[key], compression="gzip", compression_opts=4)
+                _write_snapshot(s.create_group(f"{snap['step']:08d}"), snap)
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; a run file is not
@@ -79,6 +77,38 @@ def write_run(path, scene, result, attrs: dict | None = None) -> str:
     return path
 
 
+# Snapshot names that are the state's own leaves: stored once, under state/, and linked.
+_LINKS = {"positions": "state/x", "velocities": "state/v", "b": "state/b"}
+
+
+def _write_snapshot(g, snap: dict):
+    g.attrs["step"], g.attrs["t"] = snap["step"], snap["t"]
+    for name, value in snap.get("state", {}).items():
+        g.create_dataset(f"state/{name}", data=value,
+                         **({"compression": "gzip", "compression_opts": 4} if np.ndim(value) else {}))
+    for key, value in snap.items():
+        if key in ("step", "t", "state") or value is None:
+            continue
+        if key in _LINKS and _LINKS[key] in g:
+            g[key] = g[_LINKS[key]]  # a hard link: one copy on disk
+        else:
+            g.create_dataset(key, data=value, compression="gzip", compression_opts=4)
+
+
+def _read_group(g) -> dict:
+    return {k: (_read_group(v) if isinstance(v, h5py.Group) else v[()]) for k, v in g.items()}
+
+
+def _flatten(tree: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in tree.items():
+        if isinstance(v, dict):
+            out.update(_flatten(v, f"{prefix}{k}/"))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
 def read_run(path) -> dict:
     """Read a run file back: ``{"attrs", "diagnostics", "equilibrium", "snapshots"}`` as NumPy."""
     with h5py.File(path, "r") as f:
@@ -88,7 +118,9 @@ def read_run(path) -> dict:
                "snapshots": []}
         for name in sorted(f["snapshots"]):
             g = f["snapshots"][name]
-            snap = {k: v[()] for k, v in g.items()}
+            snap = _read_group(g)
+            if "state" in snap:
+                snap["state"] = _flatten(snap["state"])
             snap.update(step=int(g.attrs["step"]), t=float(g.attrs["t"]))
             out["snapshots"].append(snap)
     for key in ("settings", "params", "config", "theory"):

@@ -120,7 +120,8 @@ class Result:
     Attributes:
         diagnostics: name → ``[n_saved]`` series (the initial state first).
         snapshots: list of dicts (``step``, ``t``, ``positions``, ``velocities``, ``density``,
-            ``b``) at the snapshot cadence.
+            ``b``, and ``state``: every leaf of the state by name, for restarts) at the snapshot
+            cadence.
         state: the final state (device arrays).
     """
 
@@ -130,24 +131,28 @@ class Result:
 
 
 def snapshot(config, state) -> dict:
-    """Host copy of one state: particles, gridded density and B."""
+    """Host copy of one state: every leaf (``state``), and particles, gridded density and B."""
+    from .restart import state_arrays
+
     grid = config.grid
     rho = deposit(grid, stencil(grid, state.x, config.shape))
+    leaves = state_arrays(state)
     return {
-        "step": int(state.step), "t": float(state.t),
-        "positions": np.asarray(state.x), "velocities": np.asarray(state.v),
-        "density": np.asarray(rho),
-        "b": None if state.b is None else np.asarray(state.b),
+        "step": int(state.step), "t": float(state.t), "state": leaves,
+        "positions": leaves["x"], "velocities": leaves["v"], "density": np.asarray(rho),
+        "b": leaves.get("b"),
     }
 
 
 def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int | None = None,
-             chunk: int = 500, progress: bool = True, params=None) -> Result:
+             chunk: int = 500, progress: bool = True, params=None, start: Result | None = None,
+             on_snapshot: Callable[[Result], None] | None = None) -> Result:
     """Run a scene for ``n_steps`` steps with diagnostics every ``save_every`` steps.
 
     Args:
         scene: a ``jaxpic.scenes.Scene``.
-        n_steps: steps to take (> 0).
+        n_steps: steps to take (> 0). When it is not a multiple of ``save_every`` the last
+            diagnostics interval is the remainder, so exactly ``n_steps`` are taken.
         save_every: steps between diagnostics.
         snapshot_every: steps between snapshots (a multiple of ``save_every``); ``None`` keeps
             only the first and last states.
@@ -155,6 +160,11 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
             bar and the NaN guard report once per chunk.
         progress: show a tqdm progress bar.
         params: override ``scene.params``.
+        start: continue a run: its ``state`` is the start, and its diagnostics and snapshots
+            come first in the result (``jaxpic.restart`` reads one back from a file). The
+            continuation is bit-for-bit the uninterrupted run when ``start`` ends on a snapshot
+            of the same ``save_every`` and ``snapshot_every``.
+        on_snapshot: called with the ``Result`` so far after each snapshot (a checkpoint hook).
 
     Raises:
         NonFiniteError: the state became non-finite; names the first bad step and the quantity.
@@ -164,8 +174,6 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
     for name, value in (("n_steps", n_steps), ("save_every", save_every), ("chunk", chunk)):
         if not (isinstance(value, int) and value > 0):
             raise ValueError(f"{name} must be a positive integer; got {value!r}.")
-    if n_steps % save_every:
-        raise ValueError(f"n_steps ({n_steps}) must be a multiple of save_every ({save_every}).")
     if snapshot_every is not None and (snapshot_every <= 0 or snapshot_every % save_every):
         raise ValueError(f"snapshot_every must be a positive multiple of save_every ({save_every}); "
                          f"got {snapshot_every!r}.")
@@ -175,18 +183,24 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
     if snapshot_every is not None:  # the largest chunk that lands on every snapshot
         chunk = max(c for c in range(save_every, max(chunk, save_every) + 1, save_every)
                     if snapshot_every % c == 0)
-    run_blocks = _compiled_blocks(config, mode, save_every)
-    diag = lambda s, p: diagnose(config, p, s, mode)  # noqa: E731
 
-    state = scene.state
-    series = {k: [np.asarray(v)[None]] for k, v in jax.device_get(diag(state, params)).items()}
-    snaps = [snapshot(config, state)]
+    if start is None:
+        state = scene.state
+        diag = jax.device_get(diagnose(config, params, state, mode))
+        series = {k: [np.asarray(v)[None]] for k, v in diag.items()}
+        snaps = [snapshot(config, state)]
+    else:
+        state = start.state
+        series = {k: [np.asarray(v)] for k, v in start.diagnostics.items()}
+        snaps = list(start.snapshots)
+    step0 = int(state.step)
     carry = (state, jnp.asarray(-1, jnp.int32), jnp.asarray(0, jnp.int32))
     done = 0
     with tqdm(total=n_steps, desc=scene.name, unit="step", disable=not progress) as bar:
         while done < n_steps:
             n = min(chunk, n_steps - done)
-            carry, out = run_blocks(carry, params, n // save_every)
+            every = save_every if n >= save_every else n  # the exact remainder, last
+            carry, out = _compiled_blocks(config, mode, every)(carry, params, n // every)
             bad_step, bad_what = int(carry[1]), int(carry[2])
             if bad_step >= 0:
                 what = ", ".join(q for i, q in enumerate(quantity_names(carry[0])) if bad_what & (1 << i))
@@ -197,10 +211,14 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
                 )
             for k, v in jax.device_get(out).items():
                 series[k].append(np.asarray(v))
-            done += n
-            bar.update(n)
-            if (snapshot_every is not None and done % snapshot_every == 0) or done == n_steps:
-                if not snaps or snaps[-1]["step"] != int(carry[0].step):
+            done += n // every * every
+            bar.update(n // every * every)
+            at_snapshot = snapshot_every is not None and (step0 + done) % snapshot_every == 0
+            if at_snapshot or done == n_steps:
+                if snaps[-1]["step"] != int(carry[0].step):
                     snaps.append(snapshot(config, carry[0]))
+                if on_snapshot is not None and done < n_steps:
+                    on_snapshot(Result({k: np.concatenate(v) for k, v in series.items()},
+                                       snaps, carry[0]))
     diagnostics = {k: np.concatenate(v) for k, v in series.items()}
     return Result(diagnostics=diagnostics, snapshots=snaps, state=carry[0])

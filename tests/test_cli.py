@@ -47,3 +47,79 @@ def test_run_writes_the_file_contract(tmp_path, capsys):
     assert [s["step"] for s in run["snapshots"]] == [0, 100, 200]
     assert run["snapshots"][-1]["positions"].shape == (int(a["settings"]["n_particles"]), 2)
     assert "growth rate" in capsys.readouterr().out
+
+
+SMALL = ["--set", "nx=16", "--set", "ny=16", "--set", "y_int=8", "--set", "y_size=2",
+         "--set", "rho1=2", "--set", "rho2=6", "--set", "pm_top=6", "--set", "dtype=float64",
+         "--no-progress"]
+
+
+def test_help_set_gives_meaning_and_unit_of_every_parameter(capsys):
+    from jaxpic.scenes import SCENES, describe_parameters, scene_parameters
+
+    for name, fn in SCENES.items():
+        undocumented = set(scene_parameters(fn)) - set(describe_parameters(fn))
+        assert not undocumented, (name, undocumented)
+    assert cli.main(["run", "rayleigh-taylor", "--help-set"]) == 0
+    out = capsys.readouterr().out
+    assert "g = 0.05" in out and "c_s²/Δ" in out and "dt = 0.05" in out and "Δ/c_s" in out
+
+
+@pytest.mark.parametrize("target", ["/proc/no/such/dir/rt.h5", "{tmp}"])
+def test_unwritable_out_is_refused_before_running(tmp_path, capsys, target):
+    out = target.format(tmp=tmp_path)  # a path under /proc cannot be made; a directory is no file
+    assert cli.main(["run", "rayleigh-taylor", "--out", out, "--steps", "10", *SMALL]) == 2
+    captured = capsys.readouterr()
+    assert "--out" in captured.err and "particles on" not in captured.out  # nothing ran
+
+
+def test_steps_not_a_multiple_of_save_every_are_honoured_exactly(tmp_path):
+    out = tmp_path / "one.h5"
+    assert cli.main(["run", "rayleigh-taylor", "--out", str(out), "--steps", "13", *SMALL]) == 0
+    run = io.read_run(out)
+    np.testing.assert_allclose(run["diagnostics"]["t"], [0.0, 0.5, 0.65], rtol=1e-12)
+    assert run["snapshots"][-1]["step"] == 13 and run["attrs"]["n_steps"] == 13
+
+
+def _same_run(a, b):
+    for key, value in a["diagnostics"].items():
+        assert np.array_equal(value, b["diagnostics"][key]), key
+    assert [s["step"] for s in a["snapshots"]] == [s["step"] for s in b["snapshots"]]
+    for key, value in a["snapshots"][-1]["state"].items():
+        assert np.array_equal(value, b["snapshots"][-1]["state"][key]), key
+
+
+def test_restart_continues_to_the_bit(tmp_path, monkeypatch):
+    whole, part = tmp_path / "whole.h5", tmp_path / "part.h5"
+    common = ["--snapshot-every", "50", *SMALL]
+    assert cli.main(["run", "rayleigh-taylor", "--out", str(whole), "--steps", "200", *common]) == 0
+    # (a) a run that ended at step 100, asked to go on to 200
+    assert cli.main(["run", "rayleigh-taylor", "--out", str(part), "--steps", "100", *common]) == 0
+    cont = tmp_path / "cont.h5"
+    assert cli.main(["run", "rayleigh-taylor", "--restart", str(part), "--steps", "200",
+                     "--out", str(cont), "--no-progress"]) == 0
+    a, b = io.read_run(whole), io.read_run(cont)
+    _same_run(a, b)
+    assert b["attrs"]["restart_step"] == 100 and b["attrs"]["complete"]
+    # (b) a run stopped after its second checkpoint: the partial file on disk continues to the bit
+    stopped = tmp_path / "stopped.h5"
+    real_write, writes = io.write_run, []
+
+    def write_then_stop(*args, **kw):
+        real_write(*args, **kw)
+        writes.append(args[0])
+        if len(writes) == 2:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(io, "write_run", write_then_stop)
+    with pytest.raises(KeyboardInterrupt):
+        cli.main(["run", "rayleigh-taylor", "--out", str(stopped), "--steps", "200",
+                  "--checkpoint-every", "0", *common])
+    monkeypatch.setattr(io, "write_run", real_write)
+    partial = io.read_run(stopped)
+    assert not partial["attrs"]["complete"] and partial["snapshots"][-1]["step"] == 100
+    assert cli.main(["run", "rayleigh-taylor", "--restart", str(stopped), "--no-progress"]) == 0
+    _same_run(a, io.read_run(stopped))
+    assert cli.main(["run", "rayleigh-taylor", "--restart", str(stopped), "--no-progress"]) == 2
+    assert cli.main(["run", "rayleigh-taylor", "--restart", str(stopped), "--steps", "300",
+                     "--set", "g=0.1", "--no-progress"]) == 2  # the physics is the file's

@@ -4,6 +4,9 @@
 parameter the command line reaches with ``--set NAME=VALUE``.
 """
 
+import inspect
+import re
+
 from ._scene import Scene as Scene
 from .rayleigh_taylor import rayleigh_taylor as rayleigh_taylor
 from .waves import alfven_wave as alfven_wave
@@ -18,3 +21,32 @@ SCENES = {
     "magnetosonic-wave": magnetosonic_wave,
     "alfven-wave": alfven_wave,
 }
+
+
+def scene_parameters(fn) -> dict:
+    """Keyword name → default of a scene function."""
+    return {n: p.default for n, p in inspect.signature(fn).parameters.items()
+            if p.kind is inspect.Parameter.KEYWORD_ONLY}
+
+
+def describe_parameters(fn) -> dict:
+    """Keyword name → its meaning and unit, read from the ``Args:`` section of the docstring.
+
+    An entry may name several keywords (``nx, ny: grid cells …``); continuation lines are
+    joined. Keywords the docstring does not describe are absent.
+    """
+    doc = inspect.getdoc(fn) or ""
+    m = re.search(r"^Args:\n(.*?)(?:\n\S|\Z)", doc, flags=re.S | re.M)
+    if not m:
+        return {}
+    out, names = {}, []
+    for line in m.group(1).splitlines():
+        entry = re.match(r"^ {4}([a-z_0-9, ]+):\s*(.*)$", line)
+        if entry:
+            names = [n.strip() for n in entry.group(1).split(",")]
+            for n in names:
+                out[n] = entry.group(2).strip()
+        elif line.strip() and names:
+            for n in names:
+                out[n] += " " + line.strip()
+    return out

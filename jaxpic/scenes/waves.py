@@ -55,7 +55,19 @@ def _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, field, v_a=0.0):
 def uniform_gas(*, nx: int = 16, ny: int = 16, ppc_side: int = 3, load: str = "lattice",
                 seed: int = 0, dt: float = 0.05, gamma: float = 5.0 / 3.0, nu: float = 0.0,
                 shape: str = "cic", dtype: str = "float32") -> Scene:
-    """A uniform gas at rest (``load="lattice"``: exactly quiet; ``"random"``: Poisson noise)."""
+    """A uniform gas at rest (``load="lattice"``: exactly quiet; ``"random"``: Poisson noise).
+
+    Args:
+        nx, ny: grid cells in x (periodic) and y (walls at 0 and ny).
+        ppc_side: particles per cell along each axis (ρ0 = ppc_side² particles per cell).
+        load: ``"lattice"`` (exactly quiet) or ``"random"`` (uniform random positions).
+        seed: random seed of the ``"random"`` load.
+        dt: time step, Δ/c_s.
+        gamma: adiabatic index of the gas.
+        nu: ν of eq. 6 (relaxation toward the fluid velocity per step), in [0, 1].
+        shape: particle shape, ``"ngp"``, ``"cic"`` or ``"tsc"``.
+        dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
+    """
     grid, config, params, dtype_, rho0 = _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, "")
     if load == "lattice":
         x = lattice(grid, ppc_side)
@@ -107,7 +119,19 @@ def _wave(name, *, nx, ny, ppc_side, mode, amplitude, dt, gamma, nu, shape, dtyp
 def sound_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int = 1,
                amplitude: float = 0.01, dt: float = 0.05, gamma: float = 5.0 / 3.0,
                nu: float = 0.0, shape: str = "cic", dtype: str = "float32") -> Scene:
-    """Standing sound wave v_x = A sin(kx): ω = c_s k."""
+    """Standing sound wave v_x = A sin(kx): ω = c_s k.
+
+    Args:
+        nx, ny: grid cells in x (periodic) and y (walls at 0 and ny).
+        ppc_side: particles per cell along each axis (ρ0 = ppc_side² particles per cell).
+        mode: seeded mode m, k = 2π m / nx.
+        amplitude: velocity amplitude of the seed, c_s.
+        dt: time step, Δ/c_s.
+        gamma: adiabatic index of the gas.
+        nu: ν of eq. 6 (relaxation toward the fluid velocity per step), in [0, 1].
+        shape: particle shape, ``"ngp"``, ``"cic"`` or ``"tsc"``.
+        dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
+    """
     return _wave("sound-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude,
                  dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype, field="", v_a=0.0)
 
@@ -116,7 +140,20 @@ def magnetosonic_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int
                       amplitude: float = 0.01, v_a: float = 1.0, dt: float = 0.05,
                       gamma: float = 5.0 / 3.0, nu: float = 0.0, shape: str = "cic",
                       dtype: str = "float32") -> Scene:
-    """Fast magnetosonic wave across a uniform B_z (Alfvén speed ``v_a``): ω = (c_s² + v_A²)^{1/2} k."""
+    """Fast magnetosonic wave across a uniform B_z (Alfvén speed ``v_a``): ω = (c_s² + v_A²)^{1/2} k.
+
+    Args:
+        nx, ny: grid cells in x (periodic) and y (walls at 0 and ny).
+        ppc_side: particles per cell along each axis (ρ0 = ppc_side² particles per cell).
+        mode: seeded mode m, k = 2π m / nx.
+        amplitude: velocity amplitude of the seed, c_s.
+        v_a: Alfvén speed of the uniform field, c_s.
+        dt: time step, Δ/c_s.
+        gamma: adiabatic index of the gas.
+        nu: ν of eq. 6 (relaxation toward the fluid velocity per step), in [0, 1].
+        shape: particle shape, ``"ngp"``, ``"cic"`` or ``"tsc"``.
+        dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
+    """
     check_positive(v_a=v_a)
     return _wave("magnetosonic-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode,
                  amplitude=amplitude, dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype,
@@ -127,7 +164,20 @@ def alfven_wave(*, nx: int = 32, ny: int = 64, ppc_side: int = 2, mode: int = 1,
                 amplitude: float = 0.01, v_a: float = 2.0, dt: float = 0.05,
                 gamma: float = 5.0 / 3.0, nu: float = 0.0, shape: str = "cic",
                 dtype: str = "float32") -> Scene:
-    """In-plane Alfvén wave along a uniform B_x (see the module docstring for the walls)."""
+    """In-plane Alfvén wave along a uniform B_x (see the module docstring for the walls).
+
+    Args:
+        nx, ny: grid cells in x (periodic) and y (walls at 0 and ny).
+        ppc_side: particles per cell along each axis (ρ0 = ppc_side² particles per cell).
+        mode: seeded mode m, k = 2π m / nx.
+        amplitude: velocity amplitude of the seed, c_s.
+        v_a: Alfvén speed of the uniform field, c_s.
+        dt: time step, Δ/c_s.
+        gamma: adiabatic index of the gas.
+        nu: ν of eq. 6 (relaxation toward the fluid velocity per step), in [0, 1].
+        shape: particle shape, ``"ngp"``, ``"cic"`` or ``"tsc"``.
+        dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
+    """
     check_positive(v_a=v_a)
     return _wave("alfven-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude,
                  dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype, field="xy", v_a=v_a)

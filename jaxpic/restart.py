@@ -1,0 +1,88 @@
+"""Restarts: every leaf of a state by name, and a run continued from the last snapshot of its file.
+
+A snapshot stores the state's leaves under ``/snapshots/<step>/state/<name>`` (``x``, ``v``,
+``b``, ``t``, ``step``, and whatever a scheme or force adds, e.g. a neighbour list's
+``nbrs/idx``). ``resume(path)`` rebuilds the scene from the file's settings (the scene is
+deterministic in them), puts the stored leaves into its state, and hands ``simulate`` the
+diagnostics and snapshots so far: the continued run is, to the bit, the uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import json
+
+import jax
+import numpy as np
+
+
+def _name(path) -> str:
+    return "/".join(str(getattr(k, "name", getattr(k, "key", getattr(k, "idx", k)))) for k in path)
+
+
+def state_arrays(state) -> dict:
+    """``{name: NumPy array}`` of every array leaf of ``state`` (names like ``x``, ``nbrs/idx``)."""
+    leaves, _ = jax.tree_util.tree_flatten_with_path(state)
+    return {_name(path): np.asarray(leaf) for path, leaf in leaves}
+
+
+def restore_state(template, arrays: dict):
+    """``template`` (a state of the same scene) with every leaf replaced by ``arrays[name]``.
+
+    Raises:
+        ValueError: a leaf is missing, or its shape or dtype differs from the template's.
+    """
+    leaves, treedef = jax.tree_util.tree_flatten_with_path(template)
+    out = []
+    for path, leaf in leaves:
+        name = _name(path)
+        if name not in arrays:
+            raise ValueError(f"the snapshot has no state leaf {name!r} (it has {sorted(arrays)}).")
+        value = np.asarray(arrays[name])
+        if value.shape != leaf.shape or value.dtype != leaf.dtype:
+            raise ValueError(f"state leaf {name!r}: the snapshot holds {value.dtype}{list(value.shape)}, "
+                             f"the rebuilt scene expects {leaf.dtype}{list(leaf.shape)}.")
+        out.append(jax.numpy.asarray(value))
+    return jax.tree_util.tree_unflatten(treedef, out)
+
+
+def resume(path):
+    """Read a run file for a restart.
+
+    Returns:
+        ``(scene, start, info)``: the rebuilt scene, a ``simulate.Result`` whose ``state`` is the
+        last snapshot's and whose diagnostics and snapshots are the file's, and ``info`` with the
+        file's ``n_steps`` (the planned end), ``save_every``, ``snapshot_every`` and ``step``
+        (where the run continues from).
+
+    Raises:
+        ValueError: the file has no restartable snapshot, or its scene cannot be rebuilt.
+    """
+    from . import io
+    from .scenes import SCENES, scene_parameters
+    from .simulate import Result
+
+    run = io.read_run(path)
+    attrs = run["attrs"]
+    name = attrs.get("scene")
+    if name not in SCENES:
+        raise ValueError(f"{path}: unknown scene {name!r}; cannot restart.")
+    full = [i for i, s in enumerate(run["snapshots"]) if "state" in s]
+    if not full:
+        raise ValueError(f"{path} has no snapshot with a full state (written by jaxpic < 0.2?); "
+                         "cannot restart.")
+    for key in ("n_steps", "save_every", "snapshot_every"):
+        if key not in attrs:
+            raise ValueError(f"{path} does not record {key!r}; cannot restart.")
+    fn = SCENES[name]
+    allowed = scene_parameters(fn)
+    scene = fn(**{k: v for k, v in attrs["settings"].items() if k in allowed})
+    last = run["snapshots"][full[-1]]
+    state = restore_state(scene.state, last["state"])
+    t = run["diagnostics"]["t"]
+    keep = int(np.searchsorted(t, float(state.t), side="right"))  # diagnostics up to the snapshot
+    diagnostics = {k: v[:keep] for k, v in run["diagnostics"].items()}
+    start = Result(diagnostics=diagnostics, snapshots=run["snapshots"][: full[-1] + 1], state=state)
+    info = {"n_steps": int(attrs["n_steps"]), "save_every": int(attrs["save_every"]),
+            "snapshot_every": int(attrs["snapshot_every"]), "step": last["step"],
+            "restarts": json.loads(attrs.get("restarts", "[]"))}
+    return scene, start, info
