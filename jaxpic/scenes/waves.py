@@ -50,7 +50,18 @@ def uniform_gas(*, nx: int = 16, ny: int = 16, ppc_side: int = 3, load: str = "l
                 shape: str = "cic", dtype: str = "float32", forces: str = "brunel") -> Scene:
     """A uniform gas at rest (``load="lattice"``: exactly quiet; ``"random"``: Poisson noise).
 
-    ``forces``: ``"brunel"`` (the paper's) or ``"energy"`` (``jaxpic.schemes.energy``).
+    Args:
+        nx, ny: grid cells in x (periodic) and y (walls at 0 and ny).
+        ppc_side: particles per cell along each axis (ρ0 = ppc_side² particles per cell).
+        load: ``"lattice"`` (exactly quiet) or ``"random"`` (uniform random positions).
+        seed: random seed of the ``"random"`` load.
+        dt: time step, Δ/c_s.
+        gamma: adiabatic index of the gas.
+        nu: ν of eq. 6 (relaxation toward the fluid velocity per step), in [0, 1].
+        shape: particle shape, ``"ngp"``, ``"cic"`` or ``"tsc"``.
+        dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
+        forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (every force −∂E/∂x_p,
+            ``jaxpic.schemes.energy``).
     """
     grid, config, params, dtype_, rho0 = _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, "",
                                                  forces)
@@ -107,7 +118,21 @@ def sound_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int = 1,
                amplitude: float = 0.01, dt: float = 0.05, gamma: float = 5.0 / 3.0,
                nu: float = 0.0, shape: str = "cic", dtype: str = "float32",
                forces: str = "brunel") -> Scene:
-    """Standing sound wave v_x = A sin(kx): ω = c_s k."""
+    """Standing sound wave v_x = A sin(kx): ω = c_s k.
+
+    Args:
+        nx, ny: grid cells in x (periodic) and y (walls at 0 and ny).
+        ppc_side: particles per cell along each axis (ρ0 = ppc_side² particles per cell).
+        mode: seeded mode m, k = 2π m / nx.
+        amplitude: velocity amplitude of the seed, c_s.
+        dt: time step, Δ/c_s.
+        gamma: adiabatic index of the gas.
+        nu: ν of eq. 6 (relaxation toward the fluid velocity per step), in [0, 1].
+        shape: particle shape, ``"ngp"``, ``"cic"`` or ``"tsc"``.
+        dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
+        forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (every force −∂E/∂x_p,
+            ``jaxpic.schemes.energy``).
+    """
     return _wave("sound-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude,
                  dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype, field="", v_a=0.0,
                  forces=forces)
@@ -119,7 +144,20 @@ def magnetosonic_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int
                       dtype: str = "float32", forces: str = "brunel") -> Scene:
     """Fast magnetosonic wave across a uniform B_z (Alfvén speed ``v_a``): ω = (c_s² + v_A²)^{1/2} k.
 
-    With ``forces="energy"`` each particle carries the flux B_z/ρ and B_z is deposited from it.
+    Args:
+        nx, ny: grid cells in x (periodic) and y (walls at 0 and ny).
+        ppc_side: particles per cell along each axis (ρ0 = ppc_side² particles per cell).
+        mode: seeded mode m, k = 2π m / nx.
+        amplitude: velocity amplitude of the seed, c_s.
+        v_a: Alfvén speed of the uniform field, c_s.
+        dt: time step, Δ/c_s.
+        gamma: adiabatic index of the gas.
+        nu: ν of eq. 6 (relaxation toward the fluid velocity per step), in [0, 1].
+        shape: particle shape, ``"ngp"``, ``"cic"`` or ``"tsc"``.
+        dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
+        forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (every force −∂E/∂x_p,
+            ``jaxpic.schemes.energy``: each particle carries the flux B_z/ρ and B_z is
+            deposited from it).
     """
     check_positive(v_a=v_a)
     return _wave("magnetosonic-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode,
@@ -133,8 +171,19 @@ def alfven_wave(*, nx: int = 32, ny: int = 64, ppc_side: int = 2, mode: int = 1,
                 dtype: str = "float32", forces: str = "brunel") -> Scene:
     """In-plane Alfvén wave along a uniform B_x (see the module docstring for the walls).
 
-    ``forces="energy"`` is refused: in-plane B is not frozen into the particles as a scalar
-    flux, it needs the paper's induction step (eqs. 5, 9).
+    Args:
+        nx, ny: grid cells in x (periodic) and y (walls at 0 and ny).
+        ppc_side: particles per cell along each axis (ρ0 = ppc_side² particles per cell).
+        mode: seeded mode m, k = 2π m / nx.
+        amplitude: velocity amplitude of the seed, c_s.
+        v_a: Alfvén speed of the uniform field, c_s.
+        dt: time step, Δ/c_s.
+        gamma: adiabatic index of the gas.
+        nu: ν of eq. 6 (relaxation toward the fluid velocity per step), in [0, 1].
+        shape: particle shape, ``"ngp"``, ``"cic"`` or ``"tsc"``.
+        dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
+        forces: only ``"brunel"``: ``"energy"`` is refused, in-plane B is not frozen into the
+            particles as a scalar flux and needs the paper's induction step (eqs. 5, 9).
     """
     check_positive(v_a=v_a)
     return _wave("alfven-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude,
