@@ -9,6 +9,8 @@ Tolerances, and why:
 * waves: 2 %, as for the paper's scheme (the measured errors are −0.1 % CIC, −0.5 % TSC).
 """
 
+import dataclasses
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -58,12 +60,11 @@ def test_forces_equal_a_finite_difference_gradient_of_the_energy():
     params = eqx_replace(scene.params, g=0.05)  # gravity joins E too
     a, _ = energy.acceleration(scene.config, params, x, flux)
 
-    def e(xx):
-        return float(sum(energy.energy_terms(scene.config, params, xx, flux).values()))
+    e = jax.jit(lambda xx: sum(energy.energy_terms(scene.config, params, xx, flux).values()))
 
     h = 1e-6
     for p, c in [(0, 0), (3, 1), (17, 0), (40, 1), (63, 1)]:
-        fd = (e(x.at[p, c].add(h)) - e(x.at[p, c].add(-h))) / (2 * h)
+        fd = (float(e(x.at[p, c].add(h))) - float(e(x.at[p, c].add(-h)))) / (2 * h)
         assert float(-a[p, c]) == pytest.approx(fd, rel=1e-6, abs=1e-6)
 
 
@@ -129,7 +130,9 @@ def test_rayleigh_taylor_books_balance_and_error_falls_as_dt_squared():
     # The small RT scene (16 x 16) under the energy scheme, its relaxed start, to t = 10.
     kw = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0,
               dtype="float64", shape="tsc", amplitude=0.02)
-    runs = {dt: books(rayleigh_taylor(forces="energy", dt=dt, **kw), 10.0) for dt in (0.1, 0.05)}
+    scene = rayleigh_taylor(forces="energy", dt=0.1, **kw)
+    half = dataclasses.replace(scene, params=eqx_replace(scene.params, dt=0.05))  # same start
+    runs = {0.1: books(scene, 10.0), 0.05: books(half, 10.0)}
     (de1, r1), (de2, r2) = energy_error(runs[0.1]), energy_error(runs[0.05])
     assert r1 < 2e-3 and r2 < 5e-4  # measured 0.08 % and 0.02 %
     assert 3.0 < de1 / de2 < 5.5
