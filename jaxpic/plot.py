@@ -27,13 +27,14 @@ def plot_run(run: dict, path, n_maps: int = 4) -> str:
     t = d["t"]
     ske = np.sqrt(d["kinetic_energy"])
     ax.semilogy(t, ske, "k-", label=r"$\sqrt{KE}$")
-    if "mode_amplitude" in d:
-        amp = d["mode_amplitude"] * ske[0] / max(d["mode_amplitude"][0], 1e-300)
+    has_mode = "mode_amplitude" in d and d["mode_amplitude"][0] > 0  # a wave seeds no v_y mode
+    if has_mode:
+        amp = d["mode_amplitude"] * ske[0] / d["mode_amplitude"][0]
         ax.semilogy(t, amp, "C0-", lw=1, label=r"mode amplitude (scaled to $\sqrt{KE_0}$)")
     if "growth_rate" in attrs and "t_window" in attrs:
         t0, t1 = attrs["t_window"]
         sel = (t >= t0) & (t <= t1)
-        if np.any(sel) and "mode_amplitude" in d:
+        if np.any(sel) and has_mode:
             ref = amp[sel][-1]
             for rate, style, label in (
                 (attrs["growth_rate"], "C3--", f"fit γ = {attrs['growth_rate']:.4f}"),
