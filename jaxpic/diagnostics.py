@@ -39,20 +39,23 @@ def mode_amplitude(state, mode: int, lx: float):
 def diagnose(config, params, state, mode: int | None = None) -> dict:
     """All scalar diagnostics of one state (pure; jit- and scan-friendly).
 
-    Returns a dict of scalars: ``t``, ``kinetic_energy``, ``thermal_energy`` (∫ p/(γ−1)),
+    Returns a dict of scalars: ``t``, ``kinetic_energy``, ``thermal_energy`` (∫ p/(γ−1); only
+    for a scheme with an equation of state, i.e. params with ``gamma``),
     ``magnetic_energy`` (∫ B²/8π), ``potential_energy`` (Σ g y_p), ``total_energy``,
     ``momentum_x``, ``momentum_y``, ``mass`` (Σ trapezoid-weighted deposited density),
     (``total_energy`` is the sum of every ``*_energy`` term, see ``total_energy``)
-    ``n_particles``, and ``mode_amplitude`` if ``mode`` is given.
+    ``n_particles``, ``mode_amplitude`` if ``mode`` is given, and for a projection scheme
+    (a state with ``residual``) ``solver_residual`` (max|∇·U| after the last projection) and
+    ``solver_iterations``.
     """
     grid = config.grid
     w = grid.trapezoid_weights(state.x.dtype)
     rho = deposit(grid, stencil(grid, state.x, config.shape))
-    p = adiabatic_pressure(rho, params.p0, params.rho0, params.gamma)
-    out = {
-        "t": state.t,
-        "kinetic_energy": kinetic_energy(state),
-        "thermal_energy": jnp.sum(w * p) / (params.gamma - 1.0),
+    out = {"t": state.t, "kinetic_energy": kinetic_energy(state)}
+    if hasattr(params, "gamma"):
+        p = adiabatic_pressure(rho, params.p0, params.rho0, params.gamma)
+        out["thermal_energy"] = jnp.sum(w * p) / (params.gamma - 1.0)
+    out |= {
         "magnetic_energy": jnp.sum(w * magnetic_pressure(state.b, config.field)) if config.field
         else jnp.zeros((), state.x.dtype),
         "potential_energy": params.g * jnp.sum(state.x[:, 1]),
@@ -60,6 +63,9 @@ def diagnose(config, params, state, mode: int | None = None) -> dict:
         "n_particles": jnp.asarray(state.x.shape[0], state.x.dtype),
     }
     out["total_energy"] = total_energy(out)
+    if hasattr(state, "residual"):
+        out["solver_residual"] = state.residual
+        out["solver_iterations"] = state.iterations.astype(state.x.dtype)
     px, py = momentum(state)
     out["momentum_x"], out["momentum_y"] = px, py
     if mode is not None:

@@ -6,7 +6,9 @@ Layout::
                  config (JSON), jaxpic_version
     /diagnostics/<name>          [n_saved] series (t, kinetic_energy, …, mode_amplitude)
     /equilibrium/{y, density, pressure, bz, total_pressure}   gridded row profiles at t = 0
-    /snapshots/<step>/{positions, velocities, density, b}     attrs: step, t
+    /snapshots/<step>/{positions, velocities, density, b, pressure}   attrs: step, t
+                 (b where the scene has a field; pressure, at the cell centres, where the
+                 scheme has one: the incompressible scheme)
 
 A write is whole or absent: the file is written beside the target and renamed into place.
 """
@@ -32,6 +34,20 @@ def params_dict(params) -> dict:
     return {f.name: float(getattr(params, f.name)) for f in dataclasses.fields(params)}
 
 
+def config_dict(config) -> dict:
+    """The static configuration as JSON-able values: grid size, shape, and every other field."""
+    import dataclasses
+
+    out = {"scheme": type(config).__name__}
+    for f in dataclasses.fields(config):
+        value = getattr(config, f.name)
+        if f.name == "grid":
+            out |= {"nx": value.nx, "ny": value.ny}
+        else:
+            out[f.name] = value.value if hasattr(value, "value") else value
+    return out
+
+
 def write_run(path, scene, result, attrs: dict | None = None) -> str:
     """Write ``scene`` and its ``simulate`` result to ``path`` atomically; returns the path."""
     from . import __version__
@@ -47,10 +63,7 @@ def write_run(path, scene, result, attrs: dict | None = None) -> str:
             f.attrs["jaxpic_version"] = __version__
             f.attrs["settings"] = json.dumps(scene.settings, sort_keys=True)
             f.attrs["params"] = _jsonable(params_dict(scene.params))
-            f.attrs["config"] = json.dumps({"nx": scene.config.grid.nx, "ny": scene.config.grid.ny,
-                                            "shape": scene.config.shape.value,
-                                            "field": scene.config.field,
-                                            "relax": scene.config.relax}, sort_keys=True)
+            f.attrs["config"] = json.dumps(config_dict(scene.config), sort_keys=True)
             f.attrs["theory"] = _jsonable(scene.theory)
             for key, value in (attrs or {}).items():
                 f.attrs[key] = value
@@ -65,8 +78,8 @@ def write_run(path, scene, result, attrs: dict | None = None) -> str:
             for snap in result.snapshots:
                 g = s.create_group(f"{snap['step']:08d}")
                 g.attrs["step"], g.attrs["t"] = snap["step"], snap["t"]
-                for key in ("positions", "velocities", "density", "b"):
-                    if snap[key] is not None:
+                for key in ("positions", "velocities", "density", "b", "pressure"):
+                    if snap.get(key) is not None:
                         g.create_dataset(key, data=snap[key], compression="gzip", compression_opts=4)
         umask = os.umask(0)
         os.umask(umask)

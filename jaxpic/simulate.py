@@ -57,7 +57,8 @@ def trajectory(step_fn: Callable, n_steps: int, *, save_every: int = 1,
     return run
 
 
-_QUANTITY_NAMES = {"x": "particle positions", "v": "particle velocities", "b": "magnetic field"}
+_QUANTITY_NAMES = {"x": "particle positions", "v": "particle velocities", "b": "magnetic field",
+                   "u": "grid velocity", "pressure": "pressure", "residual": "solver residual"}
 
 
 def _float_fields(state):
@@ -130,7 +131,8 @@ class Result:
 
 
 def snapshot(config, state) -> dict:
-    """Host copy of one state: particles, gridded density and B."""
+    """Host copy of one state: particles, gridded density, B, and the pressure where the scheme
+    has one (cell centres ``[nx, ny]``, the incompressible scheme's p^{n−1+θ})."""
     grid = config.grid
     rho = deposit(grid, stencil(grid, state.x, config.shape))
     return {
@@ -138,6 +140,7 @@ def snapshot(config, state) -> dict:
         "positions": np.asarray(state.x), "velocities": np.asarray(state.v),
         "density": np.asarray(rho),
         "b": None if state.b is None else np.asarray(state.b),
+        "pressure": np.asarray(state.pressure) if hasattr(state, "pressure") else None,
     }
 
 

@@ -38,3 +38,26 @@ def check_time_step(dt: float, c_max: float) -> float:
                       f"(c_max = {c_max:.3g}): runs at this dt have gone non-finite; "
                       f"dt <= {COURANT_WARN / c_max:.3g} is safe.", stacklevel=3)
     return c
+
+
+def check_incompressible_time_step(dt: float, buoyancy_frequency: float, v_max: float) -> float:
+    """The incompressible θ-scheme's limits: it has no sound speed, so no Courant limit on c.
+
+    What remains is explicit: particles carry the density, so the buoyancy (interfacial-wave)
+    oscillation is advanced by leapfrog in the particle positions, stable only for N Δt < 2
+    with N = sqrt(|g| max ρ'/ρ) the largest buoyancy frequency; and a particle must not cross
+    more than a cell per step, |v|_max Δt < 1, for the grid transfer to see it move.
+
+    Returns:
+        N Δt.
+    """
+    nd, vd = float(buoyancy_frequency) * float(dt), float(v_max) * float(dt)
+    if nd >= COURANT_LIMIT:
+        raise ValueError(
+            f"dt = {dt:g} gives N dt = {nd:.2f} >= {COURANT_LIMIT:g} (buoyancy frequency "
+            f"N = {buoyancy_frequency:.3g}): the interfacial wave's leapfrog is unstable. "
+            f"Use dt < {COURANT_LIMIT / buoyancy_frequency:.3g}.")
+    if vd >= 1.0:
+        raise ValueError(f"dt = {dt:g} moves the fastest particle (|v| = {v_max:.3g}) "
+                         f"{vd:.2f} >= 1 cell per step; use dt < {1.0 / v_max:.3g}.")
+    return nd

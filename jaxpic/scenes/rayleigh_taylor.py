@@ -25,10 +25,13 @@ import numpy as np
 
 from .. import theory
 from ..grid import Grid
-from ..interp import deposit, gather, stencil
+from ..interp import Shape, deposit, gather, stencil
 from ..schemes.adiabatic import PICState, reflect_and_wrap
 from ..stability import check_time_step
+from ._incompressible import incompressible_scene
 from ._scene import Scene, check_dtype, check_positive, make_config, make_params
+
+SCHEMES = ("adiabatic", "incompressible")
 
 
 def tanh_density(y, rho1, rho2, y_int, y_size):
@@ -103,6 +106,16 @@ def perturbation(x, y, *, mode, amplitude, y_int, y_size, lx, ly):
     return -np.sin(k * x) * dqy / k, np.cos(k * x) * qy
 
 
+def seeded_velocities(grid: Grid, shape, x, dtype, *, mode, amplitude, y_int, y_size):
+    """Particle velocities ``[n, 2]`` interpolated from the node values of eqs. 24–25 (paper §III)."""
+    xn, yn = np.meshgrid(np.arange(grid.nx), np.arange(grid.ny + 1), indexing="ij")
+    vx, vy = perturbation(xn, yn, mode=mode, amplitude=amplitude, y_int=y_int, y_size=y_size,
+                          lx=grid.lx, ly=grid.ly)
+    vy[:, 0] = vy[:, -1] = 0.0
+    v = gather(stencil(grid, x, shape), jnp.asarray(np.stack([vx, vy]), dtype), (1.0, -1.0))
+    return reflect_and_wrap(grid, x, v)
+
+
 def magnetohydrostatic_bz(rho, p, g, pm_top):
     """B_z on the nodes from the discrete balance (P_{j+1} − P_{j−1})/2 = −g ρ̄_j.
 
@@ -147,6 +160,13 @@ def rayleigh_taylor(
     shape: str = "cic",
     dtype: str = "float32",
     n_row: int | None = None,
+    scheme: str = "adiabatic",
+    theta: float = 0.5,
+    solver: str = "cg",
+    tol: float = 1e-6,
+    max_iter: int = 200,
+    omega: float = 1.9,
+    grid_velocity: str = "deposited",
 ) -> Scene:
     """The paper's Rayleigh–Taylor scene (defaults: the paper's run).
 
@@ -165,9 +185,16 @@ def rayleigh_taylor(
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64`` for the
             process).
         n_row: particles per row (even); default from the dense square packing.
+        scheme: ``"adiabatic"`` (paper steps 1–12) or ``"incompressible"`` (the θ-scheme of
+            eqs. 11–20; see ``jaxpic.scenes._incompressible`` for what changes).
+        theta, solver, tol, max_iter, omega, grid_velocity: the incompressible scheme's knobs
+            (θ in [1/2, 1]; ``"cg"`` or ``"sor"``; max|∇·U| tolerance; iteration cap; SOR ω in
+            (0, 2); ``"deposited"`` or ``"carried"`` U^{n−θ}); ignored by the adiabatic scheme.
 
     The equation of state uses ρ0 = ρ̄ (the mean density) and p0 = ρ̄/γ, so c_s = 1 at ρ̄.
     """
+    if scheme not in SCHEMES:
+        raise ValueError(f"scheme must be one of {', '.join(SCHEMES)}; got {scheme!r}.")
     dt_ = check_dtype(dtype)
     check_positive(rho1=rho1, rho2=rho2, y_size=y_size, gamma=gamma)
     if not (np.isfinite(amplitude) and amplitude >= 0):
@@ -181,8 +208,15 @@ def rayleigh_taylor(
     if not pm_top >= 0:
         raise ValueError(f"pm_top must be >= 0; got {pm_top!r}.")
     grid = Grid(nx, ny)
-    config = make_config(grid, shape, "z", nu)
     x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
+    if scheme == "incompressible":
+        x, v = seeded_velocities(grid, Shape.parse(shape), jnp.asarray(x0, dt_), dt_, mode=mode,
+                                 amplitude=amplitude, y_int=y_int, y_size=y_size)
+        return incompressible_scene(
+            grid, x, v, dtype, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt, nu=nu,
+            mode=mode, amplitude=amplitude, shape=shape, n_row=n_row, theta=theta, solver=solver,
+            tol=tol, max_iter=max_iter, omega=omega, grid_velocity=grid_velocity)
+    config = make_config(grid, shape, "z", nu)
     rho_mean = _cumulative_mass(grid.ly, rho1, rho2, y_int, y_size) / grid.ly
     params = make_params(dt_, dt=dt, g=g, gamma=gamma, p0=rho_mean / gamma, rho0=rho_mean, nu=nu)
 
@@ -194,13 +228,8 @@ def rayleigh_taylor(
     fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
     check_time_step(dt, float(fast.max()))
 
-    xn, yn = np.meshgrid(np.arange(nx), np.arange(ny + 1), indexing="ij")
-    vx, vy = perturbation(xn, yn, mode=mode, amplitude=amplitude, y_int=y_int, y_size=y_size,
-                          lx=grid.lx, ly=grid.ly)
-    vy[:, 0] = vy[:, -1] = 0.0
-    v_grid = jnp.asarray(np.stack([vx, vy]), dt_)
-    v = gather(st, v_grid, (1.0, -1.0))
-    x, v = reflect_and_wrap(grid, x, v)
+    x, v = seeded_velocities(grid, config.shape, x, dt_, mode=mode, amplitude=amplitude, y_int=y_int,
+                             y_size=y_size)
     state = PICState(x=x, v=v, b=jnp.asarray(bz[None], dt_), t=jnp.zeros((), dt_),
                      step=jnp.zeros((), jnp.int32))
 

@@ -9,8 +9,9 @@ one line in ``_FACTORIES``.
 from __future__ import annotations
 
 from .adiabatic import AdiabaticConfig, adiabatic
+from .incompressible import IncompressibleConfig, incompressible
 
-_FACTORIES = {AdiabaticConfig: adiabatic}
+_FACTORIES = {AdiabaticConfig: adiabatic, IncompressibleConfig: incompressible}
 
 
 def make_step(config):

@@ -1,0 +1,192 @@
+r"""The incompressible θ-scheme (paper §II, steps 1–9, eqs. 11–20).
+
+Particles carry mass (1 each), position and velocity; the grid carries the velocity U, made
+divergence-free each step by a variable-density projection (``jaxpic.solvers``). There is no
+equation of state and so no sound-speed limit on Δt. One step takes
+``(x^n, U_p^{n−θ}, B^n)`` to ``(x^{n+1}, U_p^{n+1−θ}, B^{n+1})``:
+
+1. ρ^n = Σ_p S(x − x_p^n);  U_v^{n−θ} = Σ_p S U_p^{n−θ} / ρ^n (mass-weighted, as the adiabatic
+   scheme's fluid velocity), or the state's carried grid velocity (``grid_velocity="carried"``)
+2. A_v^n = A_B^n + A_s^n − g ŷ                                                  (eq. 11)
+   Gravity is *added* here: the paper's step (2) lists only the magnetic and short-range
+   accelerations, and the Rayleigh–Taylor run needs −g ŷ as well.
+3. Ũ_v^n = U_v^{n−θ} + A_v^n θΔt                                               (eq. 12)
+4. ∇·(ρ⁻¹∇ψ) = ∇·Ũ, U_v^n = Ũ − ρ⁻¹∇ψ, ψ = ρφ = p^{n+θ} θΔt              (eqs. 13–15)
+5. B* = ⟨B^n⟩ + (Δt/2) ∇×(U_v^n × B^n)                                          (eq. 16)
+6. U_v^{n+1−θ} = [U_v^n − (1 − θ) U_v^{n−θ}]/θ                                  (eq. 17)
+7. U_p^{n+1−θ} = U_p^{n−θ} + Σ_v (U_v^{n+1−θ} − U_v^{n−θ}) S_pv   (FLIP)          (eq. 18)
+   blended with the PIC value Σ_v U_v^{n+1−θ} S_pv by ν (ν = 0: the paper's pure FLIP)
+8. B^{n+1} = B^n + Δt ∇×(U_v^{n+1−θ} × B*)                                      (eq. 19)
+9. x_p^{n+1} = x_p^n + Δt U_p^{n+1−θ}                                           (eq. 20)
+
+θ ∈ [1/2, 1]: the θ-level velocity U^n = θ U^{n+1−θ} + (1 − θ) U^{n−θ} is the divergence-free
+one; θ = 1/2 (the paper's) is time-centred and keeps the energy, θ > 1/2 damps, θ < 1/2 is
+unstable. Walls reflect particles; the normal grid velocity is zero on the wall rows.
+
+The state carries the cell-centre pressure p^{n+θ} (the solver's warm start and the
+snapshots' ``pressure``) and the last solve's residual max|∇·U^n| and iteration count.
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax.numpy as jnp
+from jaxtyping import Array, Float, Int
+
+from .. import induction, solvers
+from ..forces import lorentz_acceleration
+from ..forces.pressure import PARITY as VECTOR_PARITY
+from ..grid import Grid
+from ..interp import Shape, deposit, gather, stencil
+from .adiabatic import FIELD_COMPONENTS, fluid_velocity, reflect_and_wrap
+
+GRID_VELOCITIES = ("deposited", "carried")
+
+
+class IncompressibleConfig(eqx.Module):
+    """Static choices of the incompressible scheme: changing any field recompiles the step.
+
+    Args:
+        grid: the grid (``Grid(nx, ny)``).
+        shape: particle shape function (``Shape.CIC`` by default).
+        field: stored components of B (``""``, ``"z"``, ``"xy"``, ``"xyz"``).
+        relax: compile the PIC blend of step 7 (needed for ν ≠ 0).
+        solver: ``"cg"`` (preconditioned conjugate gradients, lineax) or ``"sor"`` (the paper's).
+        tol: solver tolerance on max|∇·U| (1/time units).
+        max_iter: solver iteration cap.
+        grid_velocity: where U^{n−θ} of eq. 12 comes from: ``"deposited"`` from the particles
+            (step 1, the paper's) or ``"carried"``: the previous step's U^{n+1−θ} of eq. 17.
+    """
+
+    grid: Grid = eqx.field(static=True)
+    shape: Shape = eqx.field(static=True, default=Shape.CIC)
+    field: str = eqx.field(static=True, default="")
+    relax: bool = eqx.field(static=True, default=False)
+    solver: str = eqx.field(static=True, default="cg")
+    tol: float = eqx.field(static=True, default=1e-6)
+    max_iter: int = eqx.field(static=True, default=200)
+    grid_velocity: str = eqx.field(static=True, default="deposited")
+
+    def __check_init__(self):
+        if self.field not in FIELD_COMPONENTS:
+            raise ValueError(f"field must be one of {FIELD_COMPONENTS}; got {self.field!r}.")
+        if not isinstance(self.shape, Shape):
+            raise ValueError(f"shape must be a jaxpic.Shape; got {self.shape!r} (use Shape.parse).")
+        if self.solver not in solvers.SOLVERS:
+            raise ValueError(f"solver must be one of {', '.join(solvers.SOLVERS)}; got {self.solver!r}.")
+        if self.solver == "sor" and self.grid.nx % 2:
+            raise ValueError(f"the four-colour SOR needs an even nx; got nx = {self.grid.nx}.")
+        if not (isinstance(self.tol, float) and self.tol > 0):
+            raise ValueError(f"tol must be a float > 0; got {self.tol!r}.")
+        if not (isinstance(self.max_iter, int) and self.max_iter >= 1):
+            raise ValueError(f"max_iter must be an integer >= 1; got {self.max_iter!r}.")
+        if self.grid_velocity not in GRID_VELOCITIES:
+            raise ValueError(f"grid_velocity must be one of {GRID_VELOCITIES}; got {self.grid_velocity!r}.")
+
+
+class IncompressibleParams(eqx.Module):
+    """Differentiable parameters (all scalars, code units of paper §III).
+
+    Args:
+        dt: time step, Δ/c_s.
+        g: gravitational acceleration along −y, c_s²/Δ (negative: gravity along +y).
+        theta: θ of eqs. 12 and 17, in [1/2, 1] (the paper's 1/2).
+        nu: PIC fraction of the particle update of step 7, in [0, 1] (0: pure FLIP, eq. 18).
+        omega: SOR over-relaxation, in (0, 2) (ignored by CG).
+    """
+
+    dt: Float[Array, ""]
+    g: Float[Array, ""]
+    theta: Float[Array, ""]
+    nu: Float[Array, ""]
+    omega: Float[Array, ""]
+
+
+class IncompressibleState(eqx.Module):
+    """The scanned carry of the incompressible scheme.
+
+    Args:
+        x: particle positions x^n, ``[n, 2]``, cells.
+        v: particle velocities U_p^{n−θ}, ``[n, 2]``, c_s.
+        b: magnetic field on the nodes ``[len(field), nx, ny + 1]``, or ``None``.
+        u: the grid velocity U_v^{n−θ} ``[2, nx, ny + 1]`` when ``grid_velocity="carried"``,
+            else ``None`` (it is then re-deposited from the particles each step).
+        pressure: p^{n−1+θ} at the cell centres ``[nx, ny]`` from the last projection.
+        residual: max|∇·U| after the last projection (the solver's residual).
+        iterations: the last solve's iteration count.
+        t: time t^n.
+        step: step count n.
+    """
+
+    x: Float[Array, "n 2"]
+    v: Float[Array, "n 2"]
+    b: Float[Array, "c nx ny1"] | None
+    u: Float[Array, "2 nx ny1"] | None
+    pressure: Float[Array, "nx ny"]
+    residual: Float[Array, ""]
+    iterations: Int[Array, ""]
+    t: Float[Array, ""]
+    step: Int[Array, ""]
+
+
+def initial_state(config: IncompressibleConfig, x, v, b=None, *, dtype=None) -> IncompressibleState:
+    """A state at rest pressure-wise (p = 0 guess) from particles ``x``, ``v`` ``[n, 2]``."""
+    grid = config.grid
+    dtype = x.dtype if dtype is None else dtype
+    u = None
+    if config.grid_velocity == "carried":
+        u = fluid_velocity(config, stencil(grid, x, config.shape), v).at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)
+    return IncompressibleState(x=x, v=v, b=b, u=u, pressure=jnp.zeros((grid.nx, grid.ny), dtype),
+                               residual=jnp.zeros((), dtype), iterations=jnp.zeros((), jnp.int32),
+                               t=jnp.zeros((), dtype), step=jnp.zeros((), jnp.int32))
+
+
+def grid_acceleration(config: IncompressibleConfig, params: IncompressibleParams, rho, b):
+    """Step 2: A_v on the nodes ``[2, nx, ny + 1]``: Lorentz (eq. 11), gravity, and the slot."""
+    a = jnp.zeros((2,) + config.grid.shape, rho.dtype).at[1].add(-params.g)
+    if config.field:
+        a = a + lorentz_acceleration(b, config.field, rho)  # A_B, eq. 11
+    # A_s: the short-range (grid-smoothed) and CSF surface-tension accelerations join here.
+    return a
+
+
+def _wall_normal_zero(u):
+    return u.at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)
+
+
+def incompressible(config: IncompressibleConfig):
+    """The pure step function ``step(state, params) -> state`` of the θ-scheme."""
+    grid = config.grid
+
+    def step_fn(state: IncompressibleState, params: IncompressibleParams) -> IncompressibleState:
+        dt, theta = params.dt, params.theta
+        st = stencil(grid, state.x, config.shape)
+        rho = deposit(grid, st)  # (1)
+        if config.grid_velocity == "carried":
+            u_old = state.u
+        else:
+            u_old = _wall_normal_zero(fluid_velocity(config, st, state.v, rho))  # (1)
+        a = grid_acceleration(config, params, rho, state.b)  # (2)
+        u_tilde = _wall_normal_zero(u_old + a * (theta * dt))  # (3), eq. 12
+        k = solvers.coefficients(rho)
+        psi0 = state.pressure * (theta * dt)
+        psi, residual, iterations = solvers.solve(  # (4), eqs. 13-14
+            config.solver, k, -solvers.divergence(u_tilde), psi0,
+            tol=config.tol, max_iter=config.max_iter, omega=params.omega)
+        u_n = u_tilde + k * solvers.divergence_adjoint(psi)  # eq. 15
+        b = state.b
+        if config.field:
+            b_star = induction.lax_half_step(b, u_n, config.field, dt)  # (5), eq. 16
+        u_new = (u_n - (1.0 - theta) * u_old) / theta  # (6), eq. 17
+        v_new = state.v + gather(st, u_new - u_old, VECTOR_PARITY)  # (7), eq. 18
+        if config.relax:
+            v_new = v_new + params.nu * (gather(st, u_new, VECTOR_PARITY) - v_new)
+        if config.field:
+            b = induction.lax_full_step(b, b_star, u_new, config.field, dt)  # (8), eq. 19
+        x_new, v_new = reflect_and_wrap(grid, state.x + dt * v_new, v_new)  # (9), eq. 20
+        return IncompressibleState(
+            x=x_new, v=v_new, b=b, u=u_new if config.grid_velocity == "carried" else None,
+            pressure=psi / (theta * dt), residual=residual.astype(rho.dtype),
+            iterations=iterations, t=state.t + dt, step=state.step + 1)
+
+    return step_fn
