@@ -90,8 +90,8 @@ def _mean_density_inverse(k):
     q = jnp.pi * jnp.arange(nx // 2 + 1, dtype=k.dtype) / nx
     s2, c2 = (4.0 * jnp.sin(q) ** 2)[:, None], (jnp.cos(q) ** 2)[:, None]
     # A_k = 4 sin²(q) a_y diag(Kx) a_yᵀ + cos²(q) δ_y diag(Ky) δ_yᵀ, tridiagonal in y.
-    diag = s2 * 0.25 * (kx[:-1] + kx[1:]) + c2 * (ky[:-1] + ky[1:])
-    off = s2 * 0.25 * kx[1:-1] - c2 * ky[1:-1]
+    diag = s2 * 0.25 * (kx[None, :-1] + kx[None, 1:]) + c2 * (ky[None, :-1] + ky[None, 1:])
+    off = s2 * 0.25 * kx[None, 1:-1] - c2 * ky[None, 1:-1]
     diag = diag.at[0].multiply(1.0 + 1e-6)  # the k = 0 block is singular (constants)
     zero = jnp.zeros_like(off[:, :1])
     dl, du = jnp.concatenate([zero, off], 1), jnp.concatenate([off, zero], 1)
@@ -118,7 +118,7 @@ def _sor(k, b, psi0, omega, tol, max_iter):
 
     def sweep(psi):
         for c in colours:
-            psi = psi + omega * c * inv_diag * (b - apply(k, psi))
+            psi = psi + (omega * c) * inv_diag * (b - apply(k, psi))
         return psi
 
     def cond(c):

@@ -36,11 +36,12 @@ from jaxtyping import Array, Float, Int
 from .. import induction, solvers
 from ..forces import lorentz_acceleration
 from ..forces.pressure import PARITY as VECTOR_PARITY
-from ..grid import Grid
+from ..grid import EVEN, Grid, pad_y
 from ..interp import Shape, deposit, gather, stencil
 from .adiabatic import FIELD_COMPONENTS, fluid_velocity, reflect_and_wrap
 
 GRID_VELOCITIES = ("deposited", "carried")
+PUSHES = ("grid", "particle")
 
 
 class IncompressibleConfig(eqx.Module):
@@ -56,6 +57,9 @@ class IncompressibleConfig(eqx.Module):
         max_iter: solver iteration cap.
         grid_velocity: where U^{n−θ} of eq. 12 comes from: ``"deposited"`` from the particles
             (step 1, the paper's) or ``"carried"``: the previous step's U^{n+1−θ} of eq. 17.
+        push: eq. 20's velocity: ``"grid"`` (Σ_v S_pv U_v^{n+1−θ}, as eq. 20's Σ_v reads) or
+            ``"particle"`` (U_p^{n+1−θ}).
+        smooth: (1, 2, 1) passes on the density of the projection (``smooth``); 0 is the paper's.
     """
 
     grid: Grid = eqx.field(static=True)
@@ -66,6 +70,8 @@ class IncompressibleConfig(eqx.Module):
     tol: float = eqx.field(static=True, default=1e-6)
     max_iter: int = eqx.field(static=True, default=200)
     grid_velocity: str = eqx.field(static=True, default="deposited")
+    push: str = eqx.field(static=True, default="grid")
+    smooth: int = eqx.field(static=True, default=2)
 
     def __check_init__(self):
         if self.field not in FIELD_COMPONENTS:
@@ -80,6 +86,8 @@ class IncompressibleConfig(eqx.Module):
             raise ValueError(f"tol must be a float > 0; got {self.tol!r}.")
         if not (isinstance(self.max_iter, int) and self.max_iter >= 1):
             raise ValueError(f"max_iter must be an integer >= 1; got {self.max_iter!r}.")
+        if self.push not in PUSHES:
+            raise ValueError(f"push must be one of {PUSHES}; got {self.push!r}.")
         if self.grid_velocity not in GRID_VELOCITIES:
             raise ValueError(f"grid_velocity must be one of {GRID_VELOCITIES}; got {self.grid_velocity!r}.")
 
@@ -150,6 +158,23 @@ def grid_acceleration(config: IncompressibleConfig, params: IncompressibleParams
     return a
 
 
+def smooth(rho, passes: int):
+    """``passes`` times (1, 2, 1)/4 in x and in y (walls mirrored) of the node density.
+
+    The node-velocity/centre-pressure projection cannot see the grid's hourglass modes
+    (U_y ∝ (−1)^i, U_x ∝ (−1)^j: D of them vanishes), so nothing holds them back; a density
+    with grid-scale x-structure in ρ⁻¹∇ψ drives them through the hydrostatic pressure, and they
+    grow (measured: a uniform fluid under gravity, KE 0 → 1600 in 270 steps at Δt = 1 with no
+    smoothing; 14 with one pass, 1.8 with two). Smoothing the density that enters the
+    projection removes that drive at grid scale and leaves the resolved buoyancy alone.
+    """
+    for _ in range(passes):
+        r = 0.25 * (jnp.roll(rho, 1, 0) + 2.0 * rho + jnp.roll(rho, -1, 0))
+        g = pad_y(r, EVEN)
+        rho = 0.25 * (g[:, :-2] + 2.0 * r + g[:, 2:])
+    return rho
+
+
 def _wall_normal_zero(u):
     return u.at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)
 
@@ -168,7 +193,7 @@ def incompressible(config: IncompressibleConfig):
             u_old = _wall_normal_zero(fluid_velocity(config, st, state.v, rho))  # (1)
         a = grid_acceleration(config, params, rho, state.b)  # (2)
         u_tilde = _wall_normal_zero(u_old + a * (theta * dt))  # (3), eq. 12
-        k = solvers.coefficients(rho)
+        k = solvers.coefficients(smooth(rho, config.smooth))  # ρ of eqs. 13, 15
         psi0 = state.pressure * (theta * dt)
         psi, residual, iterations = solvers.solve(  # (4), eqs. 13-14
             config.solver, k, -solvers.divergence(u_tilde), psi0,
@@ -183,7 +208,8 @@ def incompressible(config: IncompressibleConfig):
             v_new = v_new + params.nu * (gather(st, u_new, VECTOR_PARITY) - v_new)
         if config.field:
             b = induction.lax_full_step(b, b_star, u_new, config.field, dt)  # (8), eq. 19
-        x_new, v_new = reflect_and_wrap(grid, state.x + dt * v_new, v_new)  # (9), eq. 20
+        v_push = gather(st, u_new, VECTOR_PARITY) if config.push == "grid" else v_new
+        x_new, v_new = reflect_and_wrap(grid, state.x + dt * v_push, v_new)  # (9), eq. 20
         return IncompressibleState(
             x=x_new, v=v_new, b=b, u=u_new if config.grid_velocity == "carried" else None,
             pressure=psi / (theta * dt), residual=residual.astype(rho.dtype),

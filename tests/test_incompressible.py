@@ -1,0 +1,207 @@
+"""The incompressible θ-scheme (paper eqs. 11–20): projection, solvers, waves, RT growth, energy,
+gradients. Every tolerance says why."""
+
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxpic
+from jaxpic import cli, io, solvers, theory
+from jaxpic.diagnostics import diagnose, fit_frequency, measure_growth
+from jaxpic.scenes import rayleigh_taylor
+from jaxpic.schemes import make_step
+from jaxpic.simulate import trajectory
+
+TOL = 1e-9
+
+
+def _density(nx, ny, noise, key=0):
+    y = jnp.arange(ny + 1.0)
+    rho = 7.65 + 4.65 * jnp.tanh((y - ny / 2) / 4.0)
+    return rho[None, :] * (1.0 + noise * jax.random.normal(jax.random.PRNGKey(key), (nx, ny + 1)))
+
+
+def test_divergence_adjoint_is_the_transpose():
+    # D and Dᵀ are written by hand; the projection's symmetry rests on this (float64 rounding).
+    psi = jax.random.normal(jax.random.PRNGKey(1), (8, 6))
+    dt = jax.linear_transpose(solvers.divergence, jnp.zeros((2, 8, 7)))(psi)[0]
+    np.testing.assert_allclose(solvers.divergence_adjoint(psi), dt, atol=1e-14)
+
+
+@pytest.fixture(scope="module")
+def projections():
+    """Ũ random (normal component zero on the walls), ρ stratified with 5 % noise, 32 x 32."""
+    nx, ny = 32, 32
+    k = solvers.coefficients(_density(nx, ny, 0.05))
+    u = jax.random.normal(jax.random.PRNGKey(2), (2, nx, ny + 1))
+    u = u.at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)
+    out = {}
+    for method in solvers.SOLVERS:
+        solve = jax.jit(lambda k, b, m=method: solvers.solve(m, k, b, jnp.zeros((nx, ny)), tol=TOL,
+                                                             max_iter=20_000, omega=1.8))
+        psi, res, it = solve(k, -solvers.divergence(u))
+        out[method] = (u + k * solvers.divergence_adjoint(psi), float(res), int(it))
+    return out
+
+
+@pytest.mark.parametrize("method", solvers.SOLVERS)
+def test_projected_velocity_is_divergence_free_to_the_tolerance(projections, method):
+    u, res, it = projections[method]
+    assert res <= TOL and it < 20_000  # converged, not stopped by the cap
+    # the reported residual is the divergence itself (b − Aψ = −D U), up to rounding
+    assert float(jnp.max(jnp.abs(solvers.divergence(u)))) <= TOL * (1 + 1e-3)
+
+
+def test_sor_and_cg_give_the_same_velocity(projections):
+    # Both stop at max|D U| <= 1e-9; the velocities then differ by the solve error times the
+    # conditioning (ψ error ≈ residual/λ_min, λ_min ≈ 1e-3 here): 1e-5 bounds it with margin.
+    u_sor, u_cg = projections["sor"][0], projections["cg"][0]
+    assert float(jnp.max(jnp.abs(u_sor - u_cg))) < 1e-5
+    assert projections["cg"][2] < projections["sor"][2] / 10  # the preconditioner earns its keep
+
+
+def test_hydrostatic_projection_is_exact():
+    # A row-uniform stratification at rest: Ũ = −g θΔt ŷ; the projection must return U = 0 and
+    # ψ = p θΔt with ∂ψ/∂y = −ρ g θΔt (discretely, at the node rows between the walls).
+    nx, ny, g_dt = 16, 16, 0.05 * 0.25
+    rho = _density(nx, ny, 0.0)
+    k = solvers.coefficients(rho)
+    u = jnp.zeros((2, nx, ny + 1)).at[1].set(-g_dt).at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)
+    psi, res, _ = jax.jit(lambda k, b: solvers.solve("cg", k, b, jnp.zeros((nx, ny)), tol=1e-12,
+                                                     max_iter=100))(k, -solvers.divergence(u))
+    un = u + k * solvers.divergence_adjoint(psi)
+    assert float(jnp.max(jnp.abs(un))) < 1e-10
+    np.testing.assert_allclose(np.diff(psi[0]), -g_dt * rho[0, 1:-1], rtol=1e-9)
+
+
+def test_scene_knobs_are_checked_before_running():
+    for kw, words in ((dict(theta=0.4), "theta must lie in [0.5, 1]"),
+                      (dict(solver="gauss"), "solver must be one of sor, cg"),
+                      (dict(tol=-1.0), "tol"), (dict(omega=2.0), "omega"),
+                      (dict(dt=30.0), "N dt")):
+        with pytest.raises(ValueError, match=words.replace("[", r"\[").replace("]", r"\]")):
+            rayleigh_taylor(scheme="incompressible", **kw)
+    with pytest.raises(ValueError, match="scheme must be one of"):
+        rayleigh_taylor(scheme="implicit")
+    # no sound-speed limit: dt = 2 is 40x the adiabatic scheme's and is accepted
+    scene = rayleigh_taylor(scheme="incompressible", dt=2.0)
+    assert float(scene.params.dt) == 2.0 and scene.theory["growth_rate"] == pytest.approx(0.0477, abs=1e-4)
+
+
+def _signed_mode(scene, n_steps):
+    """Σ_p v_y cos(kx) / N after each step (the seeded standing wave, with its sign)."""
+    k = 2 * math.pi * scene.mode / scene.config.grid.lx
+
+    def post(s, p):
+        return jnp.mean(s.v[:, 1] * jnp.cos(k * s.x[:, 0])), jnp.max(jnp.abs(s.v))
+
+    run = jax.jit(trajectory(make_step(scene.config), n_steps, post_process=post))
+    return run(scene.state, scene.params)[1]
+
+
+def test_fluid_at_rest_stays_at_rest():
+    # The stable profile (gravity reversed) with no seed, 32 x 32, dt = 1: the loader's ~2 %
+    # x-ripple of the deposited density drives flow, and pure FLIP never damps the particles'
+    # sub-grid velocities, so the fastest particle's speed creeps up roughly linearly in time.
+    # Measured max |v| after 150 steps: 0.020 c_s (0.8 % of the free-fall speed sqrt(g Ly) = 1.26;
+    # 0.8 without the density smoothing of the projection). 0.03 bounds it.
+    scene = rayleigh_taylor(scheme="incompressible", nx=32, ny=32, y_int=16.0, y_size=2.0,
+                            g=-0.05, amplitude=0.0, dt=1.0)
+    _, vmax = _signed_mode(scene, 150)
+    assert float(vmax[-1]) < 0.03
+
+
+def test_stable_interface_oscillates_at_the_interfacial_wave_frequency():
+    # Gravity reversed under the paper's profile (64 x 64): an interfacial gravity wave whose
+    # frequency equals the RT growth rate of the same profile, 0.0477 (jaxpic.theory.waves).
+    # Measured: -0.8 % over 300 steps of dt = 1 (2.3 periods, 4 zero crossings); 3 % required.
+    scene = rayleigh_taylor(scheme="incompressible", g=-0.05, amplitude=0.01, dt=1.0)
+    amp, _ = _signed_mode(scene, 300)
+    t = np.arange(1, 301) - 0.5  # v is U_p^{n+1/2}
+    omega = fit_frequency(t, np.asarray(amp))
+    assert scene.theory["frequency"] == pytest.approx(0.04768, abs=1e-4)
+    assert omega == pytest.approx(scene.theory["frequency"], rel=0.03)
+
+
+def test_interfacial_wave_theory_is_the_reversed_growth_rate():
+    k, prof = theory.wavenumber(1), theory.paper_profile()
+    w = theory.interfacial_wave_frequency(k, 0.05, prof, reversed_gravity=True)
+    assert w == pytest.approx(theory.diffuse_incompressible(k, 0.05, prof), rel=1e-12)
+    light_on_top = theory.TanhProfile(12.3, 3.0)  # ρ falls with height under ordinary gravity
+    assert theory.interfacial_wave_frequency(k, 0.05, light_on_top) == pytest.approx(w, rel=1e-6)
+    with pytest.raises(ValueError, match="unstable"):
+        theory.interfacial_wave_frequency(k, 0.05, prof)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dt, rel", [(0.5, 0.05), (1.0, 0.10)])
+@pytest.mark.parametrize("mode", [1, 2])
+def test_rayleigh_taylor_growth_matches_the_incompressible_theory(mode, dt, rel):
+    # The paper's run (64 x 64, ≈31,500 particles) under the θ-scheme, judged against the
+    # diffuse incompressible theory of its profile (m = 1: 0.0477). Measured (float32, CG):
+    # m = 1: -1.3 % at dt = 0.5, m = 2 and dt = 1 within a few per cent (see README).
+    scene = rayleigh_taylor(scheme="incompressible", mode=mode, dt=dt)
+    result = jaxpic.simulate(scene, round(100 / dt), save_every=1, progress=False)
+    d = result.diagnostics
+    fit = measure_growth(d["t"], d["mode_amplitude"], d["kinetic_energy"])
+    assert fit["t_window"][1] > 30
+    assert fit["growth_rate"] == pytest.approx(scene.theory["growth_rate"], rel=rel)
+    assert np.max(d["solver_residual"][d["t"] <= fit["t_window"][1]]) <= 1e-5
+
+
+@pytest.mark.slow
+def test_energy_is_conserved_in_the_linear_phase():
+    # KE + PE over 500 steps (dt = 0.2, t = 100) of the paper's run seeded at 0.01, all inside
+    # the linear phase (the mode grows ~100x). The paper's code "lost a substantial part of its
+    # kinetic energy" in 500 steps. Bound: |Δ(KE + PE)| < 2 % of the kinetic energy gained.
+    scene = rayleigh_taylor(scheme="incompressible", dt=0.2, amplitude=0.01, dtype="float64")
+    result = jaxpic.simulate(scene, 500, save_every=10, progress=False)
+    d = result.diagnostics
+    gained = d["kinetic_energy"][-1] - d["kinetic_energy"][0]
+    drift = np.max(np.abs(d["total_energy"] - d["total_energy"][0]))
+    assert gained > 10 * d["kinetic_energy"][0]  # the instability did grow
+    assert drift < 0.02 * gained
+    assert "thermal_energy" not in d  # no adiabatic gas in this scheme
+
+
+@pytest.mark.parametrize("solver", solvers.SOLVERS)
+def test_gradient_wrt_gravity_matches_finite_differences(solver):
+    # d(KE after 6 steps)/dg through the projection (implicit differentiation), float64, on a
+    # 16 x 16 box. Central differences with h = 1e-5 g have error ~h² ≈ 1e-10 relative; the
+    # solve tolerance 1e-12 adds ~1e-8; 1e-5 relative bounds both.
+    scene = rayleigh_taylor(scheme="incompressible", nx=16, ny=16, y_int=8.0, y_size=2.0,
+                            rho1=2.0, rho2=6.0, dt=0.5, dtype="float64", solver=solver, tol=1e-12,
+                            max_iter=5000)
+    run = trajectory(make_step(scene.config), 6)
+
+    @jax.jit
+    def loss(g):
+        params = scene.params.__class__(**{**vars(scene.params), "g": g})
+        return diagnose(scene.config, params, run(scene.state, params)[0])["kinetic_energy"]
+
+    g0 = scene.params.g
+    grad = float(jax.grad(loss)(g0))
+    h = 1e-5 * float(g0)
+    fd = (float(loss(g0 + h)) - float(loss(g0 - h))) / (2 * h)
+    assert grad == pytest.approx(fd, rel=1e-5)
+
+
+def test_cli_run_writes_pressure_and_solver_diagnostics(tmp_path):
+    out = tmp_path / "rt.h5"
+    args = ["run", "rayleigh-taylor", "--out", str(out), "--steps", "40", "--no-progress",
+            "--snapshot-every", "20", "--set", "scheme=incompressible", "--set", "dt=0.5"]
+    for item in ("nx=16", "ny=16", "y_int=8", "y_size=2", "rho1=2", "rho2=6", "solver=sor"):
+        args += ["--set", item]
+    assert cli.main(args) == 0
+    assert (tmp_path / "rt.png").stat().st_size > 10_000
+    run = io.read_run(out)
+    d = run["diagnostics"]
+    assert d["solver_iterations"].shape == (5,) and np.all(d["solver_iterations"][1:] >= 1)
+    assert np.all(d["solver_residual"][1:] <= 1e-6)
+    assert [s["pressure"].shape for s in run["snapshots"]] == [(16, 16)] * 3
+    p = run["snapshots"][-1]["pressure"].mean(axis=0)
+    assert np.all(np.diff(p) < 0)  # hydrostatic: the pressure falls with height
+    assert run["attrs"]["config"]["solver"] == "sor" and run["attrs"]["settings"]["scheme"] == "incompressible"
