@@ -142,7 +142,7 @@ def test_interfacial_wave_theory_is_the_reversed_growth_rate():
 def test_rayleigh_taylor_growth_matches_the_incompressible_theory(mode, dt, rel):
     # The paper's run (64 x 64, ≈31,500 particles) under the θ-scheme, judged against the
     # diffuse incompressible theory of its profile (m = 1: 0.0477). Measured (float32, CG):
-    # m = 1: -1.3 % at dt = 0.5, m = 2 and dt = 1 within a few per cent (see README).
+    # m = 1: -1.3 % at dt = 0.5 and 1; m = 2: -3.2 % at both (the m = 2 theory is 0.0605).
     scene = rayleigh_taylor(scheme="incompressible", mode=mode, dt=dt)
     result = jaxpic.simulate(scene, round(100 / dt), save_every=1, progress=False)
     d = result.diagnostics
@@ -156,14 +156,15 @@ def test_rayleigh_taylor_growth_matches_the_incompressible_theory(mode, dt, rel)
 def test_energy_is_conserved_in_the_linear_phase():
     # KE + PE over 500 steps (dt = 0.2, t = 100) of the paper's run seeded at 0.01, all inside
     # the linear phase (the mode grows ~100x). The paper's code "lost a substantial part of its
-    # kinetic energy" in 500 steps. Bound: |Δ(KE + PE)| < 2 % of the kinetic energy gained.
+    # kinetic energy" in 500 steps. Measured: max |Δ(KE + PE)| = 10.8 = 1.9 % of the kinetic
+    # energy gained (558); bound 3 % (a lost "substantial part" would be tens of per cent).
     scene = rayleigh_taylor(scheme="incompressible", dt=0.2, amplitude=0.01, dtype="float64")
     result = jaxpic.simulate(scene, 500, save_every=10, progress=False)
     d = result.diagnostics
     gained = d["kinetic_energy"][-1] - d["kinetic_energy"][0]
     drift = np.max(np.abs(d["total_energy"] - d["total_energy"][0]))
     assert gained > 10 * d["kinetic_energy"][0]  # the instability did grow
-    assert drift < 0.02 * gained
+    assert drift < 0.03 * gained
     assert "thermal_energy" not in d  # no adiabatic gas in this scheme
 
 

@@ -1,0 +1,126 @@
+"""Time to solution: the incompressible θ-scheme at large dt against the adiabatic scheme.
+
+The paper's Rayleigh–Taylor run (64 x 64, m = 1, float32, CIC) to t = 100:
+
+* adiabatic at its largest stable dt, 0.2 (Courant 1.3; 0.3 goes non-finite, see
+  ``jaxpic.stability``), judged against its own theory (compressible, 0.0484);
+* incompressible (CG 1e-6) at dt = 0.25, 0.5, 1, 2, judged against the diffuse incompressible
+  theory (0.0477), and SOR (1e-6) at dt = 0.5.
+
+For each: the measured growth rate and its error, the end-to-end ``simulate`` wall time
+(compile and diagnostics included), the compiled step's cost per simulated time unit (best of
+3 warm 20-step rollouts), and the solver's share of the step (a jitted projection alone, on the
+state after 20 steps, warm-started as in the run, over the step time).
+
+Run: ``python benchmarks/incompressible.py`` (≈3 min on 2 shared cores). Writes
+``benchmarks/results/incompressible.{md,json}``; ``benchmarks/tradeoff.py --replot`` then adds
+the points to ``tradeoff.png``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+T_END = 100.0
+
+
+def _best(fn, repeats=3):
+    import jax
+
+    jax.block_until_ready(fn())
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        jax.block_until_ready(fn())
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def solver_time(scene, state):
+    """Seconds of one projection on ``state`` (deposit + solve), warm-started from its pressure."""
+    import jax
+
+    from jaxpic import solvers
+    from jaxpic.interp import deposit, stencil
+    from jaxpic.schemes.adiabatic import fluid_velocity
+    from jaxpic.schemes.incompressible import grid_acceleration, smooth
+
+    cfg, p = scene.config, scene.params
+    st = stencil(cfg.grid, state.x, cfg.shape)
+    rho = deposit(cfg.grid, st)
+    k = solvers.coefficients(smooth(rho, cfg.smooth))
+    # the right-hand side the next step's solver sees: the divergence of Ũ (eq. 12)
+    u = fluid_velocity(cfg, st, state.v, rho) + grid_acceleration(cfg, p, rho, None) * (p.theta * p.dt)
+    u = u.at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)
+    b = -solvers.divergence(u)
+    psi0 = state.pressure * (p.theta * p.dt)
+    f = jax.jit(lambda k, b, psi0: solvers.solve(cfg.solver, k, b, psi0, tol=cfg.tol,
+                                                  max_iter=cfg.max_iter, omega=p.omega))
+    return _best(lambda: f(k, b, psi0))
+
+
+def run_one(scheme, dt, solver="cg"):
+    import jax
+
+    from jaxpic.diagnostics import measure_growth
+    from jaxpic.scenes import rayleigh_taylor
+    from jaxpic.schemes import make_step
+    from jaxpic.simulate import simulate, trajectory
+
+    kw = dict(scheme="incompressible", solver=solver) if scheme == "incompressible" else {}
+    scene = rayleigh_taylor(dt=dt, **kw)
+    n_steps = int(round(T_END / dt))
+    save_every = max(1, round(0.5 / dt))
+    n_steps -= n_steps % save_every
+    t0 = time.perf_counter()
+    d = simulate(scene, n_steps, save_every=save_every, chunk=n_steps, progress=False).diagnostics
+    wall = time.perf_counter() - t0
+    fit = measure_growth(d["t"], d["mode_amplitude"], d["kinetic_energy"])
+    theory = float(scene.theory["growth_rate"])
+    run = jax.jit(trajectory(make_step(scene.config), 20))
+    step_s = _best(lambda: run(scene.state, scene.params)) / 20
+    row = dict(scheme=scheme, solver=solver if scheme == "incompressible" else "-", dt=dt,
+               n_steps=n_steps, growth=fit["growth_rate"], theory=theory,
+               error=fit["growth_rate"] / theory - 1.0, window=fit["t_window"], wall=wall,
+               step_s=step_s, cost=step_s / dt, solver_share=np.nan, iterations=np.nan)
+    if scheme == "incompressible":
+        state = run(scene.state, scene.params)[0]
+        row["solver_share"] = solver_time(scene, state) / step_s
+        row["iterations"] = float(np.mean(d["solver_iterations"][1:]))
+    return row
+
+
+def main():
+    rows = [run_one("adiabatic", 0.2)]
+    for dt in (0.25, 0.5, 1.0, 2.0):
+        rows.append(run_one("incompressible", dt))
+    rows.append(run_one("incompressible", 0.5, "sor"))
+    ref = rows[0]
+    lines = ["| scheme | solver | dt | steps | growth | theory | error | simulate wall s | "
+             "step ms | cost ms / time unit | speed-up vs adiabatic (cost) | solver share | "
+             "iterations / step |", "|" + " --- |" * 13]
+    for r in rows:
+        lines.append(
+            f"| {r['scheme']} | {r['solver']} | {r['dt']:g} | {r['n_steps']} | {r['growth']:.4f} | "
+            f"{r['theory']:.4f} | {100 * r['error']:+.1f}% | {r['wall']:.1f} | "
+            f"{1e3 * r['step_s']:.1f} | {1e3 * r['cost']:.1f} | {ref['cost'] / r['cost']:.1f}x | "
+            + ("-" if np.isnan(r["solver_share"]) else f"{100 * r['solver_share']:.0f}%") + " | "
+            + ("-" if np.isnan(r["iterations"]) else f"{r['iterations']:.1f}") + " |")
+    md = ["# Incompressible θ-scheme against the adiabatic scheme: RT m = 1 to t = 100", "",
+          "Generated by `python benchmarks/incompressible.py` (float32, CIC, 64 x 64, 31,482 "
+          "particles). Each scheme is judged against its own exact linear theory (adiabatic: "
+          "compressible with B_z; incompressible: diffuse incompressible). 2 CPU cores shared "
+          "with other jobs: walls and costs are indicative.", ""] + lines + [""]
+    out = HERE / "results"
+    (out / "incompressible.md").write_text("\n".join(md))
+    (out / "incompressible.json").write_text(json.dumps(rows, indent=1, allow_nan=True))
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
