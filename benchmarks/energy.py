@@ -78,10 +78,14 @@ def run_variant(name, scene_kw, config_kw, n_steps, dt):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--replot", action="store_true", help="redraw energy.png from energy.json")
     args = parser.parse_args(argv)
     n_steps, dt = (200, 0.25) if args.quick else (2000, 0.25)
     out_dir = HERE / "results" / ("quick" if args.quick else "")
     out_dir.mkdir(parents=True, exist_ok=True)
+    if args.replot:
+        plot(json.loads((out_dir / "energy.json").read_text()), out_dir / "energy.png")
+        return
     rows = []
     for name, skw, ckw in VARIANTS:
         print(f"  {name} ...", end=" ", flush=True)
@@ -118,15 +122,19 @@ def plot(rows, path):
     import matplotlib.pyplot as plt
 
     fig, (a, b) = plt.subplots(1, 2, figsize=(13, 5))
-    for r in rows:
+    colours = plt.cm.tab20(np.linspace(0, 1, 20))
+    for i, r in enumerate(rows):
         if r["status"] != "ok":
             continue
         t, de, ke = np.asarray(r["t"]), np.asarray(r["dE"]), np.asarray(r["ke"])
-        a.plot(t, de, label=r["name"])
-        b.plot(t, de / np.maximum(ke, 1e-30), label=r["name"])
+        style = dict(color=colours[(2 * i) % 20 + (i >= 10)], lw=2.2 if i == 0 else 1.2,
+                     ls="--" if r["name"].startswith("SOR") else "-", label=r["name"])
+        a.plot(t, de, **style)
+        b.plot(t, de / np.maximum(ke, 1e-30), **style)
     a.set_xlabel("t")
     a.set_ylabel("Δ(KE + PE)")
     a.set_yscale("symlog", linthresh=1.0)
+    a.set_ylim(-1e5, 1e4)
     b.set_xlabel("t")
     b.set_ylabel("Δ(KE + PE) / KE")
     b.set_ylim(-1.5, 0.5)

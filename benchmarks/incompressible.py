@@ -9,7 +9,7 @@ The paper's Rayleigh–Taylor run (64 x 64, m = 1, float32, CIC) to t = 100:
 
 For each: the measured growth rate and its error, the end-to-end ``simulate`` wall time
 (compile and diagnostics included), the compiled step's cost per simulated time unit (best of
-3 warm 20-step rollouts), and the solver's share of the step (a jitted projection alone, on the
+5 warm 20-step rollouts), and the solver's share of the step (a jitted projection alone, on the
 state after 20 steps, warm-started as in the run, over the step time).
 
 Run: ``python benchmarks/incompressible.py`` (≈3 min on 2 shared cores). Writes
@@ -29,7 +29,7 @@ HERE = Path(__file__).resolve().parent
 T_END = 100.0
 
 
-def _best(fn, repeats=3):
+def _best(fn, repeats=5):
     import jax
 
     jax.block_until_ready(fn())

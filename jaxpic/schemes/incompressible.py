@@ -17,7 +17,12 @@ equation of state and so no sound-speed limit on Δt. One step takes
 7. U_p^{n+1−θ} = U_p^{n−θ} + Σ_v (U_v^{n+1−θ} − U_v^{n−θ}) S_pv   (FLIP)          (eq. 18)
    blended with the PIC value Σ_v U_v^{n+1−θ} S_pv by ν (ν = 0: the paper's pure FLIP)
 8. B^{n+1} = B^n + Δt ∇×(U_v^{n+1−θ} × B*)                                      (eq. 19)
-9. x_p^{n+1} = x_p^n + Δt U_p^{n+1−θ}                                           (eq. 20)
+9. x_p^{n+1} = x_p^n + Δt Σ_v S_pv U_v^{n+1−θ}  (eq. 20 as its Σ_v reads; ``push="particle"``
+   uses Δt U_p^{n+1−θ} instead)                                                  (eq. 20)
+
+In step 4 the density of ρ⁻¹∇ψ is smoothed by two (1, 2, 1) passes (``smooth``; 0 is the
+paper's): without it the grid's hourglass modes, which the projection cannot see, grow under
+gravity (see :func:`smooth`).
 
 θ ∈ [1/2, 1]: the θ-level velocity U^n = θ U^{n+1−θ} + (1 − θ) U^{n−θ} is the divergence-free
 one; θ = 1/2 (the paper's) is time-centred and keeps the energy, θ > 1/2 damps, θ < 1/2 is
@@ -154,7 +159,7 @@ def grid_acceleration(config: IncompressibleConfig, params: IncompressibleParams
     a = jnp.zeros((2,) + config.grid.shape, rho.dtype).at[1].add(-params.g)
     if config.field:
         a = a + lorentz_acceleration(b, config.field, rho)  # A_B, eq. 11
-    # A_s: the short-range (grid-smoothed) and CSF surface-tension accelerations join here.
+    # SLOT (issues 6, 9): a = a + A_s (grid-smoothed short-range) + A_σ (CSF), each [2, nx, ny + 1]
     return a
 
 
@@ -203,12 +208,14 @@ def incompressible(config: IncompressibleConfig):
         if config.field:
             b_star = induction.lax_half_step(b, u_n, config.field, dt)  # (5), eq. 16
         u_new = (u_n - (1.0 - theta) * u_old) / theta  # (6), eq. 17
-        v_new = state.v + gather(st, u_new - u_old, VECTOR_PARITY)  # (7), eq. 18
+        v_new = state.v + gather(st, u_new - u_old, VECTOR_PARITY)  # (7), eq. 18 (FLIP)
+        if config.relax or config.push == "grid":
+            v_grid = gather(st, u_new, VECTOR_PARITY)  # the PIC value
         if config.relax:
-            v_new = v_new + params.nu * (gather(st, u_new, VECTOR_PARITY) - v_new)
+            v_new = v_new + params.nu * (v_grid - v_new)
         if config.field:
             b = induction.lax_full_step(b, b_star, u_new, config.field, dt)  # (8), eq. 19
-        v_push = gather(st, u_new, VECTOR_PARITY) if config.push == "grid" else v_new
+        v_push = v_grid if config.push == "grid" else v_new
         x_new, v_new = reflect_and_wrap(grid, state.x + dt * v_push, v_new)  # (9), eq. 20
         return IncompressibleState(
             x=x_new, v=v_new, b=b, u=u_new if config.grid_velocity == "carried" else None,
