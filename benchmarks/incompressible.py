@@ -7,10 +7,10 @@ The paper's Rayleigh–Taylor run (64 x 64, m = 1, float32, CIC) to t = 100:
 * incompressible (CG 1e-6) at dt = 0.25, 0.5, 1, 2, judged against the diffuse incompressible
   theory (0.0477), and SOR (1e-6) at dt = 0.5.
 
-For each: the measured growth rate and its error, the end-to-end ``simulate`` wall time
-(compile and diagnostics included), the compiled step's cost per simulated time unit (best of
-5 warm 20-step rollouts), and the solver's share of the step (a jitted projection alone, on the
-state after 20 steps, warm-started as in the run, over the step time).
+For each: the measured growth rate and its error; the wall time of the whole ``simulate`` run
+once compiled (the time to solution; the first, compiling call beside it); the step time on
+the state at t = 50 (best of 5 warm 20-step rollouts) and the solver's share of it (a jitted
+projection alone on that state, warm-started as in the run).
 
 Run: ``python benchmarks/incompressible.py`` (≈3 min on 2 shared cores). Writes
 ``benchmarks/results/incompressible.{md,json}``; ``benchmarks/tradeoff.py --replot`` then adds
@@ -77,20 +77,26 @@ def run_one(scheme, dt, solver="cg"):
     n_steps = int(round(T_END / dt))
     save_every = max(1, round(0.5 / dt))
     n_steps -= n_steps % save_every
+    go = lambda: simulate(scene, n_steps, save_every=save_every, chunk=n_steps, progress=False)  # noqa: E731
     t0 = time.perf_counter()
-    d = simulate(scene, n_steps, save_every=save_every, chunk=n_steps, progress=False).diagnostics
-    wall = time.perf_counter() - t0
+    d = go().diagnostics
+    wall_cold = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    go()
+    wall = time.perf_counter() - t0  # warm: the time to solution once compiled
     fit = measure_growth(d["t"], d["mode_amplitude"], d["kinetic_energy"])
     theory = float(scene.theory["growth_rate"])
-    run = jax.jit(trajectory(make_step(scene.config), 20))
-    step_s = _best(lambda: run(scene.state, scene.params)) / 20
+    step = make_step(scene.config)
+    half = jax.jit(trajectory(step, n_steps // 2))(scene.state, scene.params)[0]  # t = 50
+    run = jax.jit(trajectory(step, 20))
+    step_s = _best(lambda: run(half, scene.params)) / 20
     row = dict(scheme=scheme, solver=solver if scheme == "incompressible" else "-", dt=dt,
                n_steps=n_steps, growth=fit["growth_rate"], theory=theory,
                error=fit["growth_rate"] / theory - 1.0, window=fit["t_window"], wall=wall,
-               step_s=step_s, cost=step_s / dt, solver_share=np.nan, iterations=np.nan)
+               wall_cold=wall_cold, step_s=step_s, cost=step_s / dt, solver_share=np.nan,
+               iterations=np.nan)
     if scheme == "incompressible":
-        state = run(scene.state, scene.params)[0]
-        row["solver_share"] = solver_time(scene, state) / step_s
+        row["solver_share"] = solver_time(scene, half) / step_s
         row["iterations"] = float(np.mean(d["solver_iterations"][1:]))
     return row
 
@@ -101,14 +107,14 @@ def main():
         rows.append(run_one("incompressible", dt))
     rows.append(run_one("incompressible", 0.5, "sor"))
     ref = rows[0]
-    lines = ["| scheme | solver | dt | steps | growth | theory | error | simulate wall s | "
-             "step ms | cost ms / time unit | speed-up vs adiabatic (cost) | solver share | "
+    lines = ["| scheme | solver | dt | steps | growth | theory | error | wall s (warm) | "
+             "wall s (with compile) | speed-up (warm wall) | step ms at t = 50 | solver share | "
              "iterations / step |", "|" + " --- |" * 13]
     for r in rows:
         lines.append(
             f"| {r['scheme']} | {r['solver']} | {r['dt']:g} | {r['n_steps']} | {r['growth']:.4f} | "
-            f"{r['theory']:.4f} | {100 * r['error']:+.1f}% | {r['wall']:.1f} | "
-            f"{1e3 * r['step_s']:.1f} | {1e3 * r['cost']:.1f} | {ref['cost'] / r['cost']:.1f}x | "
+            f"{r['theory']:.4f} | {100 * r['error']:+.1f}% | {r['wall']:.2f} | "
+            f"{r['wall_cold']:.1f} | {ref['wall'] / r['wall']:.1f}x | {1e3 * r['step_s']:.1f} | "
             + ("-" if np.isnan(r["solver_share"]) else f"{100 * r['solver_share']:.0f}%") + " | "
             + ("-" if np.isnan(r["iterations"]) else f"{r['iterations']:.1f}") + " |")
     md = ["# Incompressible θ-scheme against the adiabatic scheme: RT m = 1 to t = 100", "",

@@ -6,9 +6,11 @@ Everyday API::
     import jaxpic
     scene = jaxpic.scenes.rayleigh_taylor(mode=1)
     step = jaxpic.adiabatic(scene.config)          # pure step(state, params) -> state
+    # the θ-scheme: rayleigh_taylor(scheme="incompressible"), jaxpic.incompressible(config)
     result = jaxpic.simulate(scene, 2000)          # chunked scan, progress bar, NaN guard
 
-Domains imported on purpose: ``jaxpic.scenes``, ``jaxpic.theory``, ``jaxpic.io``.
+Domains imported on purpose: ``jaxpic.scenes``, ``jaxpic.theory``, ``jaxpic.io``,
+``jaxpic.solvers``.
 """
 
 __version__ = "0.1.0"
@@ -25,6 +27,10 @@ from .schemes.adiabatic import AdiabaticConfig as AdiabaticConfig
 from .schemes.adiabatic import AdiabaticParams as AdiabaticParams
 from .schemes.adiabatic import PICState as PICState
 from .schemes.adiabatic import adiabatic as adiabatic
+from .schemes.incompressible import IncompressibleConfig as IncompressibleConfig
+from .schemes.incompressible import IncompressibleParams as IncompressibleParams
+from .schemes.incompressible import IncompressibleState as IncompressibleState
+from .schemes.incompressible import incompressible as incompressible
 from .simulate import NonFiniteError as NonFiniteError
 from .simulate import simulate as simulate
 from .simulate import trajectory as trajectory
