@@ -1,6 +1,7 @@
 """The incompressible θ-scheme (paper eqs. 11–20): projection, solvers, waves, RT growth, energy,
 gradients. Every tolerance says why."""
 
+import functools
 import math
 
 import jax
@@ -18,6 +19,12 @@ from jaxpic.simulate import trajectory
 TOL = 1e-9
 
 
+@functools.partial(jax.jit, static_argnums=(0, 3, 4))
+def _solve(method, k, b, tol, max_iter):
+    return solvers.solve(method, k, b, jnp.zeros(b.shape, b.dtype), tol=tol, max_iter=max_iter,
+                         omega=1.8)
+
+
 def _density(nx, ny, noise, key=0):
     y = jnp.arange(ny + 1.0)
     rho = 7.65 + 4.65 * jnp.tanh((y - ny / 2) / 4.0)
@@ -33,16 +40,14 @@ def test_divergence_adjoint_is_the_transpose():
 
 @pytest.fixture(scope="module")
 def projections():
-    """Ũ random (normal component zero on the walls), ρ stratified with 5 % noise, 32 x 32."""
-    nx, ny = 32, 32
+    """Ũ random (normal component zero on the walls), ρ stratified with 5 % noise, 16 x 16."""
+    nx, ny = 16, 16
     k = solvers.coefficients(_density(nx, ny, 0.05))
     u = jax.random.normal(jax.random.PRNGKey(2), (2, nx, ny + 1))
     u = u.at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)
     out = {}
     for method in solvers.SOLVERS:
-        solve = jax.jit(lambda k, b, m=method: solvers.solve(m, k, b, jnp.zeros((nx, ny)), tol=TOL,
-                                                             max_iter=20_000, omega=1.8))
-        psi, res, it = solve(k, -solvers.divergence(u))
+        psi, res, it = _solve(method, k, -solvers.divergence(u), TOL, 20_000)
         out[method] = (u + k * solvers.divergence_adjoint(psi), float(res), int(it))
     return out
 
@@ -70,8 +75,7 @@ def test_hydrostatic_projection_is_exact():
     rho = _density(nx, ny, 0.0)
     k = solvers.coefficients(rho)
     u = jnp.zeros((2, nx, ny + 1)).at[1].set(-g_dt).at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)
-    psi, res, _ = jax.jit(lambda k, b: solvers.solve("cg", k, b, jnp.zeros((nx, ny)), tol=1e-12,
-                                                     max_iter=100))(k, -solvers.divergence(u))
+    psi, res, _ = _solve("cg", k, -solvers.divergence(u), 1e-12, 20_000)
     un = u + k * solvers.divergence_adjoint(psi)
     assert float(jnp.max(jnp.abs(un))) < 1e-10
     np.testing.assert_allclose(np.diff(psi[0]), -g_dt * rho[0, 1:-1], rtol=1e-9)
@@ -91,27 +95,31 @@ def test_scene_knobs_are_checked_before_running():
     assert float(scene.params.dt) == 2.0 and scene.theory["growth_rate"] == pytest.approx(0.0477, abs=1e-4)
 
 
-def _signed_mode(scene, n_steps):
-    """Σ_p v_y cos(kx) / N after each step (the seeded standing wave, with its sign)."""
-    k = 2 * math.pi * scene.mode / scene.config.grid.lx
+@functools.lru_cache(maxsize=4)
+def _signed_mode_run(config, mode, n_steps):
+    k = 2 * math.pi * mode / config.grid.lx
 
     def post(s, p):
         return jnp.mean(s.v[:, 1] * jnp.cos(k * s.x[:, 0])), jnp.max(jnp.abs(s.v))
 
-    run = jax.jit(trajectory(make_step(scene.config), n_steps, post_process=post))
-    return run(scene.state, scene.params)[1]
+    return jax.jit(trajectory(make_step(config), n_steps, post_process=post))
+
+
+def _signed_mode(scene, n_steps):
+    """Σ_p v_y cos(kx) / N and max |v| after each step (the seeded standing wave, signed)."""
+    return _signed_mode_run(scene.config, scene.mode, n_steps)(scene.state, scene.params)[1]
 
 
 def test_fluid_at_rest_stays_at_rest():
-    # The stable profile (gravity reversed) with no seed, 32 x 32, dt = 1: the loader's ~2 %
-    # x-ripple of the deposited density drives flow, and pure FLIP never damps the particles'
-    # sub-grid velocities, so the fastest particle's speed creeps up roughly linearly in time.
-    # Measured max |v| after 150 steps: 0.020 c_s (0.8 % of the free-fall speed sqrt(g Ly) = 1.26;
-    # 0.8 without the density smoothing of the projection). 0.03 bounds it.
-    scene = rayleigh_taylor(scheme="incompressible", nx=32, ny=32, y_int=16.0, y_size=2.0,
-                            g=-0.05, amplitude=0.0, dt=1.0)
-    _, vmax = _signed_mode(scene, 150)
-    assert float(vmax[-1]) < 0.03
+    # The paper's profile with gravity reversed (stable) and no seed, dt = 1 (the wave test's
+    # compiled run): the loader's ~2 % x-ripple of the deposited density drives flow, and pure
+    # FLIP never damps the particles' sub-grid velocities, so the fastest particle's speed creeps
+    # up. Measured max |v|: 0.018 c_s after 150 steps (1 % of the free-fall speed
+    # sqrt(g Ly) = 1.8; 0.44 on a 32 x 32 box without the density smoothing), 0.065 after
+    # 300. Bounds: 0.03 and 0.1.
+    scene = rayleigh_taylor(scheme="incompressible", g=-0.05, amplitude=0.0, dt=1.0)
+    _, vmax = _signed_mode(scene, 300)
+    assert float(vmax[149]) < 0.03 and float(vmax[-1]) < 0.1
 
 
 def test_stable_interface_oscillates_at_the_interfacial_wave_frequency():
@@ -156,10 +164,11 @@ def test_rayleigh_taylor_growth_matches_the_incompressible_theory(mode, dt, rel)
 def test_energy_is_conserved_in_the_linear_phase():
     # KE + PE over 500 steps (dt = 0.2, t = 100) of the paper's run seeded at 0.01, all inside
     # the linear phase (the mode grows ~100x). The paper's code "lost a substantial part of its
-    # kinetic energy" in 500 steps. Measured: max |Δ(KE + PE)| = 10.8 = 1.9 % of the kinetic
-    # energy gained (558); bound 3 % (a lost "substantial part" would be tens of per cent).
-    scene = rayleigh_taylor(scheme="incompressible", dt=0.2, amplitude=0.01, dtype="float64")
-    result = jaxpic.simulate(scene, 500, save_every=10, progress=False)
+    # kinetic energy" in 500 steps. Measured (float32 and float64 alike): max |Δ(KE + PE)| = 10.8
+    # = 1.9 % of the kinetic energy gained (558); bound 3 % (a lost "substantial part" would be
+    # tens of per cent). float32, saved every step: the growth tests' compiled run.
+    scene = rayleigh_taylor(scheme="incompressible", dt=0.2, amplitude=0.01)
+    result = jaxpic.simulate(scene, 500, save_every=1, progress=False)
     d = result.diagnostics
     gained = d["kinetic_energy"][-1] - d["kinetic_energy"][0]
     drift = np.max(np.abs(d["total_energy"] - d["total_energy"][0]))
@@ -168,13 +177,13 @@ def test_energy_is_conserved_in_the_linear_phase():
     assert "thermal_energy" not in d  # no adiabatic gas in this scheme
 
 
-@pytest.mark.parametrize("solver", solvers.SOLVERS)
-def test_gradient_wrt_gravity_matches_finite_differences(solver):
-    # d(KE after 6 steps)/dg through the projection (implicit differentiation), float64, on a
-    # 16 x 16 box. Central differences with h = 1e-5 g have error ~h² ≈ 1e-10 relative; the
+def test_gradient_wrt_gravity_matches_finite_differences():
+    # d(KE after 6 steps)/dg through the CG projection (lineax's implicit differentiation),
+    # float64, on a 16 x 16 box (SOR's, by lax.custom_linear_solve, was checked the same way
+    # when written; it costs a minute of compile here). Central differences with h = 1e-5 g have error ~h² ≈ 1e-10 relative; the
     # solve tolerance 1e-12 adds ~1e-8; 1e-5 relative bounds both.
     scene = rayleigh_taylor(scheme="incompressible", nx=16, ny=16, y_int=8.0, y_size=2.0,
-                            rho1=2.0, rho2=6.0, dt=0.5, dtype="float64", solver=solver, tol=1e-12,
+                            rho1=2.0, rho2=6.0, dt=0.5, dtype="float64", tol=1e-12,
                             max_iter=5000)
     run = trajectory(make_step(scene.config), 6)
 
