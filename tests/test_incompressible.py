@@ -125,7 +125,7 @@ def test_fluid_at_rest_stays_at_rest():
 def test_stable_interface_oscillates_at_the_interfacial_wave_frequency():
     # Gravity reversed under the paper's profile (64 x 64): an interfacial gravity wave whose
     # frequency equals the RT growth rate of the same profile, 0.0477 (jaxpic.theory.waves).
-    # Measured: -0.8 % over 300 steps of dt = 1 (2.3 periods, 4 zero crossings); 3 % required.
+    # Measured: -0.7 % over 300 steps of dt = 1 (2.3 periods, 4 zero crossings); 3 % required.
     scene = rayleigh_taylor(scheme="incompressible", g=-0.05, amplitude=0.01, dt=1.0)
     amp, _ = _signed_mode(scene, 300)
     t = np.arange(1, 301) - 0.5  # v is U_p^{n+1/2}
