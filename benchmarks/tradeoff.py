@@ -214,6 +214,17 @@ def plot(rows, path: Path, theory_note: str):
                         xytext=(5, 4) if r["scale"] == 1 else (5, -11),
                         textcoords="offset points", fontsize=7)
         ax.axhline(top, color="0.8", lw=0.8, zorder=1)
+    inc = incompressible_rows(path.parent)
+    for r in inc:
+        e = max(abs(r["error"]), 1e-4)
+        errs.append(e)
+        ax.scatter(r["cost"], e, marker="D", s=45, facecolors="none", edgecolors="tab:blue",
+                   linewidths=1.5, zorder=3)
+        ax.annotate(f"incompr. {r['solver']} dt={r['dt']:g}", (r["cost"], e), xytext=(5, 4),
+                    textcoords="offset points", fontsize=7.5, color="tab:blue")
+    if inc:
+        ax.scatter([], [], marker="D", facecolors="none", edgecolors="tab:blue",
+                   label="incompressible θ-scheme\n(vs its own theory, 0.0477)")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ys = errs + ([top] if failed else [])
@@ -231,6 +242,15 @@ def plot(rows, path: Path, theory_note: str):
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
+
+
+def incompressible_rows(out_dir: Path) -> list:
+    """The incompressible θ-scheme's points, if ``benchmarks/incompressible.py`` has run (its
+    adiabatic reference row is left out: the adiabatic points are this benchmark's own)."""
+    path = out_dir / "incompressible.json"
+    if not path.exists():
+        return []
+    return [r for r in json.loads(path.read_text()) if r["scheme"] == "incompressible"]
 
 
 def main(argv=None):
@@ -310,7 +330,10 @@ def main(argv=None):
            + ("" if args.forces == ["brunel"] else " --forces " + " ".join(args.forces)) + "`.",
            "", f"![error against cost]({stem}.png)", ""]
           + table(rows, markdown=True) + ["", "## Notes", ""] + [f"- {n}" for n in notes]
-          + ["", "## Recommendation", ""] + [f"- {s}" for s in recs] + [""])
+          + ["", "## Recommendation", ""] + [f"- {s}" for s in recs] + [""]
+          + ["## The incompressible θ-scheme", "",
+             "Its points (blue diamonds in the figure) come from `benchmarks/incompressible.py`; "
+             "the table is in [incompressible.md](incompressible.md).", ""])
     (out_dir / f"{stem}.md").write_text("\n".join(md))
     plot(rows, out_dir / f"{stem}.png", theory_note)
     raw = [{k: (v.item() if isinstance(v, np.generic) else v) for k, v in r.items()} for r in rows]

@@ -58,7 +58,8 @@ def trajectory(step_fn: Callable, n_steps: int, *, save_every: int = 1,
 
 
 _QUANTITY_NAMES = {"x": "particle positions", "v": "particle velocities", "b": "magnetic field",
-                   "flux": "particle fluxes", "dissipated": "relaxation dissipation"}
+                   "flux": "particle fluxes", "dissipated": "relaxation dissipation",
+                   "u": "grid velocity", "pressure": "pressure", "residual": "solver residual"}
 
 
 def _float_fields(state):
@@ -132,7 +133,9 @@ class Result:
 
 
 def snapshot(config, state) -> dict:
-    """Host copy of one state: every leaf (``state``), and particles, gridded density and B."""
+    """Host copy of one state: every leaf (``state``), particles, gridded density, B, and the
+    pressure where the scheme has one (cell centres ``[nx, ny]``, the incompressible scheme's
+    p^{n−1+θ})."""
     from .restart import state_arrays
 
     grid = config.grid
@@ -141,7 +144,7 @@ def snapshot(config, state) -> dict:
     return {
         "step": int(state.step), "t": float(state.t), "state": leaves,
         "positions": leaves["x"], "velocities": leaves["v"], "density": np.asarray(rho),
-        "b": leaves.get("b"),
+        "b": leaves.get("b"), "pressure": leaves.get("pressure"),
     }
 
 
