@@ -14,7 +14,8 @@ import sys
 import time
 
 DEFAULT_T_END = {"rayleigh-taylor": 100.0, "uniform-gas": 20.0, "sound-wave": 70.0,
-                 "magnetosonic-wave": 50.0, "alfven-wave": 35.0}
+                 "magnetosonic-wave": 50.0, "alfven-wave": 35.0,
+                 "capillary-wave": 300.0, "laplace-drop": 100.0}
 
 
 def scene_parameters(fn) -> dict:
@@ -160,7 +161,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="jaxpic", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run a scene, write an HDF5 file and a figure")
-    r.add_argument("scene", help="rayleigh-taylor, uniform-gas, sound-wave, magnetosonic-wave, alfven-wave")
+    r.add_argument("scene", help="rayleigh-taylor, uniform-gas, sound-wave, magnetosonic-wave, alfven-wave, "
+                   "capillary-wave, laplace-drop")
     r.add_argument("--out", help="HDF5 file (default runs/SCENE.h5)")
     r.add_argument("--figure", help="PNG file (default: beside --out)")
     r.add_argument("--t-end", type=float, help="simulated time (default per scene; RT: 100)")

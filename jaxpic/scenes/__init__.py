@@ -6,6 +6,8 @@ parameter the command line reaches with ``--set NAME=VALUE``.
 
 from ._scene import Scene as Scene
 from .rayleigh_taylor import rayleigh_taylor as rayleigh_taylor
+from .surface_tension import capillary_wave as capillary_wave
+from .surface_tension import laplace_drop as laplace_drop
 from .waves import alfven_wave as alfven_wave
 from .waves import magnetosonic_wave as magnetosonic_wave
 from .waves import sound_wave as sound_wave
@@ -17,4 +19,6 @@ SCENES = {
     "sound-wave": sound_wave,
     "magnetosonic-wave": magnetosonic_wave,
     "alfven-wave": alfven_wave,
+    "capillary-wave": capillary_wave,
+    "laplace-drop": laplace_drop,
 }

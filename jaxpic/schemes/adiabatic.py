@@ -4,7 +4,7 @@ Particles carry mass (1 each) and momentum; density, pressure and the Lorentz fo
 grid. One step takes ``(x^n, v^{n−1/2}, B^n)`` to ``(x^{n+1}, v^{n+1/2}, B^{n+1})``:
 
 1. ρ^n = Σ_p S(x − x_p^n)
-2. F^n = −∇p^n/ρ^n + (∇×B^n)×B^n/4πρ^n − g ŷ on the nodes                       (eqs. 1, 2)
+2. F^n = −∇p^n/ρ^n + (∇×B^n)×B^n/4πρ^n − g ŷ [+ σκ∇ρ^n/[ρ]ρ^n] on the nodes   (eqs. 1, 2, 22)
 3. F_p^n = Σ_v S F^n                                                          (gather)
 4. short-range accelerations F_sp^n — none in this scheme yet (the next issue adds them here)
 5. v_p^n = v_p^{n−1/2} + (Δt/2) F_p^n                                          (eq. 4)
@@ -21,7 +21,7 @@ on the wall rows (the wall carries the load there), which is what lets a stratif
 still against it.
 
 Only what the configuration asks for is compiled: with no B field and ν-relaxation off,
-steps 6, 7, 10 and 11 vanish from the step.
+steps 6, 7, 10 and 11 vanish from the step; without ``csf`` the surface tension does.
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ from jaxtyping import Array, Float, Int
 
 from .. import induction
 from ..forces import adiabatic_pressure, lorentz_acceleration, pressure_acceleration
+from ..forces.csf import CSFConfig, CSFParams, csf_acceleration
 from ..forces.pressure import PARITY as VECTOR_PARITY
 from ..forces.pressure import inverse_density
 from ..grid import Grid
@@ -49,18 +50,23 @@ class AdiabaticConfig(eqx.Module):
         field: which components of B the scene stores and advances: ``""`` (hydrodynamics),
             ``"z"``, ``"xy"`` or ``"xyz"``.
         relax: compile the ν-relaxation of eq. 6 (needed for ν ≠ 0; when off, ν is ignored).
+        csf: CSF surface tension (``jaxpic.forces.csf.CSFConfig``), or ``None``: not compiled.
     """
 
     grid: Grid = eqx.field(static=True)
     shape: Shape = eqx.field(static=True, default=Shape.CIC)
     field: str = eqx.field(static=True, default="")
     relax: bool = eqx.field(static=True, default=False)
+    csf: CSFConfig | None = eqx.field(static=True, default=None)
 
     def __check_init__(self):
         if self.field not in FIELD_COMPONENTS:
             raise ValueError(f"field must be one of {FIELD_COMPONENTS}; got {self.field!r}.")
         if not isinstance(self.shape, Shape):
             raise ValueError(f"shape must be a jaxpic.Shape; got {self.shape!r} (use Shape.parse).")
+        if self.csf is not None and self.csf.iteration != "explicit":
+            raise ValueError("csf_iteration='implicit' (the inner iteration of eq. 23) belongs to "
+                             "the incompressible scheme; the adiabatic scheme takes 'explicit'.")
 
     @property
     def needs_fluid_velocity(self) -> bool:
@@ -77,6 +83,7 @@ class AdiabaticParams(eqx.Module):
         p0: pressure at the reference density, units of (particles/cell) c_s².
         rho0: reference density of the equation of state, particles per cell.
         nu: relaxation of particle toward fluid velocity per step, eq. 6, in [0, 1].
+        csf: σ, ε and [ρ] of the CSF force (``CSFParams``), or ``None`` where it is not compiled.
     """
 
     dt: Float[Array, ""]
@@ -85,6 +92,7 @@ class AdiabaticParams(eqx.Module):
     p0: Float[Array, ""]
     rho0: Float[Array, ""]
     nu: Float[Array, ""]
+    csf: CSFParams | None = None
 
 
 class PICState(eqx.Module):
@@ -121,6 +129,8 @@ def grid_acceleration(config: AdiabaticConfig, params: AdiabaticParams, rho, b):
     a = pressure_acceleration(p, rho)
     if config.field:
         a = a + lorentz_acceleration(b, config.field, rho)
+    if config.csf is not None:
+        a = a + csf_acceleration(config.csf, params.csf, rho)  # eq. 22, BKZ form
     ay = (a[1] - params.g).at[:, 0].set(0.0).at[:, -1].set(0.0)  # the walls carry the load
     return jnp.stack([a[0], ay])
 

@@ -1,0 +1,253 @@
+"""Surface-tension scenes: a static Laplace drop and a capillary wave (CSF, paper eqs. 21–23).
+
+Both fluids obey the one adiabatic law p = p0 (ρ/ρ0)^γ of the adiabatic scheme, so two fluids of
+different density do not balance by gas pressure alone; as in the paper's Rayleigh–Taylor run,
+a frozen-in B_z carries the difference. Its magnetic pressure B_z²/8π is built from the deposited
+density so that the total pressure P = p + B_z²/8π is the scene's equilibrium on the grid:
+
+* **laplace-drop**: a heavy disc of radius R at the box centre, ρ(r) = ρ_out + (ρ_in − ρ_out)
+  (1 − tanh((r − R)/w))/2: a quiet lattice of ρ_out plus the excess on rings (``drop_loader``).
+  P = P_out + (σ/R)(ρ − ρ_out)/(ρ_in − ρ_out): the Laplace jump σ/R spread like the density,
+  whose discrete gradient is that of the CSF force with κ = 1/R (the same central difference),
+  so what moves is the curvature error of the discrete CSF: the parasitic currents.
+* **capillary-wave**: the Rayleigh–Taylor layout (``rho1`` below, ``rho2`` above, tanh interface
+  at ``y_int`` of thickness ``y_size``, walls at 0 and ny), with g = 0 by default, seeded with
+  the RT velocity eigenmode of eqs. 24–25. The interface oscillates at the frequency of the
+  diffuse-interface theory with σ (``jaxpic.theory``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import jax.numpy as jnp
+import numpy as np
+
+from .. import surface_tension_theory as st_theory
+from ..grid import Grid
+from ..interp import deposit, gather, stencil
+from ..schemes.adiabatic import PICState, reflect_and_wrap
+from ..stability import check_time_step
+from ._csf import apply_csf, csf_settings, mean_density_across
+from ._scene import Scene, check_dtype, check_positive, make_config, make_params
+from .rayleigh_taylor import _cumulative_mass, magnetohydrostatic_bz, perturbation, row_loader
+
+DEFAULT_EPSILON = 1e-3
+
+
+def drop_density(r, rho_in, rho_out, radius, width):
+    """ρ(r) of the drop, particles per cell."""
+    return rho_out + 0.5 * (rho_in - rho_out) * (1.0 - np.tanh((r - radius) / width))
+
+
+def _lattice(grid: Grid, ppc: int):
+    """A lattice of ``ppc`` particles per cell, (sx, sy) per cell with sx·sy = ppc as square as
+    possible; its CIC/TSC deposit is exactly uniform (the quiet background of the drop)."""
+    sy = max(d for d in range(1, int(math.isqrt(ppc)) + 1) if ppc % d == 0)
+    sx = ppc // sy
+    xs = (np.arange(grid.nx * sx) + 0.5) / sx
+    ys = (np.arange(grid.ny * sy) + 0.5) / sy
+    x, y = np.meshgrid(xs, ys, indexing="ij")
+    return np.stack([x.reshape(-1), y.reshape(-1)], axis=1)
+
+
+def drop_loader(grid: Grid, rho_in, rho_out, radius, width, centre):
+    """A quiet drop: a uniform lattice of ``rho_out`` (an integer) everywhere, plus the excess
+    ρ − ρ_out on concentric rings (the paper's row loader in polar form).
+
+    The rings are 1/sqrt(ρ_in) apart; each carries round(∫(ρ − ρ_out) dA) of its annulus at its
+    mass-weighted radius, alternate rings turned by half a spacing, out to where the annuli
+    hold no particle. The excess vanishes far from the rim, so nothing is clipped at the box
+    edges and the outer fluid is exactly uniform on the grid.
+
+    Returns:
+        positions ``[n, 2]`` (float64 NumPy).
+    """
+    excess = lambda r: drop_density(r, rho_in, rho_out, radius, width) - rho_out  # noqa: E731
+    dr = 1.0 / math.sqrt(max(rho_in, rho_out))
+    pts, i, a = [], 0, 0.0
+    while a < radius or excess(a) * 2.0 * math.pi * a * dr >= 0.5:
+        r = np.linspace(a, a + dr, 33)
+        dm = excess(r) * 2.0 * math.pi * r
+        mass = np.trapezoid(dm, r)
+        n = round(mass)
+        if n > 0:
+            ring = np.trapezoid(dm * r, r) / mass
+            phi = (np.arange(n) + 0.5 * (i % 2)) * 2.0 * math.pi / n
+            pts.append(np.stack([centre[0] + ring * np.cos(phi), centre[1] + ring * np.sin(phi)], 1))
+        i, a = i + 1, a + dr
+    return np.concatenate([_lattice(grid, int(rho_out))] + pts)
+
+
+def laplace_drop(
+    *,
+    nx: int = 48,
+    ny: int = 48,
+    radius: float = 12.0,
+    width: float = 1.0,
+    rho_in: float = 12.0,
+    rho_out: int = 4,
+    sigma: float = 1.0,
+    epsilon: float = DEFAULT_EPSILON,
+    csf_iteration: str = "explicit",
+    csf_smoothing: int = 1,
+    pm_min: float = 1.0,
+    dt: float = 0.05,
+    gamma: float = 5.0 / 3.0,
+    nu: float = 0.0,
+    shape: str = "cic",
+    dtype: str = "float32",
+) -> Scene:
+    """A static heavy drop at the box centre: the Laplace pressure test of CSF.
+
+    Args:
+        nx, ny: grid cells (x periodic, walls at y = 0 and ny).
+        radius: drop radius R (where ρ is halfway), cells.
+        width: tanh thickness w of the rim, cells.
+        rho_in, rho_out: densities inside and outside, particles per cell; ``rho_out`` is an
+            integer (the outer fluid is a quiet lattice) and ``rho_in`` > ``rho_out``.
+        sigma: surface tension σ, (particles/cell) c_s² Δ.
+        epsilon: threshold of eq. 22 in units of the jump per cell (``jaxpic.forces.csf``).
+        csf_iteration: ``"explicit"`` (the adiabatic scheme has no inner iteration).
+        csf_smoothing: 1-2-1 passes on the density before n̂ and κ.
+        pm_min: the smallest magnetic pressure B_z²/8π anywhere (sets the field level).
+        dt, gamma, nu, shape, dtype: as for ``rayleigh_taylor``.
+
+    The theory holds ``pressure_jump`` σ/R and ``capillary_velocity`` (σ/(⟨ρ⟩R))^{1/2}, the scale
+    of parasitic currents.
+    """
+    dt_ = check_dtype(dtype)
+    check_positive(radius=radius, width=width, rho_in=rho_in, rho_out=rho_out, gamma=gamma)
+    if not (isinstance(rho_out, int) and rho_out >= 1):
+        raise ValueError(f"rho_out must be an integer >= 1 (a quiet lattice); got {rho_out!r}.")
+    if not rho_in > rho_out:
+        raise ValueError(f"rho_in must exceed rho_out (a heavy drop); got {rho_in!r} <= {rho_out!r}.")
+    if not radius + 3 * width < 0.5 * min(nx, ny):
+        raise ValueError(f"radius + 3 width must stay inside the box (< {0.5 * min(nx, ny):g}); "
+                         f"got radius={radius!r}, width={width!r}.")
+    if not (np.isfinite(pm_min) and pm_min >= 0):
+        raise ValueError(f"pm_min must be a finite number >= 0; got {pm_min!r}.")
+    grid = Grid(nx, ny)
+    centre = (0.5 * grid.lx, 0.5 * grid.ly)
+    x0 = drop_loader(grid, rho_in, rho_out, radius, width, centre)
+    rho_mean = len(x0) / (grid.lx * grid.ly)
+    config = make_config(grid, shape, "z", nu)
+    params = make_params(dt_, dt=dt, g=0.0, gamma=gamma, p0=rho_mean / gamma, rho0=rho_mean, nu=nu)
+    config, params, extra = apply_csf(config, params, sigma=sigma, epsilon=epsilon,
+                                      csf_iteration=csf_iteration, csf_smoothing=csf_smoothing,
+                                      jump=rho_in - rho_out,
+                                      mean_density=mean_density_across(rho_in, rho_out), dt=dt)
+    x = jnp.asarray(x0, dt_)
+    st = stencil(grid, x, config.shape)
+    rho = np.asarray(deposit(grid, st), np.float64)
+    p = (rho_mean / gamma) * (rho / rho_mean) ** gamma
+    jump = sigma / radius
+    P = jump * (rho - rho_out) / (rho_in - rho_out)  # + P_out below
+    pm = P - p
+    pm += pm_min - pm.min()
+    bz = np.sqrt(8.0 * math.pi * pm)
+    fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
+    check_time_step(dt, float(fast.max()))
+    state = PICState(x=x, v=jnp.zeros_like(x), b=jnp.asarray(bz[None], dt_), t=jnp.zeros((), dt_),
+                     step=jnp.zeros((), jnp.int32))
+    theory = {"pressure_jump": st_theory.laplace_jump(sigma, radius),
+              "capillary_velocity": math.sqrt(sigma / (mean_density_across(rho_in, rho_out) * radius)),
+              **extra}
+    settings = dict(nx=nx, ny=ny, radius=radius, width=width, rho_in=rho_in, rho_out=rho_out,
+                    **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing), pm_min=pm_min,
+                    dt=dt, gamma=gamma, nu=nu, shape=config.shape.value, dtype=dtype,
+                    n_particles=len(x0))
+    equilibrium = {"density": rho, "pressure": p, "bz": bz, "total_pressure": p + pm,
+                   "centre": np.asarray(centre)}
+    return Scene("laplace-drop", config, params, state, settings, theory, equilibrium)
+
+
+def capillary_wave(
+    *,
+    nx: int = 32,
+    ny: int = 32,
+    rho1: float = 12.3,
+    rho2: float = 3.0,
+    y_int: float = 16.0,
+    y_size: float = 2.0,
+    g: float = 0.0,
+    sigma: float = 5.0,
+    epsilon: float = DEFAULT_EPSILON,
+    csf_iteration: str = "explicit",
+    csf_smoothing: int = 1,
+    mode: int = 1,
+    amplitude: float = 0.01,
+    pm_top: float = 1.0,
+    dt: float = 0.1,
+    gamma: float = 5.0 / 3.0,
+    nu: float = 0.0,
+    shape: str = "cic",
+    dtype: str = "float32",
+    n_row: int | None = None,
+) -> Scene:
+    """A standing capillary(-gravity) wave on the RT layout.
+
+    Args:
+        nx, ny, rho1, rho2, y_int, y_size, mode, amplitude, dt, gamma, nu, shape, dtype, n_row:
+            as for ``rayleigh_taylor`` (``rho1`` below, ``rho2`` above; either may be heavier:
+            heavy on top with g > 0 is RT with surface tension).
+        g: gravity along −y (default 0: a pure capillary wave).
+        sigma, epsilon, csf_iteration, csf_smoothing: the CSF force (see ``laplace_drop``).
+        pm_top: magnetic pressure at the top wall above the least that keeps B_z² >= 0.
+
+    The theory holds ``frequency`` (rad per unit time) of the diffuse interface between walls
+    with σ (``surface_tension_theory.capillary_wave``; 0 if the mode grows), ``frequency_sharp``
+    (sharp interface, same walls) and ``growth_rate`` (> 0 only if the mode is unstable).
+    """
+    dt_ = check_dtype(dtype)
+    check_positive(rho1=rho1, rho2=rho2, y_size=y_size, gamma=gamma, amplitude=amplitude)
+    if rho1 == rho2:
+        raise ValueError(f"rho1 and rho2 must differ; got {rho1!r} for both.")
+    if not 0 < y_int < ny:
+        raise ValueError(f"y_int must lie inside (0, ny={ny}); got {y_int!r}.")
+    if not (isinstance(mode, int) and 1 <= mode <= nx // 2):
+        raise ValueError(f"mode must be an integer in [1, nx/2 = {nx // 2}]; got {mode!r}.")
+    if not (np.isfinite(g) and g >= 0):
+        raise ValueError(f"g must be a finite number >= 0 (gravity points along -y); got {g!r}.")
+    if not (np.isfinite(pm_top) and pm_top >= 0):
+        raise ValueError(f"pm_top must be a finite number >= 0; got {pm_top!r}.")
+    grid = Grid(nx, ny)
+    if n_row is None:  # the row loader's square packing, of the denser fluid
+        n_row = 2 * max(1, round(grid.lx * math.sqrt(2.0 * max(rho1, rho2)) / 2))
+    x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
+    rho_mean = _cumulative_mass(grid.ly, rho1, rho2, y_int, y_size) / grid.ly
+    config = make_config(grid, shape, "z", nu)
+    params = make_params(dt_, dt=dt, g=g, gamma=gamma, p0=rho_mean / gamma, rho0=rho_mean, nu=nu)
+    config, params, extra = apply_csf(config, params, sigma=sigma, epsilon=epsilon,
+                                      csf_iteration=csf_iteration, csf_smoothing=csf_smoothing,
+                                      jump=rho2 - rho1, mean_density=mean_density_across(rho1, rho2),
+                                      dt=dt)
+    x = jnp.asarray(x0, dt_)
+    st = stencil(grid, x, config.shape)
+    rho = np.asarray(deposit(grid, st), np.float64)
+    p = (rho_mean / gamma) * (rho / rho_mean) ** gamma
+    bz0, P0 = magnetohydrostatic_bz(rho, p, g, pm_top=1e9)  # any level: find the least one
+    need = 1e9 - (bz0**2 / (8.0 * math.pi)).min()
+    bz, P = magnetohydrostatic_bz(rho, p, g, pm_top=need + pm_top)
+    fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
+    check_time_step(dt, float(fast.max()))
+
+    xn, yn = np.meshgrid(np.arange(nx), np.arange(ny + 1), indexing="ij")
+    vx, vy = perturbation(xn, yn, mode=mode, amplitude=amplitude, y_int=y_int, y_size=y_size,
+                          lx=grid.lx, ly=grid.ly)
+    vy[:, 0] = vy[:, -1] = 0.0
+    v = gather(st, jnp.asarray(np.stack([vx, vy]), dt_), (1.0, -1.0))
+    x, v = reflect_and_wrap(grid, x, v)
+    state = PICState(x=x, v=v, b=jnp.asarray(bz[None], dt_), t=jnp.zeros((), dt_),
+                     step=jnp.zeros((), jnp.int32))
+    k = 2.0 * math.pi * mode / grid.lx
+    wave = st_theory.capillary_wave(k, sigma, rho1, rho2, y_int, y_size, grid.ly, g=g)
+    theory = {"frequency": wave.frequency, "growth_rate": wave.growth_rate,
+              "frequency_sharp": wave.frequency_sharp, **extra}
+    settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g,
+                    **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing), mode=mode,
+                    amplitude=amplitude, pm_top=pm_top, dt=dt, gamma=gamma, nu=nu,
+                    shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0))
+    equilibrium = {"y": np.arange(ny + 1, dtype=float), "density": rho.mean(axis=0),
+                   "pressure": p.mean(axis=0), "bz": bz.mean(axis=0), "total_pressure": P}
+    return Scene("capillary-wave", config, params, state, settings, theory, equilibrium, mode)
