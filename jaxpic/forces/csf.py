@@ -52,7 +52,7 @@ from ..grid import EVEN, ODD, ddx, ddy, pad_y
 from .pressure import inverse_density
 
 ITERATIONS = ("explicit", "implicit")
-DEFAULT_EPSILON = 1e-3
+DEFAULT_EPSILON = 5e-3
 
 
 class CSFConfig(eqx.Module):
@@ -66,10 +66,13 @@ class CSFConfig(eqx.Module):
 
     smoothing: int = eqx.field(static=True, default=0)
     iteration: str = eqx.field(static=True, default="explicit")
+    mask_smoothing: int = eqx.field(static=True, default=4)
 
     def __check_init__(self):
-        if not (isinstance(self.smoothing, int) and 0 <= self.smoothing <= 16):
-            raise ValueError(f"csf smoothing must be an integer in [0, 16]; got {self.smoothing!r}.")
+        for name in ("smoothing", "mask_smoothing"):
+            n = getattr(self, name)
+            if not (isinstance(n, int) and 0 <= n <= 16):
+                raise ValueError(f"csf {name} must be an integer in [0, 16]; got {n!r}.")
         if self.iteration not in ITERATIONS:
             raise ValueError(f"csf_iteration must be one of {ITERATIONS}; got {self.iteration!r}.")
 
@@ -120,7 +123,11 @@ def curvature(rho: Float[Array, "nx ny1"], smoothing: int = 0) -> Float[Array, "
         rho: deposited density ``[nx, ny + 1]``.
         smoothing: 1-2-1 passes applied to ``rho`` first.
     """
-    nx_c, ny_c = cell_normals(smooth(rho, smoothing))
+    return _curvature(smooth(rho, smoothing))
+
+
+def _curvature(rho):
+    nx_c, ny_c = cell_normals(rho)
     nx_c = _pad_centres(nx_c, EVEN)  # ghost centre rows y = −½ and ny + ½: [nx, ny + 2]
     ny_c = _pad_centres(ny_c, ODD)
     # centre (i+½, j+½) is row i, column j+1 of the padded arrays; node (i, j) sees rows
@@ -141,8 +148,10 @@ def csf_force(config: CSFConfig, params: CSFParams, rho: Float[Array, "nx ny1"])
     """F = σ κ ∇ρ/[ρ] where |∇ρ| ≥ ε|[ρ]|/Δ (eq. 22, BKZ form): ``[2, nx, ny + 1]`` force per
     unit volume, x even and y odd at the walls."""
     kappa = curvature(rho, config.smoothing)
+    rho_m = smooth(rho, config.mask_smoothing)
+    sx, sy = ddx(rho_m), ddy(rho_m, EVEN)  # the mask sees a smoothed density: less noise
+    on = sx * sx + sy * sy >= (params.epsilon * params.jump) ** 2
     gx, gy = ddx(rho), ddy(rho, EVEN)
-    on = gx * gx + gy * gy >= (params.epsilon * params.jump) ** 2
     scale = jnp.where(on, params.sigma * kappa / params.jump, 0.0)
     return jnp.stack([scale * gx, scale * gy])
 

@@ -28,6 +28,7 @@ from ..grid import Grid
 from ..interp import deposit, gather, stencil
 from ..schemes.adiabatic import PICState, reflect_and_wrap
 from ..stability import check_time_step
+from ._csf import apply_csf, csf_settings
 from ._scene import Scene, check_dtype, check_positive, make_config, make_params
 
 
@@ -147,6 +148,10 @@ def rayleigh_taylor(
     shape: str = "cic",
     dtype: str = "float32",
     n_row: int | None = None,
+    sigma: float = 0.0,
+    epsilon: float = 5e-3,
+    csf_iteration: str = "explicit",
+    csf_smoothing: int = 1,
 ) -> Scene:
     """The paper's Rayleigh–Taylor scene (defaults: the paper's run).
 
@@ -165,6 +170,8 @@ def rayleigh_taylor(
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64`` for the
             process).
         n_row: particles per row (even); default from the dense square packing.
+        sigma, epsilon, csf_iteration, csf_smoothing: CSF surface tension (``jaxpic.forces.csf``;
+            σ = 0 compiles none). With σ > 0 the theory is that of the same scene with σ.
 
     The equation of state uses ρ0 = ρ̄ (the mean density) and p0 = ρ̄/γ, so c_s = 1 at ρ̄.
     """
@@ -185,6 +192,9 @@ def rayleigh_taylor(
     x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
     rho_mean = _cumulative_mass(grid.ly, rho1, rho2, y_int, y_size) / grid.ly
     params = make_params(dt_, dt=dt, g=g, gamma=gamma, p0=rho_mean / gamma, rho0=rho_mean, nu=nu)
+    config, params, csf_extra = apply_csf(config, params, sigma=sigma, epsilon=epsilon,
+                                          csf_iteration=csf_iteration, csf_smoothing=csf_smoothing,
+                                          jump=rho2 - rho1, mean_density=0.5 * (rho1 + rho2), dt=dt)
 
     x = jnp.asarray(x0, dt_)
     st = stencil(grid, x, config.shape)
@@ -206,9 +216,10 @@ def rayleigh_taylor(
 
     k = 2.0 * math.pi * mode / grid.lx
     modes = theory.diffuse_compressible(k, g, theory.TanhProfile(rho1, rho2, y_int, y_size), grid.ly,
-                                        pm_top=pm_top, gamma=gamma, rho0=rho_mean, p0=rho_mean / gamma)
+                                        pm_top=pm_top, gamma=gamma, rho0=rho_mean, p0=rho_mean / gamma,
+                                        sigma=sigma)
     linear = {"growth_rate": modes.interface_gamma, "growth_rate_other": modes.max_other_gamma,
-              "growth_rate_classical": theory.sharp(k, g, rho1, rho2)}
+              "growth_rate_classical": theory.sharp(k, g, rho1, rho2, sigma=sigma), **csf_extra}
     equilibrium = {
         "y": np.arange(ny + 1, dtype=float),
         "density": rho.mean(axis=0),
@@ -218,6 +229,7 @@ def rayleigh_taylor(
     }
     settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt,
                     gamma=gamma, nu=nu, mode=mode, amplitude=amplitude, pm_top=pm_top,
-                    shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0))
+                    shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0),
+                    **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing))
     return Scene("rayleigh-taylor", config, params, state, settings, linear, equilibrium, mode)
 

@@ -32,7 +32,7 @@ from ._csf import apply_csf, csf_settings, mean_density_across
 from ._scene import Scene, check_dtype, check_positive, make_config, make_params
 from .rayleigh_taylor import _cumulative_mass, magnetohydrostatic_bz, perturbation, row_loader
 
-DEFAULT_EPSILON = 1e-3
+DEFAULT_EPSILON = 5e-3
 
 
 def drop_density(r, rho_in, rho_out, radius, width):
@@ -212,8 +212,8 @@ def capillary_wave(
     if not (np.isfinite(pm_top) and pm_top >= 0):
         raise ValueError(f"pm_top must be a finite number >= 0; got {pm_top!r}.")
     grid = Grid(nx, ny)
-    if n_row is None:  # the row loader's square packing, of the denser fluid
-        n_row = 2 * max(1, round(grid.lx * math.sqrt(2.0 * max(rho1, rho2)) / 2))
+    if n_row is None:  # square packing of the lighter fluid: rows < 1 cell apart in both
+        n_row = 2 * max(1, round(grid.lx * math.sqrt(2.0 * min(rho1, rho2)) / 2))
     x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
     rho_mean = _cumulative_mass(grid.ly, rho1, rho2, y_int, y_size) / grid.ly
     config = make_config(grid, shape, "z", nu)

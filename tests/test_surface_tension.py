@@ -1,0 +1,178 @@
+"""CSF surface tension (paper eqs. 21–23 after Brackbill, Kothe & Zemach) in the adiabatic scheme:
+the discrete curvature, the force compiling away at σ = 0, RT with σ against the theory with σ,
+a mode past the cut-off, the gradient with respect to σ, the Laplace drop, the checks."""
+
+import math
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxpic
+from jaxpic import surface_tension_theory as st_theory
+from jaxpic.diagnostics import measure_growth
+from jaxpic.forces.csf import curvature
+from jaxpic.interp import deposit, stencil
+from jaxpic.scenes import capillary_wave, laplace_drop, rayleigh_taylor
+
+# A 32 x 32 Rayleigh–Taylor box (interface 2 cells thick at y = 16, the paper's densities):
+# small enough for a test, m = 1 within 1.5 % of its theory at σ = 0.
+RT32 = dict(nx=32, ny=32, y_int=16.0, y_size=2.0, pm_top=12.0, dtype="float64")
+SIGMA = 1.5  # k_c = (g[ρ]/σ)^{1/2} = 0.557: m = 1 (k = 0.196) and 2 (0.393) grow, m = 4 does not
+
+
+def test_curvature_of_a_smooth_disc():
+    # κ = −∇·n̂ of a tanh disc of radius 12, width 1.5, on the nodes: weighted by |∇ρ| its mean
+    # is 1/r of the level sets it sits on (1/R to 1 %: the rim's own spread of 1/r is ±(w/R)²).
+    x, y = np.meshgrid(np.arange(48.0), np.arange(49.0), indexing="ij")
+    r = np.hypot(x - 24, y - 24)
+    rho = 3.0 + 4.5 * (1 - np.tanh((r - 12.0) / 1.5))
+    for s in (0, 1, 4):
+        k = np.asarray(curvature(jnp.asarray(rho), s))
+        w = np.hypot(*np.gradient(rho))
+        assert (k * r * w).sum() / w.sum() == pytest.approx(1.0, abs=0.01), s
+
+
+def test_zero_sigma_compiles_away(small_rt):
+    # σ = 0 (the default) builds no CSF: the step's jaxpr is the plain scheme's, operation for
+    # operation; σ > 0 adds the force (more operations, and σ, ε, [ρ] as params).
+    kw = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, dtype="float64")
+    off = rayleigh_taylor(**kw, sigma=0.0)
+    on = rayleigh_taylor(**kw, sigma=0.5)
+    assert off.config.csf is None and off.params.csf is None
+
+    def jaxpr(scene):
+        return str(jax.make_jaxpr(jaxpic.adiabatic(scene.config))(scene.state, scene.params))
+
+    assert jaxpr(off) == jaxpr(small_rt)
+    assert len(jaxpr(on)) > 1.2 * len(jaxpr(off))
+
+
+def _growth(scene, n_steps):
+    d = jaxpic.simulate(scene, n_steps, save_every=10, progress=False).diagnostics
+    return measure_growth(d["t"], d["mode_amplitude"], d["kinetic_energy"])
+
+
+def test_rt_with_sigma_m1_matches_theory():
+    # m = 1 with σ = 1.5 against the exact compressible theory of the same scene with σ
+    # (jaxpic.theory.diffuse_compressible(sigma=...)); 5 % as the issue asks (measured: +0.1 %,
+    # and −1.4 % at σ = 0).
+    scene = rayleigh_taylor(**RT32, sigma=SIGMA, mode=1)
+    fit = _growth(scene, 1000)
+    assert fit["t_window"][1] > 30
+    assert fit["growth_rate"] == pytest.approx(scene.theory["growth_rate"], rel=0.05)
+    no_sigma = rayleigh_taylor(**RT32, mode=1).theory["growth_rate"]
+    assert scene.theory["growth_rate"] < 0.95 * no_sigma  # σ really lowers the target
+
+
+def test_mode_above_cutoff_does_not_grow():
+    # m = 4 (k = 0.785 > k_c = 0.557) is stable with σ = 1.5: its amplitude stays within 10 % of
+    # the seed over t = 25, while without σ it grows 1.8x in the same time. (Later the m = 4
+    # harmonic picks up bulk convection of the layers, 0.02 by theory, which σ does not stop.)
+    amps = {}
+    for sigma in (0.0, SIGMA):
+        scene = rayleigh_taylor(**RT32, sigma=sigma, mode=4)
+        d = jaxpic.simulate(scene, 500, save_every=50, progress=False).diagnostics
+        amps[sigma] = d["mode_amplitude"] / d["mode_amplitude"][0]
+    assert np.max(np.abs(amps[SIGMA] - 1.0)) < 0.10
+    assert amps[0.0][-1] > 1.5
+    assert 2 * math.pi * 4 / 32 > st_theory.cutoff_wavenumber(0.05, 3.0, 12.3, SIGMA)
+
+
+def test_grad_of_growth_wrt_sigma_matches_finite_differences(small_rt):
+    # d/dσ of a growth-rate estimate log(A(T)/A(T/2))/(T/2) of the seeded mode over a short
+    # scanned run, by jax.grad and by central differences in float64 (h = 1e-6, rtol 1e-4: CIC
+    # weights are piecewise smooth, so the differences must stay inside one smooth piece).
+    scene = rayleigh_taylor(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0,
+                            dtype="float64", sigma=0.3)
+    run = jaxpic.trajectory(jaxpic.adiabatic(scene.config), 40, save_every=20,
+                            post_process=lambda s, p: jaxpic.diagnostics.mode_amplitude(s, 1, 16.0))
+
+    def rate(sigma):
+        params = eqx.tree_at(lambda p: p.csf.sigma, scene.params, sigma)
+        _, amp = run(scene.state, params)
+        return jnp.log(amp[1] / amp[0]) / (20 * params.dt)
+
+    s0 = jnp.asarray(0.3)
+    grad = jax.jit(jax.grad(rate))(s0)
+    h = 1e-6
+    fd = (rate(s0 + h) - rate(s0 - h)) / (2 * h)
+    assert float(grad) < 0  # tension slows the growth
+    np.testing.assert_allclose(grad, fd, rtol=1e-4)
+
+
+def _total_pressure_jump(scene, state, r_in, r_out):
+    grid = scene.config.grid
+    rho = np.asarray(deposit(grid, stencil(grid, state.x, scene.config.shape)))
+    p = float(scene.params.p0) * (rho / float(scene.params.rho0)) ** float(scene.params.gamma)
+    total = p + np.asarray(state.b[0]) ** 2 / (8 * math.pi)
+    x, y = (np.asarray(c) for c in grid.node_coordinates())
+    r = np.hypot(x - grid.lx / 2, y - grid.ly / 2)
+    return total[r < r_in].mean() - total[(r > r_out) & (r < r_out + 4)].mean()
+
+
+def test_laplace_drop_pressure_jump_and_parasitic_currents():
+    # R = 8 cells, w = 1, σ = 1, ν = 0.1: the drop relaxes to the jump the discrete CSF force
+    # supports; its mean over t = 50–100 is σ/R within TOL_JUMP, and the rms particle speed (the
+    # parasitic currents) stays below 5 % of the capillary velocity (σ/⟨ρ⟩R)^{1/2}.
+    scene = laplace_drop(nx=48, ny=48, radius=8.0, width=1.0, sigma=1.0, nu=0.1, dtype="float64")
+    run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), 100, save_every=100,
+                                    post_process=lambda s, p: jnp.sqrt(jnp.mean(s.v**2) * 2)))
+    state, jumps, speeds = scene.state, [], []
+    for _ in range(20):
+        state, v = run(state, scene.params)
+        jumps.append(_total_pressure_jump(scene, state, 8.0 - 4.0, 8.0 + 4.0))
+        speeds.append(float(v[-1]))
+    jump = np.mean(jumps[10:])
+    assert jump == pytest.approx(scene.theory["pressure_jump"], rel=TOL_JUMP)
+    assert max(speeds) < 0.05 * scene.theory["capillary_velocity"]
+
+
+TOL_JUMP = 0.03
+
+
+def test_capillary_wave_first_quarter_period():
+    # The default capillary wave (σ = 5, g = 0, heavy below, m = 1 on 32 x 32): the interface
+    # velocity v_y cos(kx), weighted to the interface, first crosses zero at a quarter period
+    # of the diffuse-interface theory, π/2ω, within 5 %.
+    scene = capillary_wave(amplitude=0.05, dtype="float64")
+    k = 2 * math.pi / 32
+    yi, ys = 16.0, 2.0
+
+    def signal(s, p):
+        w = jnp.exp(-(((s.x[:, 1] - yi) / (2 * ys)) ** 2))
+        return s.t, jnp.mean(s.v[:, 1] * jnp.cos(k * s.x[:, 0]) * w)
+
+    _, (t, y) = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), 600, save_every=5,
+                                          post_process=signal))(scene.state, scene.params)
+    t, y = np.asarray(t), np.asarray(y)
+    i = int(np.argmax(y < 0))
+    t0 = t[i - 1] - y[i - 1] * (t[i] - t[i - 1]) / (y[i] - y[i - 1])
+    assert t0 == pytest.approx(0.5 * math.pi / scene.theory["frequency"], rel=0.05)
+
+
+@pytest.mark.parametrize("kw,match", [
+    (dict(sigma=-1.0), "sigma"),
+    (dict(sigma=1.0, epsilon=0.0), "epsilon"),
+    (dict(sigma=1.0, csf_iteration="sometimes"), "csf_iteration"),
+    (dict(sigma=1.0, csf_iteration="implicit"), "incompressible"),
+    (dict(sigma=1.0, csf_smoothing=-1), "csf_smoothing"),
+    (dict(sigma=40.0, dt=0.5), "capillary time-step limit"),
+])
+def test_bad_settings_are_refused(kw, match):
+    with pytest.raises(ValueError, match=match):
+        rayleigh_taylor(nx=16, ny=16, y_int=8.0, y_size=2.0, **kw)
+
+
+def test_theory_capillary_wave_is_the_sigma_eigenproblem():
+    # ω² = (σk²/[ρ] − g) μ with μ the diffuse factor per unit gravity; a thin interface gives
+    # the sharp capillary wave between the same walls (1e-2: the thickness at k d = 0.04).
+    k = 2 * math.pi / 32
+    wave = st_theory.capillary_wave(k, 5.0, 12.3, 3.0, 16.0, 0.2, 32.0, n=8000)
+    assert wave.frequency == pytest.approx(wave.frequency_sharp, rel=1e-2)
+    thick = st_theory.capillary_wave(k, 5.0, 12.3, 3.0, 16.0, 2.0, 32.0)
+    assert thick.frequency**2 == pytest.approx((5.0 * k * k / (3.0 - 12.3)) * thick.mu, rel=1e-12)
+    assert thick.frequency < thick.frequency_sharp
+    assert st_theory.laplace_jump(2.0, 8.0) == 0.25
