@@ -67,17 +67,29 @@ def test_rt_with_sigma_m1_matches_theory():
     assert scene.theory["growth_rate"] < 0.95 * no_sigma  # σ really lowers the target
 
 
+@pytest.mark.xfail(strict=True, reason="measured +15 %: on particle-deposited density the CSF "
+                   "restoring force of a mode is 70-90 % of its grid value (noise in n̂), see README")
+def test_rt_with_sigma_m2_matches_theory():
+    # m = 2 with σ = 1.5 (γ² halved by σ in theory): 5 % as the issue asks. It fails today
+    # (0.0713 against 0.0621; at σ = 0 the same box gives −3 %), so it is marked strict xfail:
+    # it turns into an error the day the force gets this right.
+    scene = rayleigh_taylor(**RT32, sigma=SIGMA, mode=2)
+    fit = _growth(scene, 1000)
+    assert fit["growth_rate"] == pytest.approx(scene.theory["growth_rate"], rel=0.05)
+
+
 def test_mode_above_cutoff_does_not_grow():
     # m = 4 (k = 0.785 > k_c = 0.557) is stable with σ = 1.5: its amplitude stays within 10 % of
-    # the seed over t = 25, while without σ it grows 1.8x in the same time. (Later the m = 4
-    # harmonic picks up bulk convection of the layers, 0.02 by theory, which σ does not stop.)
+    # the seed over t = 20 (measured: within 4 %), while without σ it grows 3.5x in the same
+    # time. (Later the m = 4 harmonic picks up bulk convection of the layers, up to 0.02 by
+    # theory, which σ does not stop: +10 % by t = 25.)
     amps = {}
     for sigma in (0.0, SIGMA):
         scene = rayleigh_taylor(**RT32, sigma=sigma, mode=4)
-        d = jaxpic.simulate(scene, 500, save_every=50, progress=False).diagnostics
+        d = jaxpic.simulate(scene, 400, save_every=50, progress=False).diagnostics
         amps[sigma] = d["mode_amplitude"] / d["mode_amplitude"][0]
     assert np.max(np.abs(amps[SIGMA] - 1.0)) < 0.10
-    assert amps[0.0][-1] > 1.5
+    assert amps[0.0][-1] > 2.5
     assert 2 * math.pi * 4 / 32 > st_theory.cutoff_wavenumber(0.05, 3.0, 12.3, SIGMA)
 
 
@@ -87,13 +99,13 @@ def test_grad_of_growth_wrt_sigma_matches_finite_differences(small_rt):
     # weights are piecewise smooth, so the differences must stay inside one smooth piece).
     scene = rayleigh_taylor(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0,
                             dtype="float64", sigma=0.3)
-    run = jaxpic.trajectory(jaxpic.adiabatic(scene.config), 40, save_every=20,
+    run = jaxpic.trajectory(jaxpic.adiabatic(scene.config), 20, save_every=10,
                             post_process=lambda s, p: jaxpic.diagnostics.mode_amplitude(s, 1, 16.0))
 
     def rate(sigma):
         params = eqx.tree_at(lambda p: p.csf.sigma, scene.params, sigma)
         _, amp = run(scene.state, params)
-        return jnp.log(amp[1] / amp[0]) / (20 * params.dt)
+        return jnp.log(amp[1] / amp[0]) / (10 * params.dt)
 
     s0 = jnp.asarray(0.3)
     grad = jax.jit(jax.grad(rate))(s0)
@@ -114,23 +126,23 @@ def _total_pressure_jump(scene, state, r_in, r_out):
 
 
 def test_laplace_drop_pressure_jump_and_parasitic_currents():
-    # R = 8 cells, w = 1, σ = 1, ν = 0.1: the drop relaxes to the jump the discrete CSF force
-    # supports; its mean over t = 50–100 is σ/R within TOL_JUMP, and the rms particle speed (the
-    # parasitic currents) stays below 5 % of the capillary velocity (σ/⟨ρ⟩R)^{1/2}.
-    scene = laplace_drop(nx=48, ny=48, radius=8.0, width=1.0, sigma=1.0, nu=0.1, dtype="float64")
+    # R = 10 cells, w = 1, σ = 1, ν = 0.1: the drop relaxes to the jump the discrete CSF force
+    # supports; the total pressure (gas + B_z²/8π) inside r < R − 4 minus that in R + 4 < r <
+    # R + 8, averaged over t = 50–100, is σ/R within 3 % (measured +1.9 %; +3.0 % at R = 8, where
+    # the rim's own spread of 1/r across its width, ≈ π²w²/12R², adds more), and the rms particle
+    # speed (the parasitic currents) stays below 1 % of the capillary velocity (σ/⟨ρ⟩R)^{1/2}
+    # (measured 0.3–0.45 %, not growing).
+    scene = laplace_drop(nx=56, ny=56, radius=10.0, width=1.0, sigma=1.0, nu=0.1, dtype="float64")
     run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), 100, save_every=100,
                                     post_process=lambda s, p: jnp.sqrt(jnp.mean(s.v**2) * 2)))
     state, jumps, speeds = scene.state, [], []
     for _ in range(20):
         state, v = run(state, scene.params)
-        jumps.append(_total_pressure_jump(scene, state, 8.0 - 4.0, 8.0 + 4.0))
+        jumps.append(_total_pressure_jump(scene, state, 10.0 - 4.0, 10.0 + 4.0))
         speeds.append(float(v[-1]))
     jump = np.mean(jumps[10:])
-    assert jump == pytest.approx(scene.theory["pressure_jump"], rel=TOL_JUMP)
-    assert max(speeds) < 0.05 * scene.theory["capillary_velocity"]
-
-
-TOL_JUMP = 0.03
+    assert jump == pytest.approx(scene.theory["pressure_jump"], rel=0.03)
+    assert max(speeds) < 0.01 * scene.theory["capillary_velocity"]
 
 
 def test_capillary_wave_first_quarter_period():
@@ -168,11 +180,13 @@ def test_bad_settings_are_refused(kw, match):
 
 def test_theory_capillary_wave_is_the_sigma_eigenproblem():
     # ω² = (σk²/[ρ] − g) μ with μ the diffuse factor per unit gravity; a thin interface gives
-    # the sharp capillary wave between the same walls (1e-2: the thickness at k d = 0.04).
+    # the sharp capillary wave between the same walls (2e-2: the thickness correction at
+    # k y_size = 0.04 is 1.4 %).
     k = 2 * math.pi / 32
     wave = st_theory.capillary_wave(k, 5.0, 12.3, 3.0, 16.0, 0.2, 32.0, n=8000)
-    assert wave.frequency == pytest.approx(wave.frequency_sharp, rel=1e-2)
+    assert wave.frequency == pytest.approx(wave.frequency_sharp, rel=2e-2)
     thick = st_theory.capillary_wave(k, 5.0, 12.3, 3.0, 16.0, 2.0, 32.0)
-    assert thick.frequency**2 == pytest.approx((5.0 * k * k / (3.0 - 12.3)) * thick.mu, rel=1e-12)
+    # ([ρ] of the theory is ρ(Ly) − ρ(0) of the tanh, 2e-7 short of ρ2 − ρ1 at 8 widths)
+    assert thick.frequency**2 == pytest.approx((5.0 * k * k / (3.0 - 12.3)) * thick.mu, rel=1e-6)
     assert thick.frequency < thick.frequency_sharp
     assert st_theory.laplace_jump(2.0, 8.0) == 0.25

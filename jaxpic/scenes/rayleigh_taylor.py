@@ -151,7 +151,7 @@ def rayleigh_taylor(
     sigma: float = 0.0,
     epsilon: float = 5e-3,
     csf_iteration: str = "explicit",
-    csf_smoothing: int = 1,
+    csf_smoothing: int = 4,
 ) -> Scene:
     """The paper's Rayleigh–Taylor scene (defaults: the paper's run).
 
