@@ -109,8 +109,8 @@ def test_grad_of_growth_wrt_sigma_matches_finite_differences(small_rt):
 
     s0 = jnp.asarray(0.3)
     grad = jax.jit(jax.grad(rate))(s0)
-    h = 1e-6
-    fd = (rate(s0 + h) - rate(s0 - h)) / (2 * h)
+    h, rate_j = 1e-6, jax.jit(rate)
+    fd = (rate_j(s0 + h) - rate_j(s0 - h)) / (2 * h)
     assert float(grad) < 0  # tension slows the growth
     np.testing.assert_allclose(grad, fd, rtol=1e-4)
 
