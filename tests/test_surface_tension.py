@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 import jaxpic
-from jaxpic import surface_tension_theory as st_theory
+from jaxpic import theory
+from jaxpic.theory import surface_tension as st_theory
 from jaxpic.diagnostics import measure_growth
 from jaxpic.forces.csf import curvature
 from jaxpic.interp import deposit, stencil
@@ -90,7 +91,7 @@ def test_mode_above_cutoff_does_not_grow():
         amps[sigma] = d["mode_amplitude"] / d["mode_amplitude"][0]
     assert np.max(np.abs(amps[SIGMA] - 1.0)) < 0.10
     assert amps[0.0][-1] > 2.5
-    assert 2 * math.pi * 4 / 32 > st_theory.cutoff_wavenumber(0.05, 3.0, 12.3, SIGMA)
+    assert 2 * math.pi * 4 / 32 > theory.cutoff_wavenumber(0.05, 3.0, 12.3, SIGMA)
 
 
 def test_grad_of_growth_wrt_sigma_matches_finite_differences(small_rt):

@@ -23,7 +23,7 @@ import math
 import jax.numpy as jnp
 import numpy as np
 
-from .. import surface_tension_theory as st_theory
+from ..theory import surface_tension as st_theory
 from ..grid import Grid
 from ..interp import deposit, gather, stencil
 from ..schemes.adiabatic import PICState, reflect_and_wrap
@@ -196,7 +196,7 @@ def capillary_wave(
         pm_top: magnetic pressure at the top wall above the least that keeps B_z² >= 0.
 
     The theory holds ``frequency`` (rad per unit time) of the diffuse interface between walls
-    with σ (``surface_tension_theory.capillary_wave``; 0 if the mode grows), ``frequency_sharp``
+    with σ (``jaxpic.theory.surface_tension.capillary_wave``; 0 if the mode grows), ``frequency_sharp``
     (sharp interface, same walls) and ``growth_rate`` (> 0 only if the mode is unstable).
     """
     dt_ = check_dtype(dtype)

@@ -1,6 +1,4 @@
-r"""Linear theory of CSF surface tension for jaxpic's scenes (plain NumPy).
-
-(To become ``jaxpic.theory.surface_tension`` once the theory package exists.)
+r"""Linear theory of CSF surface tension: the Laplace drop, capillary waves between walls, RT with σ.
 
 * **Laplace jump of a 2D drop**: p_in − p_out = σ/R (one principal curvature).
 * **Capillary(-gravity) waves of a diffuse interface between walls**: the eigenproblem of
@@ -12,7 +10,7 @@ r"""Linear theory of CSF surface tension for jaxpic's scenes (plain NumPy).
       γ²(σ) = (g − σk²/[ρ]) μ,    so a stable layer oscillates at ω² = (σk²/[ρ] − g) μ > 0,
 
   and heavy over light grows at γ²(σ) = γ²(0)(1 − k²/k_c²), k_c = (g[ρ]/σ)^{1/2}, the sharp
-  cut-off for any thickness. The sharp-interface limit between walls is Chandrasekhar's
+  cut-off for any thickness (``jaxpic.theory.cutoff_wavenumber``). The sharp-interface limit between walls is Chandrasekhar's
   ω² = (σk³ + g k (ρ1 − ρ2)) / (ρ1 coth k h1 + ρ2 coth k h2) (``theory.sharp_gamma2``).
 * **RT with σ** of the compressible, magnetically held scene: ``theory.diffuse_compressible``
   with ``sigma`` (see ``rt_growth_rate``).
@@ -23,7 +21,11 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from . import theory
+from .diffuse_compressible import diffuse_compressible
+from .diffuse_incompressible import diffuse_incompressible_mode
+from .paper import DEFAULT_N
+from .profiles import TanhProfile
+from .sharp import sharp_gamma2
 
 
 def laplace_jump(sigma: float, radius: float) -> float:
@@ -31,12 +33,6 @@ def laplace_jump(sigma: float, radius: float) -> float:
     if not radius > 0:
         raise ValueError(f"radius must be > 0; got {radius!r}.")
     return sigma / radius
-
-
-def cutoff_wavenumber(g: float, rho1: float, rho2: float, sigma: float) -> float:
-    """k_c = (g (ρ2 − ρ1)/σ)^{1/2} of heavy (ρ2, above) over light (ρ1): modes k > k_c are
-    stable at any interface thickness (``theory.cutoff_wavenumber``)."""
-    return theory.cutoff_wavenumber(g, rho1, rho2, sigma)
 
 
 def critical_sigma(k: float, g: float, rho1: float, rho2: float) -> float:
@@ -67,16 +63,16 @@ class CapillaryWave:
 
 def capillary_wave(k: float, sigma: float, rho1: float, rho2: float, y_int: float,
                    y_size: float, Ly: float, *, g: float = 0.0,
-                   n: int = theory.DEFAULT_N) -> CapillaryWave:
+                   n: int = DEFAULT_N) -> CapillaryWave:
     """Capillary(-gravity) mode of ``TanhProfile(rho1, rho2, y_int, y_size)`` between walls at
     0 and ``Ly``, incompressible, with CSF tension σ and gravity g (along −y).
 
     Compressibility of the scenes' gas + B_z is left out: it shifts ω by (ω/ck)² ~ 1e-3 for the
     default capillary-wave scene.
     """
-    prof = theory.TanhProfile(rho1, rho2, y_int, y_size)
-    mode = theory.diffuse_incompressible_mode(k, g, prof, Ly, n=n, sigma=sigma)
-    sharp = theory.sharp_gamma2(k, g, rho1, rho2, y_int, Ly - y_int, sigma)
+    prof = TanhProfile(rho1, rho2, y_int, y_size)
+    mode = diffuse_incompressible_mode(k, g, prof, Ly, n=n, sigma=sigma)
+    sharp = sharp_gamma2(k, g, rho1, rho2, y_int, Ly - y_int, sigma)
     g2 = mode.gamma2
     return CapillaryWave(k=k, gamma2=g2, frequency=math.sqrt(max(-g2, 0.0)),
                          growth_rate=math.sqrt(max(g2, 0.0)), mu=mode.mu,
@@ -86,5 +82,5 @@ def capillary_wave(k: float, sigma: float, rho1: float, rho2: float, y_int: floa
 def rt_growth_rate(k: float, sigma: float, *, g: float, profile, Ly: float, **compressible) -> float:
     """Interface growth rate of the compressible, B_z-held RT scene with CSF tension σ
     (``theory.diffuse_compressible(..., sigma=sigma).interface_gamma``; 0 past the cut-off)."""
-    modes = theory.diffuse_compressible(k, g, profile, Ly, sigma=sigma, **compressible)
+    modes = diffuse_compressible(k, g, profile, Ly, sigma=sigma, **compressible)
     return modes.interface_gamma if modes.interface_gamma2 > 0 else 0.0
