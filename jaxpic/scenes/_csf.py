@@ -19,7 +19,8 @@ from ..forces.csf import ITERATIONS, CSFConfig, CSFParams, capillary_time_step
 # Measured limits, as multiples of BKZ's explicit Δt_σ = (⟨ρ⟩Δ³/2πσ)^{1/2}, past which a
 # variant is refused (see README "surface tension"): the explicit force is refused past BKZ's own
 # limit.
-REFUSE_FACTOR = {"explicit": 1.0}
+REFUSE_FACTOR = {"explicit": 1.0, "implicit": 4.0}
+DEFAULT_CSF_RELAX = 0.7
 
 
 def check_csf(*, sigma: float, epsilon: float, csf_iteration: str, csf_smoothing: int,
@@ -66,14 +67,14 @@ def with_csf(config, params, csf_config: CSFConfig, *, sigma, epsilon, jump):
 
 
 def apply_csf(config, params, *, sigma, epsilon, csf_iteration, csf_smoothing, jump,
-              mean_density, dt):
+              mean_density, dt, scheme="adiabatic"):
     """Check the knobs and the time step; switch CSF on when σ > 0.
 
     Returns:
         ``(config, params, theory_extras)``: ``theory_extras`` holds ``capillary_dt_limit``.
     """
     check_csf(sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
-              csf_smoothing=csf_smoothing)
+              csf_smoothing=csf_smoothing, scheme=scheme)
     if sigma == 0:
         return config, params, {}
     if jump == 0:
@@ -93,3 +94,26 @@ def mean_density_across(rho_a: float, rho_b: float) -> float:
     """⟨ρ⟩ of the capillary limit: the average of the two densities."""
     return 0.5 * (rho_a + rho_b)
 
+
+def incompressible_with_csf(scene, *, sigma, epsilon, csf_iteration, csf_smoothing):
+    """The incompressible RT ``scene`` with CSF switched on (σ > 0) and its theory with σ."""
+    from .. import theory
+
+    st = scene.settings
+    config, params, extra = apply_csf(
+        scene.config, scene.params, sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
+        csf_smoothing=csf_smoothing, jump=st["rho2"] - st["rho1"],
+        mean_density=mean_density_across(st["rho1"], st["rho2"]), dt=st["dt"],
+        scheme="incompressible")
+    settings = {**st, **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing)}
+    if sigma == 0:
+        return dataclasses.replace(scene, settings=settings)
+    if csf_iteration == "implicit":
+        params = dataclasses.replace(params, csf_relax=jnp.asarray(DEFAULT_CSF_RELAX, params.dt.dtype))
+    linear = dict(scene.theory, **extra)
+    if "growth_rate" in linear:
+        k = 2.0 * np.pi * scene.mode / scene.config.grid.lx
+        profile = theory.TanhProfile(st["rho1"], st["rho2"], st["y_int"], st["y_size"])
+        linear["growth_rate"] = theory.diffuse_incompressible(k, st["g"], profile,
+                                                               scene.config.grid.ly, sigma=sigma)
+    return dataclasses.replace(scene, config=config, params=params, theory=linear, settings=settings)

@@ -28,7 +28,7 @@ from ..grid import Grid
 from ..interp import Shape, deposit, gather, stencil
 from ..schemes.adiabatic import PICState, reflect_and_wrap
 from ..stability import check_time_step
-from ._csf import apply_csf, check_csf, csf_settings
+from ._csf import apply_csf, check_csf, csf_settings, incompressible_with_csf
 from ._incompressible import incompressible_scene
 from ._scene import Scene, check_dtype, check_positive, make_config, make_params
 
@@ -219,15 +219,14 @@ def rayleigh_taylor(
     check_csf(sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
               csf_smoothing=csf_smoothing, scheme=scheme)
     if scheme == "incompressible":
-        if sigma != 0:
-            raise ValueError("sigma > 0 with scheme='incompressible' is not wired yet (issue 9 "
-                             "step 4); use scheme='adiabatic'.")
         x, v = seeded_velocities(grid, Shape.parse(shape), jnp.asarray(x0, dt_), dt_, mode=mode,
                                  amplitude=amplitude, y_int=y_int, y_size=y_size)
-        return incompressible_scene(
+        scene = incompressible_scene(
             grid, x, v, dtype, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt, nu=nu,
             mode=mode, amplitude=amplitude, shape=shape, n_row=n_row, theta=theta, solver=solver,
             tol=tol, max_iter=max_iter, omega=omega, grid_velocity=grid_velocity)
+        return incompressible_with_csf(scene, sigma=sigma, epsilon=epsilon,
+                                       csf_iteration=csf_iteration, csf_smoothing=csf_smoothing)
     config = make_config(grid, shape, "z", nu)
     rho_mean = _cumulative_mass(grid.ly, rho1, rho2, y_int, y_size) / grid.ly
     params = make_params(dt_, dt=dt, g=g, gamma=gamma, p0=rho_mean / gamma, rho0=rho_mean, nu=nu)

@@ -35,8 +35,10 @@ from jaxtyping import Array, Float, Int
 
 from .. import induction, solvers
 from ..forces import lorentz_acceleration
+from ..forces.csf import CSFConfig, CSFParams, csf_acceleration, csf_force
+from ..forces.pressure import inverse_density
 from ..forces.pressure import PARITY as VECTOR_PARITY
-from ..grid import EVEN, Grid, pad_y
+from ..grid import EVEN, ODD, Grid, ddx, ddy, pad_y
 from ..interp import Shape, deposit, gather, stencil
 from .adiabatic import FIELD_COMPONENTS, fluid_velocity, reflect_and_wrap
 
@@ -60,6 +62,9 @@ class IncompressibleConfig(eqx.Module):
         push: eq. 20's velocity: ``"grid"`` (Σ_v S_pv U_v^{n+1−θ}, as eq. 20's Σ_v reads) or
             ``"particle"`` (U_p^{n+1−θ}).
         smooth: (1, 2, 1) passes on the density of the projection (``smooth``); 0 is the paper's.
+        csf: CSF surface tension (``CSFConfig``; ``iteration`` "explicit" or "implicit", the
+            inner iteration of eq. 23 below), or ``None``: not compiled.
+        csf_iterations: inner iterations of the implicit CSF (eq. 23).
     """
 
     grid: Grid = eqx.field(static=True)
@@ -72,6 +77,8 @@ class IncompressibleConfig(eqx.Module):
     grid_velocity: str = eqx.field(static=True, default="deposited")
     push: str = eqx.field(static=True, default="grid")
     smooth: int = eqx.field(static=True, default=2)
+    csf: CSFConfig | None = eqx.field(static=True, default=None)
+    csf_iterations: int = eqx.field(static=True, default=3)
 
     def __check_init__(self):
         if self.field not in FIELD_COMPONENTS:
@@ -101,6 +108,8 @@ class IncompressibleParams(eqx.Module):
         theta: θ of eqs. 12 and 17, in [1/2, 1] (the paper's 1/2).
         nu: PIC fraction of the particle update of step 7, in [0, 1] (0: pure FLIP, eq. 18).
         omega: SOR over-relaxation, in (0, 2) (ignored by CG).
+        csf: σ, ε, [ρ] of the CSF force (``CSFParams``), or ``None``.
+        csf_relax: under-relaxation ω of the implicit CSF iteration (eq. 23's last line), (0, 1].
     """
 
     dt: Float[Array, ""]
@@ -108,6 +117,8 @@ class IncompressibleParams(eqx.Module):
     theta: Float[Array, ""]
     nu: Float[Array, ""]
     omega: Float[Array, ""]
+    csf: CSFParams | None = None
+    csf_relax: Float[Array, ""] | None = None
 
 
 class IncompressibleState(eqx.Module):
@@ -155,7 +166,39 @@ def grid_acceleration(config: IncompressibleConfig, params: IncompressibleParams
     if config.field:
         a = a + lorentz_acceleration(b, config.field, rho)  # A_B, eq. 11
     # A_s: the short-range (grid-smoothed) and CSF surface-tension accelerations join here.
+    if config.csf is not None and config.csf.iteration == "explicit":
+        a = a + csf_acceleration(config.csf, params.csf, rho)  # eq. 22, BKZ form
     return a
+
+
+def _advected_density(rho, u, tau):
+    """ρ − τ ∇·(ρU) on the nodes (continuity over a time τ; x periodic, ρU_y odd at the walls)."""
+    return rho - tau * (ddx(rho * u[0]) + ddy(rho * u[1], ODD))
+
+
+def implicit_csf_velocity(config, params, rho, u_old, a):
+    """Ũ of eq. 12 with the CSF force taken at the advanced interface: eq. 23, reconstructed.
+
+    The paper's eq. 23 is garbled in print. What it says (with BKZ): continuity and momentum are
+    coupled in an inner iteration m so that the surface force is that of the density at n+θ:
+
+        ρ_m^{n+θ} = ρ^n − θΔt ∇·(ρ^n U*_m)                  (its lines 1–2: R = ∇ρ and R̂ advanced)
+        Ũ_{m+1}   = U^{n−θ} + [A_v + σκ(ρ_m^{n+θ})∇ρ_m^{n+θ}/([ρ]ρ^n)] θΔt      (line 3)
+        U*_{m+1}  = ω Ũ_{m+1} + (1 − ω) U*_m                    (line 4, under-relaxation)
+
+    starting from U*_0 = U^{n−θ} + A_v θΔt (no tension), for ``config.csf_iterations`` passes.
+    Advancing ρ and taking R = ∇ρ, R̂ = R/|R| from it is the same as advancing R and R̂ by lines 1–2
+    (dR/dt = −∇U·R for an advected ρ). The paper divides by [ρ]⟨ρ⟩ (BKZ's density-scaled CSF);
+    we keep 1/([ρ]ρ) as in the explicit force, so that both variants share one linear theory.
+    """
+    tau = params.theta * params.dt
+    u_star = _wall_normal_zero(u_old + a * tau)
+    for _ in range(config.csf_iterations):
+        rho_adv = _advected_density(rho, u_star, tau)
+        a_s = csf_force(config.csf, params.csf, rho_adv) * inverse_density(rho)[None]
+        u_next = _wall_normal_zero(u_old + (a + a_s) * tau)
+        u_star = params.csf_relax * u_next + (1.0 - params.csf_relax) * u_star
+    return u_star
 
 
 def smooth(rho, passes: int):
@@ -192,7 +235,10 @@ def incompressible(config: IncompressibleConfig):
         else:
             u_old = _wall_normal_zero(fluid_velocity(config, st, state.v, rho))  # (1)
         a = grid_acceleration(config, params, rho, state.b)  # (2)
-        u_tilde = _wall_normal_zero(u_old + a * (theta * dt))  # (3), eq. 12
+        if config.csf is not None and config.csf.iteration == "implicit":
+            u_tilde = implicit_csf_velocity(config, params, rho, u_old, a)  # (3), eqs. 12, 23
+        else:
+            u_tilde = _wall_normal_zero(u_old + a * (theta * dt))  # (3), eq. 12
         k = solvers.coefficients(smooth(rho, config.smooth))  # ρ of eqs. 13, 15
         psi0 = state.pressure * (theta * dt)
         psi, residual, iterations = solvers.solve(  # (4), eqs. 13-14
