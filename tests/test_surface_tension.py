@@ -17,6 +17,7 @@ from jaxpic.diagnostics import measure_growth
 from jaxpic.forces.csf import curvature
 from jaxpic.interp import deposit, stencil
 from jaxpic.scenes import capillary_wave, laplace_drop, rayleigh_taylor
+from jaxpic.schemes import make_step
 
 # A 32 x 32 Rayleigh–Taylor box (interface 2 cells thick at y = 16, the paper's densities):
 # small enough for a test, m = 1 within 1.5 % of its theory at σ = 0.
@@ -68,11 +69,37 @@ def test_rt_with_sigma_m1_matches_theory():
     assert scene.theory["growth_rate"] < 0.95 * no_sigma  # σ really lowers the target
 
 
+@pytest.mark.parametrize("mode,iteration", [(1, "explicit"), (2, "explicit"), (1, "implicit")])
+def test_incompressible_rt_with_sigma_matches_theory(mode, iteration):
+    # The θ-scheme (issue 8) with CSF in Ũ (eq. 12; implicit: the inner iteration of eq. 23)
+    # against the incompressible diffuse theory with σ: 5 % as the issue asks (measured: m = 1
+    # −1.6 % explicit, −1.5 % implicit; m = 2 +4.4 %; at σ = 0, m = 1: −3.7 %).
+    scene = rayleigh_taylor(**RT32, scheme="incompressible", sigma=SIGMA, mode=mode,
+                            csf_iteration=iteration)
+    fit = _growth(scene, 1000)
+    assert fit["t_window"][1] > 30
+    assert fit["growth_rate"] == pytest.approx(scene.theory["growth_rate"], rel=0.05)
+
+
+def test_incompressible_zero_sigma_compiles_away():
+    kw = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, scheme="incompressible",
+              dtype="float64")
+    plain, off = rayleigh_taylor(**kw), rayleigh_taylor(**kw, sigma=0.0)
+    on = rayleigh_taylor(**kw, sigma=0.5)
+
+    def jaxpr(scene):
+        return str(jax.make_jaxpr(make_step(scene.config))(scene.state, scene.params))
+
+    assert off.config.csf is None and jaxpr(off) == jaxpr(plain)
+    assert len(jaxpr(on)) > len(jaxpr(off))
+
+
 @pytest.mark.xfail(strict=True, reason="measured +15 %: on particle-deposited density the CSF "
                    "restoring force of a mode is 70-90 % of its grid value (noise in n̂), see README")
 def test_rt_with_sigma_m2_matches_theory():
-    # m = 2 with σ = 1.5 (γ² halved by σ in theory): 5 % as the issue asks. It fails today
-    # (0.0713 against 0.0621; at σ = 0 the same box gives −3 %), so it is marked strict xfail:
+    # Adiabatic m = 2 with σ = 1.5 (γ² halved by σ in theory): 5 % as the issue asks. It fails
+    # today (0.0713 against 0.0621; at σ = 0 the same box gives −3 %; the incompressible scheme
+    # passes, above), so it is marked strict xfail:
     # it turns into an error the day the force gets this right.
     scene = rayleigh_taylor(**RT32, sigma=SIGMA, mode=2)
     fit = _growth(scene, 1000)
@@ -171,6 +198,7 @@ def test_capillary_wave_first_quarter_period():
     (dict(sigma=1.0, epsilon=0.0), "epsilon"),
     (dict(sigma=1.0, csf_iteration="sometimes"), "csf_iteration"),
     (dict(sigma=1.0, csf_iteration="implicit"), "incompressible"),
+    (dict(sigma=400.0, dt=0.5, scheme="incompressible", csf_iteration="implicit"), "limit of implicit"),
     (dict(sigma=1.0, csf_smoothing=-1), "csf_smoothing"),
     (dict(sigma=40.0, dt=0.5), "capillary time-step limit"),
 ])
