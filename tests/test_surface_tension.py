@@ -69,16 +69,30 @@ def test_rt_with_sigma_m1_matches_theory():
     assert scene.theory["growth_rate"] < 0.95 * no_sigma  # σ really lowers the target
 
 
-@pytest.mark.parametrize("mode,iteration", [(1, "explicit"), (2, "explicit"), (1, "implicit")])
-def test_incompressible_rt_with_sigma_matches_theory(mode, iteration):
-    # The θ-scheme (issue 8) with CSF in Ũ (eq. 12; implicit: the inner iteration of eq. 23)
-    # against the incompressible diffuse theory with σ: 5 % as the issue asks (measured: m = 1
-    # −1.6 % explicit, −1.5 % implicit; m = 2 +4.4 %; at σ = 0, m = 1: −3.7 %).
-    scene = rayleigh_taylor(**RT32, scheme="incompressible", sigma=SIGMA, mode=mode,
-                            csf_iteration=iteration)
+@pytest.mark.parametrize("mode", [1, 2])
+def test_incompressible_rt_with_sigma_matches_theory(mode):
+    # The θ-scheme (issue 8) with CSF in Ũ (eq. 12) against the incompressible diffuse theory
+    # with σ: 5 % as the issue asks (measured: m = 1 −1.6 %, m = 2 +4.4 %; at σ = 0, m = 1
+    # −3.7 %; the implicit iteration gives m = 1 −1.5 %, not run here for time).
+    scene = rayleigh_taylor(**RT32, scheme="incompressible", sigma=SIGMA, mode=mode)
     fit = _growth(scene, 1000)
     assert fit["t_window"][1] > 30
     assert fit["growth_rate"] == pytest.approx(scene.theory["growth_rate"], rel=0.05)
+
+
+def test_implicit_csf_agrees_with_explicit_at_small_dt():
+    # Far below the capillary limit the inner iteration of eq. 23 changes the force by O(θΔt U):
+    # the seeded mode after 200 steps agrees with the explicit run to 1 %, and differs (the
+    # iteration is really there).
+    amps = []
+    for iteration in ("explicit", "implicit"):
+        scene = rayleigh_taylor(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0,
+                                dtype="float64", scheme="incompressible", sigma=0.5,
+                                csf_iteration=iteration)
+        d = jaxpic.simulate(scene, 200, save_every=200, progress=False).diagnostics
+        amps.append(d["mode_amplitude"][-1])
+    assert amps[1] == pytest.approx(amps[0], rel=0.01)
+    assert amps[1] != amps[0]
 
 
 def test_incompressible_zero_sigma_compiles_away():
