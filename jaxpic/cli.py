@@ -116,7 +116,8 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
     d = result.diagnostics
     if scene.mode is not None and "growth_rate" in scene.theory:
         attrs["growth_rate_theory"] = scene.theory["growth_rate"]
-        attrs["growth_rate_classical"] = scene.theory["growth_rate_classical"]
+        if "growth_rate_classical" in scene.theory:
+            attrs["growth_rate_classical"] = scene.theory["growth_rate_classical"]
         try:
             fit = measure_growth(d["t"], d["mode_amplitude"], d["kinetic_energy"])
         except ValueError as err:

@@ -27,11 +27,21 @@ def _jsonable(tree) -> str:
     return json.dumps({k: (v.item() if hasattr(v, "item") else v) for k, v in tree.items()}, sort_keys=True)
 
 
-def params_dict(params) -> dict:
-    """Scalar parameters of an ``AdiabaticParams`` as Python floats."""
+def params_dict(params, prefix: str = "") -> dict:
+    """Scalar parameters of a scheme's params as Python floats; a nested group (the CSF's σ, ε,
+    [ρ]) is flattened as ``csf_sigma`` …, and an absent one (``None``) is left out."""
     import dataclasses
 
-    return {f.name: float(getattr(params, f.name)) for f in dataclasses.fields(params)}
+    out = {}
+    for f in dataclasses.fields(params):
+        value = getattr(params, f.name)
+        if value is None:
+            continue
+        if dataclasses.is_dataclass(value):
+            out |= params_dict(value, f"{prefix}{f.name}_")
+        else:
+            out[prefix + f.name] = float(value)
+    return out
 
 
 def config_dict(config) -> dict:
@@ -43,6 +53,8 @@ def config_dict(config) -> dict:
         value = getattr(config, f.name)
         if f.name == "grid":
             out |= {"nx": value.nx, "ny": value.ny}
+        elif dataclasses.is_dataclass(value):  # the CSF's static choices
+            out |= {f"{f.name}_{g.name}": getattr(value, g.name) for g in dataclasses.fields(value)}
         else:
             out[f.name] = value.value if hasattr(value, "value") else value
     return out

@@ -197,7 +197,7 @@ def capillary_wave(
 
     The theory holds ``frequency`` (rad per unit time) of the diffuse interface between walls
     with σ (``jaxpic.theory.surface_tension.capillary_wave``; 0 if the mode grows), ``frequency_sharp``
-    (sharp interface, same walls) and ``growth_rate`` (> 0 only if the mode is unstable).
+    (sharp interface, same walls) and, only if the mode is unstable, ``growth_rate``.
     """
     dt_ = check_dtype(dtype)
     check_positive(rho1=rho1, rho2=rho2, y_size=y_size, gamma=gamma, amplitude=amplitude)
@@ -242,8 +242,10 @@ def capillary_wave(
                      step=jnp.zeros((), jnp.int32))
     k = 2.0 * math.pi * mode / grid.lx
     wave = st_theory.capillary_wave(k, sigma, rho1, rho2, y_int, y_size, grid.ly, g=g)
-    theory = {"frequency": wave.frequency, "growth_rate": wave.growth_rate,
-              "frequency_sharp": wave.frequency_sharp, **extra}
+    theory = {"frequency": wave.frequency, "frequency_sharp": wave.frequency_sharp, **extra}
+    if wave.growth_rate > 0:  # heavy on top with g > σk²/[ρ]: RT with tension
+        theory |= {"growth_rate": wave.growth_rate, "growth_rate_classical": math.sqrt(
+            max(st_theory.sharp_gamma2(k, g, rho1, rho2, y_int, grid.ly - y_int, sigma), 0.0))}
     settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g,
                     **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing), mode=mode,
                     amplitude=amplitude, pm_top=pm_top, dt=dt, gamma=gamma, nu=nu,
