@@ -30,14 +30,23 @@ Discretisation on the node grid (``jaxpic.grid``):
 * optional smoothing of the deposited density by ``smoothing`` passes of the 1-2-1 filter in x
   and y (even parity at the walls) before n̂ and κ, as BKZ smooth the colour function. The
   force's ∇ρ/[ρ] uses the unsmoothed density, so the jump σκ is not spread further.
+* the implicit inner iteration of eq. 23 lives in the incompressible scheme
+  (``jaxpic.schemes.incompressible.implicit_csf_velocity``).
 
 The threshold ε is in units of the jump per cell: the force acts where |∇ρ| ≥ ε |[ρ]|/Δ.
 Cutting the tails of a tanh interface of thickness w (ρ ∝ tanh(y/w)) loses a fraction ≈ w ε of
 ∫ ∇ρ/[ρ] dn (1 − tanh a ≈ sech²a/2 where sech²a = 2 w ε), so the Laplace jump is low by that
-much: the default ε = 1e-3 costs 0.4 % at w = 4. Its job is only to keep n̂ = ∇ρ/|∇ρ| away from
-0/0 where the density is flat (a quiet lattice has |∇ρ| = 0 exactly): a larger ε also cuts the
-forces that particle noise makes in the bulk (|∇ρ| of a few per cent of ρ per cell), at the
-price of that bias. The force has zero derivative with respect to ε almost everywhere (a mask).
+much: the default ε = 5e-3 costs 1 % at w = 2. The mask is taken on the density after
+``mask_smoothing`` (4) passes of the filter, so that particle noise in the bulk (|∇ρ| of a few
+per cent of ρ per cell) stays below it: CSF acting on that noise is a negative pressure on every
+density ripple, and measured, it drove the bulk of a capillary-wave run unstable with an
+unsmoothed mask. Where ∇ρ = 0 exactly (a quiet lattice) n̂ is set to 0. The force has zero
+derivative with respect to ε almost everywhere (a mask).
+
+Smoothing trades noise for bias: s passes of the 1-2-1 filter multiply the curvature of an
+interface mode k by cos^{2s}(kΔ/2) (0.86 for k = 0.39 at s = 4), while on the particles'
+deposited density fewer passes leave κ noise-dominated (rms of κr − 1 on a drop's rim 1.1–1.9
+at s = 1, 0.13–0.25 at s = 4; ``benchmarks/surface_tension.py``).
 """
 
 from __future__ import annotations
@@ -62,6 +71,7 @@ class CSFConfig(eqx.Module):
         smoothing: passes of the 1-2-1 filter on the density before n̂ and κ (>= 0).
         iteration: ``"explicit"`` (the force of the current density) or ``"implicit"`` (the
             paper's inner iteration of eq. 23, incompressible scheme only).
+        mask_smoothing: passes on the density whose gradient the ε mask reads.
     """
 
     smoothing: int = eqx.field(static=True, default=0)
