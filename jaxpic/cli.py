@@ -15,7 +15,8 @@ import sys
 import time
 
 DEFAULT_T_END = {"rayleigh-taylor": 100.0, "uniform-gas": 20.0, "sound-wave": 70.0,
-                 "magnetosonic-wave": 50.0, "alfven-wave": 35.0}
+                 "magnetosonic-wave": 50.0, "alfven-wave": 35.0,
+                 "capillary-wave": 300.0, "laplace-drop": 100.0}
 
 
 def _annotation(fn, name) -> str:
@@ -187,7 +188,8 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
     d = result.diagnostics
     if scene.mode is not None and "growth_rate" in scene.theory:
         attrs["growth_rate_theory"] = scene.theory["growth_rate"]
-        attrs["growth_rate_classical"] = scene.theory["growth_rate_classical"]
+        if "growth_rate_classical" in scene.theory:
+            attrs["growth_rate_classical"] = scene.theory["growth_rate_classical"]
         try:
             fit = measure_growth(d["t"], d["mode_amplitude"], d["kinetic_energy"])
         except ValueError as err:
@@ -233,7 +235,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="jaxpic", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run a scene, write an HDF5 file and a figure")
-    r.add_argument("scene", help="rayleigh-taylor, uniform-gas, sound-wave, magnetosonic-wave, alfven-wave")
+    r.add_argument("scene", help="rayleigh-taylor, uniform-gas, sound-wave, magnetosonic-wave, alfven-wave, "
+                   "capillary-wave, laplace-drop")
     r.add_argument("--out", help="HDF5 file (default runs/SCENE.h5)")
     r.add_argument("--figure", help="PNG file (default: beside --out)")
     r.add_argument("--t-end", type=float, help="simulated time (default per scene; RT: 100)")

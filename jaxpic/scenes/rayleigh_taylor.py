@@ -29,6 +29,7 @@ from ..interp import Shape, deposit, gather, stencil
 from ..schemes.adiabatic import reflect_and_wrap
 from ..stability import check_time_step
 from . import energy_start
+from ._csf import apply_csf, check_csf, csf_settings, incompressible_with_csf
 from ._incompressible import incompressible_scene
 from ._scene import Scene, check_dtype, check_positive, make_config, make_params, make_state
 
@@ -169,6 +170,10 @@ def rayleigh_taylor(
     max_iter: int = 200,
     omega: float = 1.9,
     grid_velocity: str = "deposited",
+    sigma: float = 0.0,
+    epsilon: float = 5e-3,
+    csf_iteration: str = "explicit",
+    csf_smoothing: int = 4,
 ) -> Scene:
     """The paper's Rayleigh–Taylor scene (defaults: the paper's run).
 
@@ -195,6 +200,8 @@ def rayleigh_taylor(
         theta, solver, tol, max_iter, omega, grid_velocity: the incompressible scheme's knobs
             (θ in [1/2, 1]; ``"cg"`` or ``"sor"``; max|∇·U| tolerance; iteration cap; SOR ω in
             (0, 2); ``"deposited"`` or ``"carried"`` U^{n−θ}); ignored by the adiabatic scheme.
+        sigma, epsilon, csf_iteration, csf_smoothing: CSF surface tension (``jaxpic.forces.csf``;
+            σ = 0 compiles none). With σ > 0 the theory is that of the same scene with σ.
 
     The equation of state uses ρ0 = ρ̄ (the mean density) and p0 = ρ̄/γ, so c_s = 1 at ρ̄.
     """
@@ -214,19 +221,26 @@ def rayleigh_taylor(
         raise ValueError(f"pm_top must be >= 0; got {pm_top!r}.")
     grid = Grid(nx, ny)
     x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
+    check_csf(sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
+              csf_smoothing=csf_smoothing, scheme=scheme)
     if scheme == "incompressible":
         if forces != "brunel":
             raise ValueError(f"forces={forces!r} is a variant of the adiabatic scheme; the "
                              "incompressible scheme takes its forces from the projection.")
         x, v = seeded_velocities(grid, Shape.parse(shape), jnp.asarray(x0, dt_), dt_, mode=mode,
                                  amplitude=amplitude, y_int=y_int, y_size=y_size)
-        return incompressible_scene(
+        scene = incompressible_scene(
             grid, x, v, dtype, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt, nu=nu,
             mode=mode, amplitude=amplitude, shape=shape, n_row=n_row, theta=theta, solver=solver,
             tol=tol, max_iter=max_iter, omega=omega, grid_velocity=grid_velocity)
+        return incompressible_with_csf(scene, sigma=sigma, epsilon=epsilon,
+                                       csf_iteration=csf_iteration, csf_smoothing=csf_smoothing)
     config = make_config(grid, shape, "z", nu, forces)
     rho_mean = _cumulative_mass(grid.ly, rho1, rho2, y_int, y_size) / grid.ly
     params = make_params(dt_, dt=dt, g=g, gamma=gamma, p0=rho_mean / gamma, rho0=rho_mean, nu=nu)
+    config, params, csf_extra = apply_csf(config, params, sigma=sigma, epsilon=epsilon,
+                                          csf_iteration=csf_iteration, csf_smoothing=csf_smoothing,
+                                          jump=rho2 - rho1, mean_density=0.5 * (rho1 + rho2), dt=dt)
 
     x = jnp.asarray(x0, dt_)
     st = stencil(grid, x, config.shape)
@@ -254,9 +268,10 @@ def rayleigh_taylor(
 
     k = 2.0 * math.pi * mode / grid.lx
     modes = theory.diffuse_compressible(k, g, theory.TanhProfile(rho1, rho2, y_int, y_size), grid.ly,
-                                        pm_top=pm_top, gamma=gamma, rho0=rho_mean, p0=rho_mean / gamma)
+                                        pm_top=pm_top, gamma=gamma, rho0=rho_mean, p0=rho_mean / gamma,
+                                        sigma=sigma)
     linear = {"growth_rate": modes.interface_gamma, "growth_rate_other": modes.max_other_gamma,
-              "growth_rate_classical": theory.sharp(k, g, rho1, rho2)}
+              "growth_rate_classical": theory.sharp(k, g, rho1, rho2, sigma=sigma), **csf_extra}
     equilibrium = {
         "y": np.arange(ny + 1, dtype=float),
         "density": rho.mean(axis=0),
@@ -269,7 +284,7 @@ def rayleigh_taylor(
     settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt,
                     gamma=gamma, nu=nu, mode=mode, amplitude=amplitude, pm_top=pm_top,
                     shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0),
-                    forces=forces)
+                    forces=forces, **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing))
     if residual is not None:
         settings.update(residual_acceleration_max=residual["max"],
                         residual_acceleration_rms=residual["rms"])

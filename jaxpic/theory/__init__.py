@@ -29,6 +29,8 @@ Each reads top to bottom; every public name is re-exported here (``jaxpic.theory
 * :mod:`~jaxpic.theory.diffuse_compressible` — continuous density, compressible, with a
   frozen-in B_z: the adiabatic scheme's physics and its target.
 * :mod:`~jaxpic.theory.waves` — the stable side: interfacial gravity and capillary waves.
+* :mod:`~jaxpic.theory.surface_tension` — CSF surface tension: the Laplace jump σ/R of a 2D
+  drop, capillary(-gravity) waves of the diffuse interface between walls, RT with σ, k_c.
 * :mod:`~jaxpic.theory.table` — the paper's table (``python -m jaxpic.theory``).
 
 References
@@ -127,3 +129,4 @@ __all__ = [
     "format_table",
     "main",
 ]
+from . import surface_tension as surface_tension
