@@ -1,0 +1,186 @@
+"""Neighbour lists for the short-range force: a thin wrapper over ``jax_md.partition``.
+
+The domain is periodic in x and walled in y (``jaxpic.grid``). jax-md's periodic spaces wrap
+every axis, so the list is built in a box ``[lx, ly + r_list]`` taller than the domain (y never
+reaches the wrapped cells' particles), with a displacement that takes the minimum image in x
+only (``periodic_x``). Pairs interact across x = 0 = lx and never across a wall.
+
+The list holds every pair closer than r_list = r_c + skin. It is rebuilt inside the jitted,
+scanned step only when some particle has moved more than skin/2 since the last build (jax-md's
+``update`` test), so no pair within r_c is ever missed between builds. A full buffer (more
+neighbours, or more particles per cell, than were allocated) sets the ``error`` flag instead of
+failing: ``overflowed`` reads it, and the host reallocates with ``allocate`` and reruns
+(``jaxpic.simulate`` does, chunk by chunk).
+
+The list is an ordinary pytree field of the state (``Neighbors``: the index buffer, the
+reference positions of the last build, the error code and a rebuild counter are array leaves),
+so it is saved and restored with the rest of the state.
+"""
+
+from __future__ import annotations
+
+import enum
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+from jax_md import partition
+from jaxtyping import Array, Float, Int
+
+
+class Format(enum.Enum):
+    """jax-md's list formats: ``dense`` ``[n, capacity]`` per particle; ``sparse`` ``[2, capacity]``
+    pairs, each twice; ``ordered`` ``[2, capacity]`` pairs i > j, each once."""
+
+    DENSE = "dense"
+    SPARSE = "sparse"
+    ORDERED = "ordered"
+
+    @classmethod
+    def parse(cls, value) -> "Format":
+        if isinstance(value, cls):
+            return value
+        try:
+            return cls(str(value).lower())
+        except ValueError:
+            allowed = ", ".join(f.value for f in cls)
+            raise ValueError(f"sr_format must be one of {allowed}; got {value!r}.") from None
+
+    @property
+    def jax_md(self) -> partition.NeighborListFormat:
+        return {Format.DENSE: partition.Dense, Format.SPARSE: partition.Sparse,
+                Format.ORDERED: partition.OrderedSparse}[self]
+
+
+class NeighborSpec(eqx.Module):
+    """Static geometry of a neighbour list (hashable: changing it recompiles).
+
+    Args:
+        lx, ly: periodic length in x and wall distance in y, cells.
+        r_cut: the force's cut-off, cells.
+        skin: extra radius; the list is rebuilt when a particle has moved skin/2, cells.
+        format: ``Format.DENSE`` (default), ``SPARSE`` or ``ORDERED``.
+    """
+
+    lx: float = eqx.field(static=True)
+    ly: float = eqx.field(static=True)
+    r_cut: float = eqx.field(static=True)
+    skin: float = eqx.field(static=True)
+    format: Format = eqx.field(static=True, default=Format.DENSE)
+
+    def __check_init__(self):
+        if not (self.r_cut > 0 and self.skin >= 0):
+            raise ValueError(f"need r_cut > 0 and skin >= 0; got r_cut={self.r_cut}, skin={self.skin}.")
+        if self.r_cut + self.skin >= 0.5 * self.lx:
+            raise ValueError(f"r_cut + skin ({self.r_cut + self.skin:.3g}) must stay below lx/2 "
+                             f"({0.5 * self.lx:g}) for the minimum image in x.")
+
+    @property
+    def r_list(self) -> float:
+        return self.r_cut + self.skin
+
+    @property
+    def box(self):
+        return np.asarray([self.lx, self.ly + self.r_list], np.float32)  # host array: jax-md's cell list needs one
+
+
+class Neighbors(eqx.Module):
+    """A neighbour list in the state.
+
+    Args:
+        idx: jax-md's index buffer, ``[n, capacity]`` (dense) or ``[2, capacity]`` (sparse);
+            padding entries hold n.
+        reference: positions at the last build, ``[n, 2]``, cells.
+        error: jax-md's ``PartitionError`` code (bit 0: list overflow, bit 1: cell overflow).
+        rebuilds: number of rebuilds since allocation.
+        cell_capacity: particles per cell of the cell list (``None``: no cell list, all pairs
+            are candidates). Static: changing it recompiles.
+    """
+
+    idx: Int[Array, "..."]
+    reference: Float[Array, "n 2"]
+    error: Array
+    rebuilds: Int[Array, ""]
+    cell_capacity: int | None = eqx.field(static=True, default=None)
+
+    @property
+    def capacity(self) -> int:
+        return int(self.idx.shape[-1])
+
+
+def periodic_x(lx: float):
+    """``displacement_fn(a, b) -> a − b`` ``[2]``, minimum image in x (period lx), plain in y."""
+
+    period = jnp.asarray([lx, 0.0])
+    inverse = jnp.asarray([1.0 / lx, 0.0])
+
+    def displacement_fn(a, b, **unused):  # jax-md passes t=… to every displacement
+        d = a - b
+        return d - period.astype(d.dtype) * jnp.round(d * inverse.astype(d.dtype))
+
+    return displacement_fn
+
+
+def _in_box(spec: NeighborSpec, x):
+    """Positions for the cell list: x folded into [0, lx) (a wrap may round to lx exactly)."""
+    return jnp.stack([jnp.where(x[:, 0] >= spec.lx, x[:, 0] - spec.lx, x[:, 0]), x[:, 1]], axis=1)
+
+
+def _fns(spec: NeighborSpec, capacity_multiplier: float = 1.25):
+    return partition.neighbor_list(periodic_x(spec.lx), spec.box, spec.r_cut, dr_threshold=spec.skin,
+                                   capacity_multiplier=capacity_multiplier,
+                                   format=spec.format.jax_md)
+
+
+def allocate(spec: NeighborSpec, x: Float[Array, "n 2"], *, capacity_multiplier: float = 1.25,
+             extra_capacity: int = 0) -> Neighbors:
+    """Build a list at ``x`` on the host, sized from the neighbours found there.
+
+    Args:
+        capacity_multiplier: room for fluctuations, relative to the maximum found (jax-md's).
+        extra_capacity: further neighbours per particle (dense) or particles per cell.
+    """
+    nl = _fns(spec, capacity_multiplier).allocate(_in_box(spec, x), extra_capacity=extra_capacity)
+    return Neighbors(idx=nl.idx, reference=x, error=nl.error.code,
+                     rebuilds=jnp.zeros((), jnp.int32), cell_capacity=nl.cell_list_capacity)
+
+
+def update(spec: NeighborSpec, nbrs: Neighbors, x: Float[Array, "n 2"]) -> Neighbors:
+    """The list at ``x``: rebuilt if any particle moved more than skin/2 since the last build,
+    else unchanged (pure; jit/scan-safe). A build that does not fit sets ``error``."""
+    fns = _fns(spec)
+    cell_size = spec.r_list
+    cl_fn = None
+    if nbrs.cell_capacity is not None:
+        cl_fn = partition.cell_list(spec.box, cell_size)
+    nl = partition.NeighborList(nbrs.idx, _in_box(spec, nbrs.reference),
+                                partition.PartitionError(nbrs.error), nbrs.cell_capacity,
+                                nbrs.capacity, spec.format.jax_md, cell_size, cl_fn, fns.update)
+    new = fns.update(_in_box(spec, x), nl)
+    rebuilt = jnp.any(new.reference_position != nl.reference_position)
+    return Neighbors(idx=new.idx, reference=jnp.where(rebuilt, x, nbrs.reference),
+                     error=new.error.code, rebuilds=nbrs.rebuilds + rebuilt.astype(jnp.int32),
+                     cell_capacity=nbrs.cell_capacity)
+
+
+def overflowed(nbrs: Neighbors):
+    """True (a JAX bool) when the list or its cell list ran out of room: pairs were dropped."""
+    code = nbrs.error.astype(jnp.int32)
+    return (code & int(partition.PEC.NEIGHBOR_LIST_OVERFLOW | partition.PEC.CELL_LIST_OVERFLOW)) != 0
+
+
+def reallocate(spec: NeighborSpec, nbrs: Neighbors, x: Float[Array, "n 2"]) -> Neighbors:
+    """A list at ``x`` with at least 1.5x the capacity of ``nbrs`` (after an overflow)."""
+    bigger = allocate(spec, x, capacity_multiplier=1.5)
+    if bigger.capacity < nbrs.capacity * 3 // 2:
+        extra = nbrs.capacity * 3 // 2 - bigger.capacity
+        if spec.format is not Format.DENSE:
+            extra = -(-extra // x.shape[0])  # jax-md multiplies it by n for sparse lists
+        bigger = allocate(spec, x, capacity_multiplier=1.5, extra_capacity=extra)
+    return bigger
+
+
+def pair_mask(spec: NeighborSpec, nbrs: Neighbors):
+    """Kwargs for ``jaxpic.forces.short_range.neighbor_*`` matching the list's format."""
+    return {"dense": spec.format is Format.DENSE, "ordered": spec.format is Format.ORDERED}
+
