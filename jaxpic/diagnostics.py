@@ -12,7 +12,9 @@ import math
 import jax.numpy as jnp
 import numpy as np
 
+from . import neighbors
 from .forces import adiabatic_pressure, magnetic_pressure
+from .forces import short_range as sr
 from .interp import deposit, stencil
 
 
@@ -36,6 +38,16 @@ def mode_amplitude(state, mode: int, lx: float):
     return jnp.sqrt(c**2 + s**2) / state.v.shape[0]
 
 
+def short_range_energy(config, params, state):
+    """Σ_pairs U(|x_p − x_q|), the pair potential energy (paper Fig. 3), and the list used:
+    the state's list brought up to date at ``state.x`` (so no pair within the cut-off is missed)."""
+    spec = config.sr_neighbors
+    nbrs = neighbors.update(spec, state.neighbors, state.x)
+    u = sr.neighbor_energy(config.short_range, params.sr, state.x, nbrs.idx,
+                           neighbors.periodic_x(spec.lx), **neighbors.pair_mask(spec, nbrs))
+    return u, nbrs
+
+
 def diagnose(config, params, state, mode: int | None = None) -> dict:
     """All scalar diagnostics of one state (pure; jit- and scan-friendly).
 
@@ -43,7 +55,10 @@ def diagnose(config, params, state, mode: int | None = None) -> dict:
     ``magnetic_energy`` (∫ B²/8π), ``potential_energy`` (Σ g y_p), ``total_energy``,
     ``momentum_x``, ``momentum_y``, ``mass`` (Σ trapezoid-weighted deposited density),
     (``total_energy`` is the sum of every ``*_energy`` term, see ``total_energy``)
-    ``n_particles``, and ``mode_amplitude`` if ``mode`` is given.
+    ``n_particles``, and ``mode_amplitude`` if ``mode`` is given. With a short-range force:
+    ``short_range_energy`` (Σ_pairs U, part of ``total_energy``), ``neighbor_rebuilds`` (builds
+    of the list so far) and ``neighbor_overflow`` (1 if the list is full: pairs were dropped).
+    Without grid forces (``config.grid_forces=False``) the thermal energy is 0: no gas pressure acts.
     """
     grid = config.grid
     w = grid.trapezoid_weights(state.x.dtype)
@@ -52,13 +67,18 @@ def diagnose(config, params, state, mode: int | None = None) -> dict:
     out = {
         "t": state.t,
         "kinetic_energy": kinetic_energy(state),
-        "thermal_energy": jnp.sum(w * p) / (params.gamma - 1.0),
+        "thermal_energy": jnp.sum(w * p) / (params.gamma - 1.0) if config.grid_forces
+        else jnp.zeros((), state.x.dtype),
         "magnetic_energy": jnp.sum(w * magnetic_pressure(state.b, config.field)) if config.field
         else jnp.zeros((), state.x.dtype),
         "potential_energy": params.g * jnp.sum(state.x[:, 1]),
         "mass": jnp.sum(w * rho),
         "n_particles": jnp.asarray(state.x.shape[0], state.x.dtype),
     }
+    if config.has_short_range:
+        out["short_range_energy"], nbrs = short_range_energy(config, params, state)
+        out["neighbor_rebuilds"] = nbrs.rebuilds.astype(state.x.dtype)
+        out["neighbor_overflow"] = neighbors.overflowed(nbrs).astype(state.x.dtype)
     out["total_energy"] = total_energy(out)
     px, py = momentum(state)
     out["momentum_x"], out["momentum_y"] = px, py

@@ -19,6 +19,7 @@ so it is saved and restored with the rest of the state.
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 
 import equinox as eqx
@@ -52,7 +53,8 @@ class Format(enum.Enum):
                 Format.ORDERED: partition.OrderedSparse}[self]
 
 
-class NeighborSpec(eqx.Module):
+@dataclasses.dataclass(frozen=True)
+class NeighborSpec:
     """Static geometry of a neighbour list (hashable: changing it recompiles).
 
     Args:
@@ -62,13 +64,13 @@ class NeighborSpec(eqx.Module):
         format: ``Format.DENSE`` (default), ``SPARSE`` or ``ORDERED``.
     """
 
-    lx: float = eqx.field(static=True)
-    ly: float = eqx.field(static=True)
-    r_cut: float = eqx.field(static=True)
-    skin: float = eqx.field(static=True)
-    format: Format = eqx.field(static=True, default=Format.DENSE)
+    lx: float
+    ly: float
+    r_cut: float
+    skin: float
+    format: Format = Format.DENSE
 
-    def __check_init__(self):
+    def __post_init__(self):
         if not (self.r_cut > 0 and self.skin >= 0):
             raise ValueError(f"need r_cut > 0 and skin >= 0; got r_cut={self.r_cut}, skin={self.skin}.")
         if self.r_cut + self.skin >= 0.5 * self.lx:

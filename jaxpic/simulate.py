@@ -11,14 +11,18 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import logging
 from collections.abc import Callable
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
+from . import neighbors
 from .diagnostics import diagnose
 from .interp import deposit, stencil
+
+log = logging.getLogger("jaxpic")
 
 
 class NonFiniteError(FloatingPointError):
@@ -122,11 +126,14 @@ class Result:
         snapshots: list of dicts (``step``, ``t``, ``positions``, ``velocities``, ``density``,
             ``b``) at the snapshot cadence.
         state: the final state (device arrays).
+        reallocations: ``(step, old capacity, new capacity)`` of every neighbour-list
+            reallocation (a chunk that overflowed the list was rerun from its start).
     """
 
     diagnostics: dict
     snapshots: list
     state: object
+    reallocations: list = dataclasses.field(default_factory=list)
 
 
 def snapshot(config, state) -> dict:
@@ -183,10 +190,24 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
     snaps = [snapshot(config, state)]
     carry = (state, jnp.asarray(-1, jnp.int32), jnp.asarray(0, jnp.int32))
     done = 0
+    reallocations = []
     with tqdm(total=n_steps, desc=scene.name, unit="step", disable=not progress) as bar:
         while done < n_steps:
             n = min(chunk, n_steps - done)
+            start = carry
             carry, out = run_blocks(carry, params, n // save_every)
+            while _overflowed(carry[0], out):  # pairs were dropped: more room, redo the chunk
+                start_state = start[0]
+                bigger = neighbors.reallocate(config.sr_neighbors, start_state.neighbors, start_state.x)
+                reallocations.append((int(start_state.step), start_state.neighbors.capacity, bigger.capacity))
+                msg = (f"{scene.name}: the neighbour list overflowed in steps {int(start_state.step)}–"
+                       f"{int(start_state.step) + n}; reallocated (capacity "
+                       f"{start_state.neighbors.capacity} -> {bigger.capacity}, cell capacity "
+                       f"{start_state.neighbors.cell_capacity} -> {bigger.cell_capacity}) and reran "
+                       "the chunk from its start.")
+                log.warning(msg)
+                start = (dataclasses.replace(start_state, neighbors=bigger),) + start[1:]
+                carry, out = run_blocks(start, params, n // save_every)
             bad_step, bad_what = int(carry[1]), int(carry[2])
             if bad_step >= 0:
                 what = ", ".join(q for i, q in enumerate(quantity_names(carry[0])) if bad_what & (1 << i))
@@ -203,4 +224,11 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
                 if not snaps or snaps[-1]["step"] != int(carry[0].step):
                     snaps.append(snapshot(config, carry[0]))
     diagnostics = {k: np.concatenate(v) for k, v in series.items()}
-    return Result(diagnostics=diagnostics, snapshots=snaps, state=carry[0])
+    return Result(diagnostics=diagnostics, snapshots=snaps, state=carry[0], reallocations=reallocations)
+
+
+def _overflowed(state, out) -> bool:
+    """Did the chunk's neighbour list (in the state, or as the diagnostics saw it) overflow?"""
+    if getattr(state, "neighbors", None) is None:
+        return False
+    return bool(neighbors.overflowed(state.neighbors)) or bool(np.any(out.get("neighbor_overflow", 0)))

@@ -67,14 +67,16 @@ def check_nu(nu):
         raise ValueError(f"nu must lie in [0, 1] (eq. 6); got {nu!r}.")
 
 
-def make_params(dtype, *, dt, g, gamma, p0, rho0, nu) -> AdiabaticParams:
+def make_params(dtype, *, dt, g, gamma, p0, rho0, nu, sr=None) -> AdiabaticParams:
     check_positive(dt=dt, gamma=gamma, p0=p0, rho0=rho0)
     if not (np.isfinite(g) and g >= 0):
         raise ValueError(f"g must be a finite number >= 0 (gravity points along -y); got {g!r}.")
     check_nu(nu)
     a = lambda v: jnp.asarray(v, dtype)  # noqa: E731
-    return AdiabaticParams(dt=a(dt), g=a(g), gamma=a(gamma), p0=a(p0), rho0=a(rho0), nu=a(nu))
+    return AdiabaticParams(dt=a(dt), g=a(g), gamma=a(gamma), p0=a(p0), rho0=a(rho0), nu=a(nu), sr=sr)
 
 
-def make_config(grid, shape, field, nu) -> AdiabaticConfig:
-    return AdiabaticConfig(grid=grid, shape=Shape.parse(shape), field=field, relax=nu != 0)
+def make_config(grid, shape, field, nu, **short_range) -> AdiabaticConfig:
+    """The scheme's config; ``short_range`` holds the force's fields (``ShortRangeSetup``)."""
+    return AdiabaticConfig(grid=grid, shape=Shape.parse(shape), field=field, relax=nu != 0,
+                           **short_range)

@@ -29,6 +29,8 @@ from ..interp import deposit, gather, stencil
 from ..schemes.adiabatic import PICState, reflect_and_wrap
 from ..stability import check_time_step
 from ._scene import Scene, check_dtype, check_positive, make_config, make_params
+from ._short_range import R_EQ_PAPER, short_range_setup
+from ._short_range import SR_STARTS, relaxed_positions, row_force_density, with_neighbors
 
 
 def tanh_density(y, rho1, rho2, y_int, y_size):
@@ -103,23 +105,26 @@ def perturbation(x, y, *, mode, amplitude, y_int, y_size, lx, ly):
     return -np.sin(k * x) * dqy / k, np.cos(k * x) * qy
 
 
-def magnetohydrostatic_bz(rho, p, g, pm_top):
-    """B_z on the nodes from the discrete balance (P_{j+1} − P_{j−1})/2 = −g ρ̄_j.
+def magnetohydrostatic_bz(rho, p, g, pm_top, force_rows=None):
+    """B_z on the nodes from the discrete balance (P_{j+1} − P_{j−1})/2 = −g ρ̄_j + f̄_j.
 
-    ``rho`` and ``p`` are node arrays ``[nx, ny + 1]``; ρ̄ is the row average. P_j is integrated
-    down from the top wall, P_ny = p̄_ny + pm_top, with the first step by the trapezoid rule.
-    B_z²/8π = P_j − p_ij node by node, so the total pressure is exactly uniform along x.
+    ``rho`` and ``p`` are node arrays ``[nx, ny + 1]``; ρ̄ is the row average. ``force_rows``
+    ``[ny + 1]`` is an extra upward force density per row f̄_j (the balanced start's row-mean
+    short-range force), zero by default. P_j is integrated down from the top wall,
+    P_ny = p̄_ny + pm_top, with the first step by the trapezoid rule. B_z²/8π = P_j − p_ij node
+    by node, so the total pressure is exactly uniform along x.
 
     Returns:
         (B_z ``[nx, ny + 1]``, total pressure rows P ``[ny + 1]``).
     """
     rho_row = rho.mean(axis=0)
     ny = rho.shape[1] - 1
+    load = g * rho_row - (0.0 if force_rows is None else np.asarray(force_rows))
     P = np.empty(ny + 1)
     P[ny] = p[:, ny].mean() + pm_top
-    P[ny - 1] = P[ny] + 0.5 * g * (rho_row[ny] + rho_row[ny - 1])
+    P[ny - 1] = P[ny] + 0.5 * (load[ny] + load[ny - 1])
     for j in range(ny - 1, 0, -1):
-        P[j - 1] = P[j + 1] + 2.0 * g * rho_row[j]
+        P[j - 1] = P[j + 1] + 2.0 * load[j]
     pm = P[None, :] - p
     if np.min(pm) < 0:
         raise ValueError(
@@ -147,6 +152,15 @@ def rayleigh_taylor(
     shape: str = "cic",
     dtype: str = "float32",
     n_row: int | None = None,
+    short_range: str = "none",
+    sr_coupling: str = "grid",
+    sr_amplitude: float = 1.0,
+    r_eq: float = R_EQ_PAPER,
+    sr_cut: float = 2.0,
+    sr_skin: float = 0.3,
+    sr_format: str = "dense",
+    sr_start: str = "paper",
+    sr_relax_steps: int = 400,
 ) -> Scene:
     """The paper's Rayleigh–Taylor scene (defaults: the paper's run).
 
@@ -165,6 +179,19 @@ def rayleigh_taylor(
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64`` for the
             process).
         n_row: particles per row (even); default from the dense square packing.
+        short_range: pair law of step 4: ``"none"``, ``"paper"`` (eq. 26), ``"lj"``, ``"poly"``
+            (``jaxpic.forces.short_range``).
+        sr_coupling: ``"grid"`` (the paper's: deposit and gather back) or ``"direct"``.
+        sr_amplitude: A of eq. 26 (the paper's 1), c_s²/Δ; every law's well depth is 2 A r_eq/π.
+        r_eq: pair equilibrium distance, cells (default sqrt(2/12.3) = 0.403, DESIGN.md's reading).
+        sr_cut: cut-off of ``"lj"`` and ``"poly"``, units of r_eq (eq. 26's is 2).
+        sr_skin: neighbour-list skin, cells (rebuilt when a particle moved sr_skin/2).
+        sr_format: neighbour-list format, ``"dense"``, ``"sparse"`` or ``"ordered"``.
+        sr_start: with the force on, ``"paper"`` (the row loader as is), ``"balanced"`` (B_z also
+            balances the row-mean short-range force of the loaded particles) or ``"relaxed"``
+            (particles first settled by damped dynamics, ``sr_relax_steps`` steps, then B_z
+            rebuilt from their density).
+        sr_relax_steps: damped steps of the relaxed start.
 
     The equation of state uses ρ0 = ρ̄ (the mean density) and p0 = ρ̄/γ, so c_s = 1 at ρ̄.
     """
@@ -180,17 +207,33 @@ def rayleigh_taylor(
         raise ValueError(f"mode must be an integer in [1, nx/2 = {nx // 2}]; got {mode!r}.")
     if not pm_top >= 0:
         raise ValueError(f"pm_top must be >= 0; got {pm_top!r}.")
+    if sr_start not in SR_STARTS:
+        raise ValueError(f"sr_start must be one of {', '.join(SR_STARTS)}; got {sr_start!r}.")
+    if not (isinstance(sr_relax_steps, int) and sr_relax_steps >= 1):
+        raise ValueError(f"sr_relax_steps must be an integer >= 1; got {sr_relax_steps!r}.")
     grid = Grid(nx, ny)
-    config = make_config(grid, shape, "z", nu)
+    force = short_range_setup(grid, dt_, short_range=short_range, sr_coupling=sr_coupling,
+                              sr_amplitude=sr_amplitude, r_eq=r_eq, sr_cut=sr_cut, sr_skin=sr_skin,
+                              sr_format=sr_format)
+    config = make_config(grid, shape, "z", nu, **force.config_fields)
     x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
     rho_mean = _cumulative_mass(grid.ly, rho1, rho2, y_int, y_size) / grid.ly
-    params = make_params(dt_, dt=dt, g=g, gamma=gamma, p0=rho_mean / gamma, rho0=rho_mean, nu=nu)
+    params = make_params(dt_, dt=dt, g=g, gamma=gamma, p0=rho_mean / gamma, rho0=rho_mean, nu=nu,
+                         sr=force.params)
+
+    def balance(x, force_rows=None):
+        st = stencil(grid, x, config.shape)
+        rho = np.asarray(deposit(grid, st), np.float64)
+        p = (rho_mean / gamma) * (rho / rho_mean) ** gamma
+        return st, rho, p, magnetohydrostatic_bz(rho, p, g, pm_top, force_rows)
 
     x = jnp.asarray(x0, dt_)
-    st = stencil(grid, x, config.shape)
-    rho = np.asarray(deposit(grid, st), np.float64)
-    p = (rho_mean / gamma) * (rho / rho_mean) ** gamma
-    bz, P = magnetohydrostatic_bz(rho, p, g, pm_top)
+    st, rho, p, (bz, P) = balance(x)
+    if force.on and sr_start == "relaxed":
+        x = relaxed_positions(config, params, x, jnp.asarray(bz[None], dt_), sr_relax_steps)
+        st, rho, p, (bz, P) = balance(x)
+    if force.on and sr_start in ("balanced", "relaxed"):
+        st, rho, p, (bz, P) = balance(x, row_force_density(config, params, x))
     fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
     check_time_step(dt, float(fast.max()))
 
@@ -201,8 +244,8 @@ def rayleigh_taylor(
     v_grid = jnp.asarray(np.stack([vx, vy]), dt_)
     v = gather(st, v_grid, (1.0, -1.0))
     x, v = reflect_and_wrap(grid, x, v)
-    state = PICState(x=x, v=v, b=jnp.asarray(bz[None], dt_), t=jnp.zeros((), dt_),
-                     step=jnp.zeros((), jnp.int32))
+    state = with_neighbors(config, PICState(x=x, v=v, b=jnp.asarray(bz[None], dt_),
+                                            t=jnp.zeros((), dt_), step=jnp.zeros((), jnp.int32)))
 
     k = 2.0 * math.pi * mode / grid.lx
     modes = theory.diffuse_compressible(k, g, theory.TanhProfile(rho1, rho2, y_int, y_size), grid.ly,
@@ -218,6 +261,7 @@ def rayleigh_taylor(
     }
     settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt,
                     gamma=gamma, nu=nu, mode=mode, amplitude=amplitude, pm_top=pm_top,
-                    shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0))
+                    shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0),
+                    **force.settings, sr_start=sr_start, sr_relax_steps=sr_relax_steps)
     return Scene("rayleigh-taylor", config, params, state, settings, linear, equilibrium, mode)
 

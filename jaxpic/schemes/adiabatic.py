@@ -6,7 +6,9 @@ grid. One step takes ``(x^n, v^{n−1/2}, B^n)`` to ``(x^{n+1}, v^{n+1/2}, B^{n+
 1. ρ^n = Σ_p S(x − x_p^n)
 2. F^n = −∇p^n/ρ^n + (∇×B^n)×B^n/4πρ^n − g ŷ on the nodes                       (eqs. 1, 2)
 3. F_p^n = Σ_v S F^n                                                          (gather)
-4. short-range accelerations F_sp^n — none in this scheme yet (the next issue adds them here)
+4. F_sp^n = Σ_q F_s(x_p^n − x_q^n) over the neighbour list (eq. 3), either deposited to the grid
+   and gathered back (``sr_coupling="grid"``, the paper's anti-aliasing low-pass:
+   F_sp ← Σ_v S (Σ_q S F_sq / ρ)) or added directly (``"direct"``)
 5. v_p^n = v_p^{n−1/2} + (Δt/2) F_p^n                                          (eq. 4)
 6. v_f^n = Σ_p S v_p^n / ρ^n                                                   (mass-weighted)
 7. B^{n+1/2} = ⟨B^n⟩ + (Δt/2) ∇×(v_f^n × B^n)                                  (eq. 5)
@@ -21,7 +23,9 @@ on the wall rows (the wall carries the load there), which is what lets a stratif
 still against it.
 
 Only what the configuration asks for is compiled: with no B field and ν-relaxation off,
-steps 6, 7, 10 and 11 vanish from the step.
+steps 6, 7, 10 and 11 vanish from the step; with ``short_range="none"`` step 4 and the
+neighbour list vanish (the state carries no list); with ``grid_forces=False`` steps 1–3 vanish
+(pure short-range dynamics, the crystal scene).
 """
 
 from __future__ import annotations
@@ -30,7 +34,8 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float, Int
 
-from .. import induction
+from .. import induction, neighbors
+from ..forces import short_range as sr
 from ..forces import adiabatic_pressure, lorentz_acceleration, pressure_acceleration
 from ..forces.pressure import PARITY as VECTOR_PARITY
 from ..forces.pressure import inverse_density
@@ -38,6 +43,7 @@ from ..grid import Grid
 from ..interp import Shape, Stencil, deposit, gather, stencil
 
 FIELD_COMPONENTS = ("", "z", "xy", "xyz")
+SR_COUPLINGS = ("grid", "direct")
 
 
 class AdiabaticConfig(eqx.Module):
@@ -49,22 +55,46 @@ class AdiabaticConfig(eqx.Module):
         field: which components of B the scene stores and advances: ``""`` (hydrodynamics),
             ``"z"``, ``"xy"`` or ``"xyz"``.
         relax: compile the ν-relaxation of eq. 6 (needed for ν ≠ 0; when off, ν is ignored).
+        short_range: the pair law of step 4, ``"none"`` or one of
+            ``jaxpic.forces.short_range.LAWS`` (``"paper"``, ``"lj"``, ``"poly"``).
+        sr_coupling: ``"grid"`` (deposit and gather back, the paper's) or ``"direct"``.
+        sr_neighbors: the neighbour list's geometry (``jaxpic.neighbors.NeighborSpec``; its
+            ``r_cut`` must cover the law's cut-off), required when the force is on.
+        grid_forces: compile steps 1–3 (pressure, Lorentz force, gravity); off for pure
+            short-range dynamics.
     """
 
     grid: Grid = eqx.field(static=True)
     shape: Shape = eqx.field(static=True, default=Shape.CIC)
     field: str = eqx.field(static=True, default="")
     relax: bool = eqx.field(static=True, default=False)
+    short_range: str = eqx.field(static=True, default="none")
+    sr_coupling: str = eqx.field(static=True, default="grid")
+    sr_neighbors: neighbors.NeighborSpec | None = eqx.field(static=True, default=None)
+    grid_forces: bool = eqx.field(static=True, default=True)
 
     def __check_init__(self):
         if self.field not in FIELD_COMPONENTS:
             raise ValueError(f"field must be one of {FIELD_COMPONENTS}; got {self.field!r}.")
         if not isinstance(self.shape, Shape):
             raise ValueError(f"shape must be a jaxpic.Shape; got {self.shape!r} (use Shape.parse).")
+        if self.short_range != "none":
+            sr.check_law(self.short_range)
+            if self.sr_neighbors is None:
+                raise ValueError("a short-range force needs sr_neighbors (a NeighborSpec).")
+        if self.sr_coupling not in SR_COUPLINGS:
+            raise ValueError(f"sr_coupling must be one of {', '.join(SR_COUPLINGS)}; "
+                             f"got {self.sr_coupling!r}.")
+        if self.field and not self.grid_forces:
+            raise ValueError("a magnetic field needs grid_forces=True.")
 
     @property
     def needs_fluid_velocity(self) -> bool:
         return bool(self.field) or self.relax
+
+    @property
+    def has_short_range(self) -> bool:
+        return self.short_range != "none"
 
 
 class AdiabaticParams(eqx.Module):
@@ -77,6 +107,7 @@ class AdiabaticParams(eqx.Module):
         p0: pressure at the reference density, units of (particles/cell) c_s².
         rho0: reference density of the equation of state, particles per cell.
         nu: relaxation of particle toward fluid velocity per step, eq. 6, in [0, 1].
+        sr: the pair law's parameters (``ShortRangeParams``), or ``None`` without the force.
     """
 
     dt: Float[Array, ""]
@@ -85,6 +116,7 @@ class AdiabaticParams(eqx.Module):
     p0: Float[Array, ""]
     rho0: Float[Array, ""]
     nu: Float[Array, ""]
+    sr: sr.ShortRangeParams | None = None
 
 
 class PICState(eqx.Module):
@@ -97,6 +129,8 @@ class PICState(eqx.Module):
             pressure in code units), or ``None`` for a hydrodynamic scene.
         t: time t^n, Δ/c_s.
         step: step count n.
+        neighbors: the short-range force's neighbour list (``jaxpic.neighbors.Neighbors``), or
+            ``None`` when the scene has no short-range force.
     """
 
     x: Float[Array, "n 2"]
@@ -104,6 +138,7 @@ class PICState(eqx.Module):
     b: Float[Array, "c nx ny1"] | None
     t: Float[Array, ""]
     step: Int[Array, ""]
+    neighbors: neighbors.Neighbors | None = None
 
 
 def reflect_and_wrap(grid: Grid, x, v):
@@ -136,6 +171,27 @@ def fluid_velocity(config: AdiabaticConfig, st: Stencil, v, rho=None):
     return mom * inverse_density(rho)[None]
 
 
+def pair_accelerations(config: AdiabaticConfig, params: AdiabaticParams, x, nbrs):
+    """Σ_q F_s(x_p − x_q) (eq. 3) over the list ``nbrs`` (valid at ``x``): ``[n, 2]``.
+
+    Refuses (``eqx.error_if``) a law whose cut-off exceeds the list's: pairs would be missed.
+    """
+    spec = config.sr_neighbors
+    a = sr.neighbor_accelerations(config.short_range, params.sr, x, nbrs.idx,
+                                  neighbors.periodic_x(spec.lx), **neighbors.pair_mask(spec, nbrs))
+    too_long = sr.cutoff(config.short_range, params.sr) > spec.r_cut
+    return eqx.error_if(a, too_long, "the pair law's cut-off exceeds the neighbour list's r_cut: "
+                        "rebuild the scene's config with a larger sr_neighbors.r_cut.")
+
+
+def grid_smoothed(config: AdiabaticConfig, st: Stencil, rho, a_p):
+    """The paper's anti-aliasing of step 4: Σ_v S (Σ_q S a_q / ρ), the mass-weighted node mean of
+    the particle accelerations gathered back (normal component zero on the walls)."""
+    a_nodes = deposit(config.grid, st, a_p) * inverse_density(rho)[None]
+    a_nodes = a_nodes.at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)
+    return gather(st, a_nodes, VECTOR_PARITY)
+
+
 def adiabatic(config: AdiabaticConfig):
     """The pure step function ``step(state, params) -> state`` of the adiabatic scheme."""
     grid = config.grid
@@ -144,9 +200,18 @@ def adiabatic(config: AdiabaticConfig):
         dt = params.dt
         st = stencil(grid, state.x, config.shape)
         rho = deposit(grid, st)  # (1)
-        a_grid = grid_acceleration(config, params, rho, state.b)  # (2)
-        a_p = gather(st, a_grid, VECTOR_PARITY)  # (3)
-        # (4) short-range accelerations join a_p here (paper eq. 3).
+        if config.grid_forces:
+            a_grid = grid_acceleration(config, params, rho, state.b)  # (2)
+            a_p = gather(st, a_grid, VECTOR_PARITY)  # (3)
+        else:
+            a_p = jnp.zeros_like(state.x)
+        nbrs = state.neighbors
+        if config.has_short_range:  # (4), eq. 3
+            nbrs = neighbors.update(config.sr_neighbors, nbrs, state.x)
+            a_sr = pair_accelerations(config, params, state.x, nbrs)
+            if config.sr_coupling == "grid":
+                a_sr = grid_smoothed(config, st, rho, a_sr)
+            a_p = a_p + a_sr
         v_n = state.v + 0.5 * dt * a_p  # (5)
         v_new = v_n + 0.5 * dt * a_p  # (8), before relaxation
         b = state.b
@@ -162,6 +227,6 @@ def adiabatic(config: AdiabaticConfig):
             vf_half = fluid_velocity(config, st_half, v_new)  # (10)
             b = induction.lax_full_step(b, b_half, vf_half, config.field, dt)  # (11)
         x_new, v_new = reflect_and_wrap(grid, x_half + 0.5 * dt * v_new, v_new)  # (12)
-        return PICState(x=x_new, v=v_new, b=b, t=state.t + dt, step=state.step + 1)
+        return PICState(x=x_new, v=v_new, b=b, t=state.t + dt, step=state.step + 1, neighbors=nbrs)
 
     return step_fn

@@ -1,0 +1,112 @@
+"""The short-range force's scene knobs, checked in one place: every scene with the force takes
+``short_range``, ``sr_coupling``, ``sr_amplitude``, ``r_eq``, ``sr_cut``, ``sr_skin`` and
+``sr_format`` (all reachable by ``--set``), and gets its config fields, params and neighbour list
+from here."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from .. import neighbors
+from ..forces import short_range as sr
+from ..schemes.adiabatic import SR_COUPLINGS
+
+R_EQ_PAPER = math.sqrt(2.0 / 12.3)  # r_eq = sqrt(2/ρ2), ρ2 = 12.3: DESIGN.md's reading of eq. 26
+
+
+@dataclasses.dataclass(frozen=True)
+class ShortRangeSetup:
+    """What a scene needs for its force: ``config_fields`` for ``AdiabaticConfig``, ``params``
+    (``ShortRangeParams`` or ``None``) and ``settings`` (for the run file)."""
+
+    config_fields: dict
+    params: sr.ShortRangeParams | None
+    settings: dict
+
+    @property
+    def on(self) -> bool:
+        return self.params is not None
+
+
+def short_range_setup(grid, dtype, *, short_range: str, sr_coupling: str, sr_amplitude: float,
+                      r_eq: float, sr_cut: float, sr_skin: float, sr_format: str) -> ShortRangeSetup:
+    """Check the knobs (``ValueError`` naming the bad one) and build the force's pieces.
+
+    The neighbour list's cut-off is the law's cut-off at these params (a fit that lengthens
+    r_eq past it must rebuild the config: the step refuses a law longer than its list).
+    """
+    if short_range != "none":
+        sr.check_law(short_range)
+    if sr_coupling not in SR_COUPLINGS:
+        raise ValueError(f"sr_coupling must be one of {', '.join(SR_COUPLINGS)}; got {sr_coupling!r}.")
+    fmt = neighbors.Format.parse(sr_format)
+    if not (np.isfinite(sr_skin) and sr_skin >= 0):
+        raise ValueError(f"sr_skin must be a finite number >= 0 (cells); got {sr_skin!r}.")
+    p = sr.make_short_range_params(dtype, sr_amplitude=sr_amplitude, r_eq=r_eq, sr_cut=sr_cut)
+    settings = dict(short_range=short_range, sr_coupling=sr_coupling, sr_amplitude=sr_amplitude,
+                    r_eq=r_eq, sr_cut=sr_cut, sr_skin=sr_skin, sr_format=fmt.value)
+    if short_range == "none":
+        return ShortRangeSetup({}, None, settings)
+    r_cut = float(sr.cutoff(short_range, p))
+    spec = neighbors.NeighborSpec(lx=grid.lx, ly=grid.ly, r_cut=r_cut, skin=float(sr_skin), format=fmt)
+    fields = dict(short_range=short_range, sr_coupling=sr_coupling, sr_neighbors=spec)
+    return ShortRangeSetup(fields, p, settings)
+
+
+def with_neighbors(config, state):
+    """``state`` with a neighbour list allocated at its positions, if the config has a force."""
+    if not config.has_short_range:
+        return state
+    return dataclasses.replace(state, neighbors=neighbors.allocate(config.sr_neighbors, state.x))
+
+
+SR_STARTS = ("paper", "balanced", "relaxed")
+
+
+def row_force_density(config, params, x):
+    """Row means of the upward short-range force density f_y ``[ny + 1]`` of particles at ``x``
+    (as the step applies it: smoothed through the grid for ``sr_coupling="grid"``), particles
+    per cell × c_s²/Δ: what the balanced start adds to the magnetohydrostatic balance."""
+    import jax.numpy as jnp
+
+    from ..interp import deposit, stencil
+    from ..schemes.adiabatic import grid_smoothed, pair_accelerations
+
+    grid = config.grid
+    st = stencil(grid, x, config.shape)
+    a = pair_accelerations(config, params, x, neighbors.allocate(config.sr_neighbors, x))
+    if config.sr_coupling == "grid":
+        a = grid_smoothed(config, st, deposit(grid, st), a)
+    f = deposit(grid, st, a[:, 1]).at[:, 0].set(0.0).at[:, -1].set(0.0)  # the walls carry the load
+    return np.asarray(jnp.mean(f, axis=0), np.float64)
+
+
+def relaxed_positions(config, params, x, b, n_steps: int, damping: float = 0.05):
+    """Positions after ``n_steps`` of the full step from rest with the velocities damped by
+    ``(1 − damping)`` each step: the particles settle toward their local equilibrium."""
+    import jax
+    import jax.numpy as jnp
+
+    from ..schemes.adiabatic import PICState, adiabatic
+
+    step = adiabatic(config)
+
+    @jax.jit
+    def run(state):
+        def body(s, _):
+            s = step(s, params)
+            return dataclasses.replace(s, v=(1.0 - damping) * s.v), None
+
+        return jax.lax.scan(body, state, None, length=n_steps)[0]
+
+    state = PICState(x=x, v=jnp.zeros_like(x), b=b, t=jnp.zeros((), x.dtype),
+                     step=jnp.zeros((), jnp.int32))
+    nbrs = neighbors.allocate(config.sr_neighbors, x)
+    while True:
+        out = run(dataclasses.replace(state, neighbors=nbrs))
+        if not bool(neighbors.overflowed(out.neighbors)):
+            return out.x
+        nbrs = neighbors.reallocate(config.sr_neighbors, nbrs, x)
