@@ -14,7 +14,7 @@ import sys
 import time
 
 DEFAULT_T_END = {"rayleigh-taylor": 100.0, "uniform-gas": 20.0, "sound-wave": 70.0,
-                 "magnetosonic-wave": 50.0, "alfven-wave": 35.0}
+                 "magnetosonic-wave": 50.0, "alfven-wave": 35.0, "crystal": 20.0, "liquid-drop": 40.0}
 
 
 def scene_parameters(fn) -> dict:

@@ -201,7 +201,8 @@ def equilibrium_distance(law: str, p: ShortRangeParams) -> float:
     """The pair distance where F = 0 inside the cut-off (r_eq, or just below it for "lj")."""
     from scipy.optimize import brentq
 
-    f = lambda r: float(jax.grad(lambda s: pair_potential(law, s, p))(jnp.asarray(r, p.r_eq.dtype)))  # noqa: E731
+    force = jax.jit(jax.grad(lambda s: pair_potential(law, s, p)))
+    f = lambda r: float(force(jnp.asarray(r, p.r_eq.dtype)))  # noqa: E731
     r_eq = float(p.r_eq)
-    return brentq(f, 0.8 * r_eq, 0.9999 * float(cutoff(law, p)) if law != "paper" else 1.5 * r_eq,
-                  xtol=1e-14)
+    hi = 1.5 * r_eq if law == "paper" else 0.9999 * float(cutoff(law, p))
+    return brentq(f, 0.8 * r_eq, hi, xtol=1e-14)

@@ -5,6 +5,8 @@ parameter the command line reaches with ``--set NAME=VALUE``.
 """
 
 from ._scene import Scene as Scene
+from .condensed import crystal as crystal
+from .condensed import liquid_drop as liquid_drop
 from .rayleigh_taylor import rayleigh_taylor as rayleigh_taylor
 from .waves import alfven_wave as alfven_wave
 from .waves import magnetosonic_wave as magnetosonic_wave
@@ -17,4 +19,6 @@ SCENES = {
     "sound-wave": sound_wave,
     "magnetosonic-wave": magnetosonic_wave,
     "alfven-wave": alfven_wave,
+    "crystal": crystal,
+    "liquid-drop": liquid_drop,
 }
