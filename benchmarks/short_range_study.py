@@ -53,9 +53,18 @@ def lattice(kind: str, rho: float, r_max: float):
     return d[(d > 0) & (d < r_max)]
 
 
-def virial_pressure(law, p, rho, kind):
-    r = jnp.asarray(lattice(kind, rho, float(sr.cutoff(law, p))), jnp.float64)
-    return 0.25 * rho * float(jnp.sum(sr.pair_virial(law, r, p)))
+_VIRIAL = {}
+
+
+def virial_pressure(law, p, rho, kind, pad=4096):
+    """(ρ/4) Σ_R r F(r); r padded with the cut-off (where every law's force is 0) to one shape."""
+    rc = float(sr.cutoff(law, p))
+    r = lattice(kind, rho, rc)
+    r = np.concatenate([r, np.full(pad - len(r), rc)])
+    key = (law, float(p.r_eq))
+    if key not in _VIRIAL:
+        _VIRIAL[key] = jax.jit(lambda rr: jnp.sum(sr.pair_virial(law, rr, p)))
+    return 0.25 * rho * float(_VIRIAL[key](jnp.asarray(r, jnp.float64)))
 
 
 def eos(laws):
@@ -77,7 +86,11 @@ def eos(laws):
 
 def run_rt(label, steps, size, **kw):
     t0 = time.time()
-    scene = rayleigh_taylor(**size, **kw)
+    try:
+        scene = rayleigh_taylor(**size, **kw)
+    except ValueError as err:  # e.g. no magnetohydrostatic balance exists for the relaxed start
+        print(f"{label:34s} refused: {err}", flush=True)
+        return {"label": label, "settings": kw, "error": str(err)}
     t1 = time.time()
     res = jaxpic.simulate(scene, steps, save_every=2, progress=False)
     d = res.diagnostics
@@ -112,8 +125,8 @@ def main():
     OUT.mkdir(exist_ok=True)
     f64 = jnp.float64
     laws = {"paper r_eq=0.403": ("paper", sr.make_short_range_params(f64, r_eq=R_EQ)),
-            "paper r_eq=0.25": ("paper", sr.make_short_range_params(f64, r_eq=0.25)),
-            "poly r_eq=0.403 cut 2": ("poly", sr.make_short_range_params(f64, r_eq=R_EQ)),
+            "poly r_eq=0.403 cut 1.6": ("poly", sr.make_short_range_params(f64, r_eq=R_EQ, sr_cut=1.6)),
+            "poly r_eq=0.403 cut 2.5": ("poly", sr.make_short_range_params(f64, r_eq=R_EQ, sr_cut=2.5)),
             "lj r_eq=0.403 cut 2": ("lj", sr.make_short_range_params(f64, r_eq=R_EQ))}
     state_eq = eos(laws)
     size = dict(nx=32, ny=32, y_int=16.0) if args.quick else {}
@@ -122,7 +135,9 @@ def main():
             run_rt("eq. 26, balanced start", args.steps, size, short_range="paper", sr_start="balanced"),
             run_rt("eq. 26, relaxed start", args.steps, size, short_range="paper", sr_start="relaxed",
                    sr_relax_steps=100),
-            run_rt("poly, balanced start", args.steps, size, short_range="poly", sr_start="balanced")]
+            run_rt("poly cut 1.6, paper's start", args.steps, size, short_range="poly", sr_cut=1.6),
+            run_rt("poly cut 1.6, balanced start", args.steps, size, short_range="poly", sr_cut=1.6,
+                   sr_start="balanced")]
     (OUT / "short_range_study.json").write_text(json.dumps({"eos": state_eq, "rt": runs}, indent=1))
     figures(state_eq, runs, laws)
     table(state_eq, runs, args)
@@ -156,6 +171,8 @@ def figures(state_eq, runs, laws):
 
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.2), constrained_layout=True)
     for i, r in enumerate(runs):
+        if "error" in r:
+            continue
         t, ke, pe = np.array(r["t"]), np.array(r["kinetic_energy"]), np.array(r["short_range_energy"])
         ax[0 if r["label"] == "no force" else 1].semilogy(t, np.sqrt(ke), color=f"C{i}", label=r["label"])
         if r["label"] != "no force":
@@ -180,6 +197,9 @@ def table(state_eq, runs, args):
     paper = {"no force": "0.033", "eq. 26, paper's start": "0.074 / 0.65"}
     fmt = lambda v: "—" if v is None else f"{v:.3f}"  # noqa: E731
     for r in runs:
+        if "error" in r:
+            lines.append(f"| {r['label']} | refused: {r['error']} | | | | | | |")
+            continue
         lines.append(f"| {r['label']} | {r['n_particles']} | {fmt(r['rates']['sqrt_ke'])} | "
                      f"{fmt(r['rates']['sqrt_ke_dpe']) if r['label'] != 'no force' else '—'} | "
                      f"{paper.get(r['label'], '')} | {r['rebuilds']:.0f} | {len(r['reallocations'])} | "

@@ -23,6 +23,7 @@ import dataclasses
 import enum
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
 from jax_md import partition
@@ -142,7 +143,8 @@ def allocate(spec: NeighborSpec, x: Float[Array, "n 2"], *, capacity_multiplier:
         capacity_multiplier: room for fluctuations, relative to the maximum found (jax-md's).
         extra_capacity: further neighbours per particle (dense) or particles per cell.
     """
-    nl = _fns(spec, capacity_multiplier).allocate(_in_box(spec, x), extra_capacity=extra_capacity)
+    with jax.numpy_rank_promotion("allow"):  # jax-md's own code broadcasts by rank
+        nl = _fns(spec, capacity_multiplier).allocate(_in_box(spec, x), extra_capacity=extra_capacity)
     return Neighbors(idx=nl.idx, reference=x, error=nl.error.code,
                      rebuilds=jnp.zeros((), jnp.int32), cell_capacity=nl.cell_list_capacity)
 
@@ -158,7 +160,8 @@ def update(spec: NeighborSpec, nbrs: Neighbors, x: Float[Array, "n 2"]) -> Neigh
     nl = partition.NeighborList(nbrs.idx, _in_box(spec, nbrs.reference),
                                 partition.PartitionError(nbrs.error), nbrs.cell_capacity,
                                 nbrs.capacity, spec.format.jax_md, cell_size, cl_fn, fns.update)
-    new = fns.update(_in_box(spec, x), nl)
+    with jax.numpy_rank_promotion("allow"):  # jax-md's own code broadcasts by rank
+        new = fns.update(_in_box(spec, x), nl)
     rebuilt = jnp.any(new.reference_position != nl.reference_position)
     return Neighbors(idx=new.idx, reference=jnp.where(rebuilt, x, nbrs.reference),
                      error=new.error.code, rebuilds=nbrs.rebuilds + rebuilt.astype(jnp.int32),

@@ -6,7 +6,9 @@ import numpy as np
 
 
 def plot_run(run: dict, path, n_maps: int = 4) -> str:
-    """Draw √KE and the mode amplitude against t (log axis) and density maps at a few times.
+    """Draw √KE and the mode amplitude against t (log axis) and density maps at a few times;
+    with a short-range force, also the paper's Fig. 3 panel √(KE + ΔPE_sr), ΔPE_sr the change of
+    the pair potential energy since t = 0.
 
     Args:
         run: ``jaxpic.io.read_run`` output.
@@ -21,8 +23,10 @@ def plot_run(run: dict, path, n_maps: int = 4) -> str:
     d, attrs = run["diagnostics"], run["attrs"]
     snaps = run["snapshots"]
     picks = [snaps[i] for i in np.unique(np.linspace(0, len(snaps) - 1, n_maps).round().astype(int))]
-    fig = plt.figure(figsize=(4.2 * (len(picks) + 1.4), 4.6), constrained_layout=True)
-    gs = fig.add_gridspec(1, len(picks) + 2, width_ratios=[2.4] + [1.0] * len(picks) + [0.06])
+    sr_panel = "short_range_energy" in d
+    lead = [2.4, 2.4] if sr_panel else [2.4]
+    fig = plt.figure(figsize=(4.2 * (len(picks) + 1.4 + 1.4 * sr_panel), 4.6), constrained_layout=True)
+    gs = fig.add_gridspec(1, len(picks) + len(lead) + 1, width_ratios=lead + [1.0] * len(picks) + [0.06])
     ax = fig.add_subplot(gs[0, 0])
     t = d["t"]
     ske = np.sqrt(d["kinetic_energy"])
@@ -46,9 +50,17 @@ def plot_run(run: dict, path, n_maps: int = 4) -> str:
     ax.set_ylabel(r"$\sqrt{KE}$")
     ax.set_title(f"{attrs.get('scene', '')}: growth (paper Fig. 1)")
     ax.legend(fontsize=8, loc="lower right")
+    if sr_panel:
+        a3 = fig.add_subplot(gs[0, 1])
+        e = d["kinetic_energy"] + d["short_range_energy"] - d["short_range_energy"][0]
+        a3.semilogy(t, np.sqrt(np.maximum(e, 1e-300)), "C1-", label=r"$\sqrt{KE + \Delta PE_{sr}}$")
+        a3.semilogy(t, ske, "k-", lw=0.8, label=r"$\sqrt{KE}$")
+        a3.set_xlabel(r"$t$ [$\Delta/c_s$]")
+        a3.set_title("kinetic + pair potential energy (paper Fig. 3)")
+        a3.legend(fontsize=8, loc="lower right")
     vmax = max(float(np.max(s["density"])) for s in picks)
     for i, s in enumerate(picks):
-        a = fig.add_subplot(gs[0, i + 1])
+        a = fig.add_subplot(gs[0, i + len(lead)])
         im = a.imshow(s["density"].T, origin="lower", cmap="viridis", vmin=0, vmax=vmax,
                       extent=(0, s["density"].shape[0], 0, s["density"].shape[1] - 1), aspect="equal")
         a.set_title(f"ρ at t = {s['t']:.0f}")

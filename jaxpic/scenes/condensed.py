@@ -9,8 +9,8 @@ no field: ``grid_forces=False``, the pair force acts directly).
   by symmetry; the surface rows are too when only the first shell lies inside the cut-off and a*
   is the pair's r_eq (``"poly"``/``"lj"`` with ``sr_cut`` < √3); with eq. 26 (cut-off 2 r_eq >
   √3 a*) the surface rows feel the second shell and relax.
-* ``liquid_drop`` — a disc of the same lattice with random thermal velocities, held together by
-  the attractive tail of its law (default ``"poly"`` with a long tail, ``sr_cut`` = 2.5).
+* ``liquid_drop`` — a disc of hexagonal lattice at the pair's r_eq with random thermal velocities, held together by
+  the attractive tail of its law (default ``"poly"``, ``sr_cut`` = 1.6).
 
 ``theory`` gives the harmonic frequencies: ``pair_frequency`` √(2 U''(r_eq)) (two particles),
 ``einstein_frequency`` √(Σ_R (U''(R) + U'(R)/R)/2) (one particle in the frozen lattice, the
@@ -110,7 +110,7 @@ def _state(config, x, v, dtype_):
 
 
 def crystal(*, nx: int = 8, ny: int = 8, n_rows: int = 12, short_range: str = "poly",
-            sr_amplitude: float = 1.0, r_eq: float = R_EQ_PAPER, sr_cut: float = 1.6,
+            sr_amplitude: float = 1.0, r_eq: float = 0.4, sr_cut: float = 1.6,
             spacing: float = 0.0,
             sr_skin: float = 0.2, sr_format: str = "dense", sr_coupling: str = "direct",
             temperature: float = 0.0, seed: int = 0, dt: float = 0.02,
@@ -123,10 +123,11 @@ def crystal(*, nx: int = 8, ny: int = 8, n_rows: int = 12, short_range: str = "p
         spacing: lattice spacing, cells; 0 (default) takes the law's zero-pressure spacing
             (eq. 26 has none: give it, e.g. ``spacing=r_eq``).
         short_range, sr_amplitude, r_eq, sr_cut, sr_skin, sr_format, sr_coupling: the pair law
-            and its list (as in ``rayleigh_taylor``; the coupling defaults to ``"direct"``).
+            and its list (as in ``rayleigh_taylor``; the coupling defaults to ``"direct"``; r_eq
+            defaults to 0.4 so that a whole number of spacings fills nx: no strain).
         temperature: variance of the initial random velocities per component, c_s² (0: at rest).
         seed: random seed of the velocities.
-        dt: time step, Δ/c_s (the eq. 26 crystal at r_eq = 0.403 oscillates with period ≈ 1.0).
+        dt: time step, Δ/c_s (the default crystal's fastest mode has a period of about 0.35).
         dtype: ``"float32"`` or ``"float64"``.
     """
     dtype_ = check_dtype(dtype)
@@ -159,7 +160,7 @@ def crystal(*, nx: int = 8, ny: int = 8, n_rows: int = 12, short_range: str = "p
 
 
 def liquid_drop(*, nx: int = 16, ny: int = 16, radius: float = 3.0, short_range: str = "poly",
-                sr_amplitude: float = 1.0, r_eq: float = R_EQ_PAPER, sr_cut: float = 2.5,
+                sr_amplitude: float = 1.0, r_eq: float = R_EQ_PAPER, sr_cut: float = 1.6,
                 sr_skin: float = 0.2, sr_format: str = "dense", sr_coupling: str = "direct",
                 temperature: float = 0.02, seed: int = 0, dt: float = 0.02,
                 dtype: str = "float32") -> Scene:
@@ -168,7 +169,9 @@ def liquid_drop(*, nx: int = 16, ny: int = 16, radius: float = 3.0, short_range:
     Args:
         nx, ny: grid cells; the drop sits at the centre.
         radius: drop radius, cells.
-        short_range, …: the pair law (default ``"poly"`` with a long attractive tail, sr_cut 2.5).
+        short_range, …: the pair law (default ``"poly"`` with sr_cut 1.6: attraction from r_eq to
+            1.6 r_eq, and ∫U d²r > 0, so the drop is a liquid rather than a collapsing clump; at
+            sr_cut ≥ 2 ∫U ≤ 0 and, like eq. 26, the law is catastrophic).
         temperature: variance of the random velocities per component, c_s² (the default 0.02 is
             about 1/14 of the well depth 2 A r_eq/π = 0.257: a liquid that does not boil).
         seed, dt, dtype: as in ``crystal``.
@@ -184,7 +187,7 @@ def liquid_drop(*, nx: int = 16, ny: int = 16, radius: float = 3.0, short_range:
         raise ValueError(f"temperature must be a finite number >= 0; got {temperature!r}.")
     if 2 * radius + 2 > min(nx, ny):
         raise ValueError(f"radius = {radius} does not fit the {nx} x {ny} box with a cell to spare.")
-    a = zero_pressure_spacing(short_range, force.params)
+    a = sr.equilibrium_distance(short_range, force.params)  # a liquid: packed at the pair's r_eq
     n = int(math.ceil(2 * radius / a)) + 2
     x = _hex_rows(2 * n, 2 * n, a, 0.0)
     x = x - x.mean(axis=0)
