@@ -61,7 +61,7 @@ def virial_pressure(law, p, rho, kind, pad=4096):
     rc = float(sr.cutoff(law, p))
     r = lattice(kind, rho, rc)
     r = np.concatenate([r, np.full(pad - len(r), rc)])
-    key = (law, float(p.r_eq))
+    key = (law, float(p.r_eq), float(p.sr_cut))
     if key not in _VIRIAL:
         _VIRIAL[key] = jax.jit(lambda rr: jnp.sum(sr.pair_virial(law, rr, p)))
     return 0.25 * rho * float(_VIRIAL[key](jnp.asarray(r, jnp.float64)))
@@ -120,6 +120,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, default=110)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--add", help="run only this extra run (label: poly r_eq 0.3) and merge it into the saved results")
     args = ap.parse_args()
     jax.config.update("jax_enable_x64", True)
     OUT.mkdir(exist_ok=True)
@@ -128,8 +129,18 @@ def main():
             "poly r_eq=0.403 cut 1.6": ("poly", sr.make_short_range_params(f64, r_eq=R_EQ, sr_cut=1.6)),
             "poly r_eq=0.403 cut 2.5": ("poly", sr.make_short_range_params(f64, r_eq=R_EQ, sr_cut=2.5)),
             "lj r_eq=0.403 cut 2": ("lj", sr.make_short_range_params(f64, r_eq=R_EQ))}
+    laws["poly r_eq=0.3 cut 1.6"] = ("poly", sr.make_short_range_params(f64, r_eq=0.3, sr_cut=1.6))
     state_eq = eos(laws)
     size = dict(nx=32, ny=32, y_int=16.0) if args.quick else {}
+    if args.add:
+        saved = json.loads((OUT / "short_range_study.json").read_text())
+        runs = [r for r in saved["rt"] if r["label"] != "poly cut 1.6, r_eq 0.3, balanced"]
+        runs.append(run_rt("poly cut 1.6, r_eq 0.3, balanced", args.steps, size, short_range="poly",
+                           sr_cut=1.6, r_eq=0.3, sr_start="balanced"))
+        (OUT / "short_range_study.json").write_text(json.dumps({"eos": state_eq, "rt": runs}, indent=1))
+        figures(state_eq, runs, laws)
+        table(state_eq, runs, args)
+        return
     runs = [run_rt("no force", args.steps, size),
             run_rt("eq. 26, paper's start", args.steps, size, short_range="paper"),
             run_rt("eq. 26, balanced start", args.steps, size, short_range="paper", sr_start="balanced"),
@@ -137,7 +148,9 @@ def main():
                    sr_relax_steps=100),
             run_rt("poly cut 1.6, paper's start", args.steps, size, short_range="poly", sr_cut=1.6),
             run_rt("poly cut 1.6, balanced start", args.steps, size, short_range="poly", sr_cut=1.6,
-                   sr_start="balanced")]
+                   sr_start="balanced"),
+            run_rt("poly cut 1.6, r_eq 0.3, balanced", args.steps, size, short_range="poly", sr_cut=1.6,
+                   r_eq=0.3, sr_start="balanced")]
     (OUT / "short_range_study.json").write_text(json.dumps({"eos": state_eq, "rt": runs}, indent=1))
     figures(state_eq, runs, laws)
     table(state_eq, runs, args)
