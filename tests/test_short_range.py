@@ -138,7 +138,9 @@ def test_both_couplings_conserve_momentum(warm_drop, small_rt):
     # direct: Newton's third law, pair by pair; grid: deposit and gather share weights, so the
     # node-mean of step 4 keeps Σ a exactly in x, and in y for particles whose stencils do not
     # reach a wall (at a wall the odd y parity hands momentum to the wall).
-    cfg, p, s = warm_drop.config, warm_drop.params, warm_drop.state
+    cfg, p = warm_drop.config, warm_drop.params
+    x = warm_drop.state.x + 0.05 * jax.random.normal(jax.random.PRNGKey(5), warm_drop.state.x.shape, jnp.float64)
+    s = dataclasses.replace(warm_drop.state, x=x, neighbors=nb.allocate(cfg.sr_neighbors, x))
     a = pair_accelerations(cfg, p, s.x, s.neighbors)
     np.testing.assert_allclose(jnp.sum(a, axis=0), 0.0, atol=ROUND_OFF * float(jnp.sum(jnp.abs(a))))
     st = jaxpic.stencil(cfg.grid, s.x, cfg.shape)
