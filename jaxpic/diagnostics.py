@@ -12,7 +12,9 @@ import math
 import jax.numpy as jnp
 import numpy as np
 
+from . import neighbors
 from .forces import adiabatic_pressure, magnetic_pressure
+from .forces import short_range as sr
 from .interp import deposit, stencil
 from .schemes.energy import books as energy_books
 
@@ -37,6 +39,16 @@ def mode_amplitude(state, mode: int, lx: float):
     return jnp.sqrt(c**2 + s**2) / state.v.shape[0]
 
 
+def short_range_energy(config, params, state):
+    """Σ_pairs U(|x_p − x_q|), the pair potential energy (paper Fig. 3), and the list used:
+    the state's list brought up to date at ``state.x`` (so no pair within the cut-off is missed)."""
+    spec = config.sr_neighbors
+    nbrs = neighbors.update(spec, state.neighbors, state.x)
+    u = sr.neighbor_energy(config.short_range, params.sr, state.x, nbrs.idx,
+                           neighbors.periodic_x(spec.lx), **neighbors.pair_mask(spec, nbrs))
+    return u, nbrs
+
+
 def diagnose(config, params, state, mode: int | None = None) -> dict:
     """All scalar diagnostics of one state (pure; jit- and scan-friendly).
 
@@ -47,7 +59,10 @@ def diagnose(config, params, state, mode: int | None = None) -> dict:
     (``total_energy`` is the sum of every ``*_energy`` term, see ``total_energy``)
     ``n_particles``, ``mode_amplitude`` if ``mode`` is given, and for a projection scheme
     (a state with ``residual``) ``solver_residual`` (max|∇·U| after the last projection) and
-    ``solver_iterations``.
+    ``solver_iterations``. With a short-range force: ``short_range_energy`` (Σ_pairs U, part of
+    ``total_energy``), ``neighbor_rebuilds`` (builds of the list so far) and ``neighbor_overflow``
+    (1 if the list is full: pairs were dropped). Without grid forces (``config.grid_forces=False``)
+    the thermal energy is 0: no gas pressure acts.
 
     With ``config.forces == "energy"`` the energies are the terms of the scheme's own E
     (``jaxpic.schemes.energy.books``): the kinetic energy is then that of the synchronous
@@ -63,7 +78,9 @@ def diagnose(config, params, state, mode: int | None = None) -> dict:
         out["kinetic_energy"] = kinetic_energy(state)
         if hasattr(params, "gamma"):  # an adiabatic gas; the incompressible scheme has none
             p = adiabatic_pressure(rho, params.p0, params.rho0, params.gamma)
-            out["thermal_energy"] = jnp.sum(w * p) / (params.gamma - 1.0)
+            out["thermal_energy"] = (jnp.sum(w * p) / (params.gamma - 1.0)
+                                     if getattr(config, "grid_forces", True)
+                                     else jnp.zeros((), state.x.dtype))
         out.update({
             "magnetic_energy": jnp.sum(w * magnetic_pressure(state.b, config.field)) if config.field
             else jnp.zeros((), state.x.dtype),
@@ -71,6 +88,10 @@ def diagnose(config, params, state, mode: int | None = None) -> dict:
         })
     out["mass"] = jnp.sum(w * rho)
     out["n_particles"] = jnp.asarray(state.x.shape[0], state.x.dtype)
+    if getattr(config, "has_short_range", False):
+        out["short_range_energy"], nbrs = short_range_energy(config, params, state)
+        out["neighbor_rebuilds"] = nbrs.rebuilds.astype(state.x.dtype)
+        out["neighbor_overflow"] = neighbors.overflowed(nbrs).astype(state.x.dtype)
     out["total_energy"] = total_energy(out)
     if hasattr(state, "residual"):
         out["solver_residual"] = state.residual

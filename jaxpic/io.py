@@ -29,9 +29,10 @@ def _jsonable(tree) -> str:
     return json.dumps({k: (v.item() if hasattr(v, "item") else v) for k, v in tree.items()}, sort_keys=True)
 
 
-def params_dict(params, prefix: str = "") -> dict:
-    """Scalar parameters of a scheme's params as Python floats; a nested group (the CSF's σ, ε,
-    [ρ]) is flattened as ``csf_sigma`` …, and an absent one (``None``) is left out."""
+def params_dict(params) -> dict:
+    """Scalar parameters of a scheme's params as Python floats. A nested parameter module (the
+    short-range law's ``sr``, the CSF's ``csf``) contributes its own fields by their names
+    (``sr_amplitude``, ``r_eq``, ``sigma``, …, the names ``--set`` takes); ``None`` ones are left out."""
     import dataclasses
 
     out = {}
@@ -40,10 +41,20 @@ def params_dict(params, prefix: str = "") -> dict:
         if value is None:
             continue
         if dataclasses.is_dataclass(value):
-            out |= params_dict(value, f"{prefix}{f.name}_")
+            inner = params_dict(value)
+            clash = set(inner) & set(out)
+            if clash:
+                raise ValueError(f"params_dict: nested {f.name!r} repeats {sorted(clash)}.")
+            out |= inner
         else:
-            out[prefix + f.name] = float(value)
+            out[f.name] = float(value)
     return out
+
+
+def _plain(value):
+    """A JSON-able form of a static config value (an enum by its value, anything odd by str)."""
+    value = getattr(value, "value", value)
+    return value if isinstance(value, (str, int, float, bool, type(None), tuple, list)) else str(value)
 
 
 def config_dict(config) -> dict:
@@ -55,10 +66,11 @@ def config_dict(config) -> dict:
         value = getattr(config, f.name)
         if f.name == "grid":
             out |= {"nx": value.nx, "ny": value.ny}
-        elif dataclasses.is_dataclass(value):  # the CSF's static choices
-            out |= {f"{f.name}_{g.name}": getattr(value, g.name) for g in dataclasses.fields(value)}
+        elif dataclasses.is_dataclass(value):  # nested static choices (CSF, neighbour list)
+            out |= {f"{f.name}_{g.name}": _plain(getattr(value, g.name))
+                    for g in dataclasses.fields(value)}
         else:
-            out[f.name] = value.value if hasattr(value, "value") else value
+            out[f.name] = _plain(value)
     return out
 
 

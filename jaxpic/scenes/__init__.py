@@ -8,6 +8,8 @@ import inspect
 import re
 
 from ._scene import Scene as Scene
+from .condensed import crystal as crystal
+from .condensed import liquid_drop as liquid_drop
 from .rayleigh_taylor import rayleigh_taylor as rayleigh_taylor
 from .surface_tension import capillary_wave as capillary_wave
 from .surface_tension import laplace_drop as laplace_drop
@@ -24,6 +26,8 @@ SCENES = {
     "alfven-wave": alfven_wave,
     "capillary-wave": capillary_wave,
     "laplace-drop": laplace_drop,
+    "crystal": crystal,
+    "liquid-drop": liquid_drop,
 }
 
 

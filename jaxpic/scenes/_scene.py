@@ -68,23 +68,24 @@ def check_nu(nu):
         raise ValueError(f"nu must lie in [0, 1] (eq. 6); got {nu!r}.")
 
 
-def make_params(dtype, *, dt, g, gamma, p0, rho0, nu) -> AdiabaticParams:
+def make_params(dtype, *, dt, g, gamma, p0, rho0, nu, sr=None) -> AdiabaticParams:
     check_positive(dt=dt, gamma=gamma, p0=p0, rho0=rho0)
     if not (np.isfinite(g) and g >= 0):
         raise ValueError(f"g must be a finite number >= 0 (gravity points along -y); got {g!r}.")
     check_nu(nu)
     a = lambda v: jnp.asarray(v, dtype)  # noqa: E731
-    return AdiabaticParams(dt=a(dt), g=a(g), gamma=a(gamma), p0=a(p0), rho0=a(rho0), nu=a(nu))
+    return AdiabaticParams(dt=a(dt), g=a(g), gamma=a(gamma), p0=a(p0), rho0=a(rho0), nu=a(nu), sr=sr)
 
 
-def make_config(grid, shape, field, nu, forces="brunel") -> AdiabaticConfig:
-    """The scheme's static configuration; ``forces`` is ``"brunel"`` (the paper's) or ``"energy"``."""
+def make_config(grid, shape, field, nu, forces="brunel", **short_range) -> AdiabaticConfig:
+    """The scheme's static configuration; ``forces`` is ``"brunel"`` (the paper's) or
+    ``"energy"``; ``short_range`` holds the short-range force's fields (``ShortRangeSetup``)."""
     return AdiabaticConfig(grid=grid, shape=Shape.parse(shape), field=field, relax=nu != 0,
-                           forces=forces)
+                           forces=forces, **short_range)
 
 
 def make_state(config, x, v, b, dtype, flux=None) -> PICState:
-    """The ``PICState`` at t = 0.
+    """The ``PICState`` at t = 0 (without a neighbour list: ``_short_range.with_neighbors``).
 
     With ``forces="energy"`` and B_z, ``flux`` (φ_p = B_z/ρ per particle, ``[n]``) is the state
     and ``b`` is deposited from it (``b`` is ignored); ν-relaxation starts its dissipation at 0.
