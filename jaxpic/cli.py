@@ -1,4 +1,5 @@
-"""Command line: ``jaxpic run SCENE …``, ``jaxpic plot FILE.h5``, ``jaxpic theory``.
+"""Command line: ``jaxpic run SCENE …``, ``jaxpic plot FILE.h5``, ``jaxpic theory``,
+``jaxpic sweep SCENE --vary NAME=V1,V2 …``.
 
 ``--set NAME=VALUE`` reaches every keyword of the scene function (``jaxpic run SCENE --help-set``
 lists them with their defaults). Unknown names and bad values are refused before anything runs.
@@ -8,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import inspect
+import json
 import math
 import os
 import sys
@@ -156,6 +158,81 @@ def _theory(args) -> int:
     return 0
 
 
+def parse_vary(scene_name: str, fn, items) -> dict:
+    """``["g=0.03,0.05", "mode=1,2"]`` → ``{"g": [0.03, 0.05], "mode": [1, 2]}``, each value typed
+    like ``--set``."""
+    out = {}
+    for item in items or []:
+        if "=" not in item:
+            raise ValueError(f"--vary expects NAME=V1,V2,...; got {item!r}.")
+        name, text = item.split("=", 1)
+        values = [parse_sets(scene_name, fn, [f"{name}={v}"]) for v in text.split(",") if v.strip()]
+        if not values:
+            raise ValueError(f"--vary {name} needs at least one value.")
+        key = next(iter(values[0]))
+        if key in out:
+            raise ValueError(f"--vary {key} is given twice.")
+        out[key] = [v[key] for v in values]
+    if not out:
+        raise ValueError("give at least one --vary NAME=V1,V2,...")
+    return out
+
+
+def _sweep(args) -> int:
+    from . import io, sweep
+    from .plot import plot_sweep
+    from .scenes import SCENES
+
+    if args.scene not in SCENES:
+        print(f"error: unknown scene {args.scene!r}; choose from {', '.join(SCENES)}.", file=sys.stderr)
+        return 2
+    fn = SCENES[args.scene]
+    try:
+        base = parse_sets(args.scene, fn, args.set)
+        vary = parse_vary(args.scene, fn, args.vary)
+        if overlap := set(base) & set(vary):
+            raise ValueError(f"{', '.join(sorted(overlap))} given both in --set and --vary.")
+        if args.steps is not None and args.t_end is not None:
+            raise ValueError("give --t-end or --steps, not both.")
+        t_end = DEFAULT_T_END.get(args.scene, 50.0) if args.t_end is None else args.t_end
+        if not t_end > 0 or (args.steps is not None and args.steps <= 0):
+            raise ValueError("--t-end and --steps must be > 0.")
+        every = args.save_every
+
+        def n_steps(scene):  # the same end time for every member, whatever its dt
+            n = args.steps if args.steps is not None else max(1, round(t_end / float(scene.params.dt)))
+            return every * math.ceil(n / every)
+
+        members = sweep.grid(**vary)
+        scenes = sweep.build_scenes(fn, members, base)  # every member refused or accepted first
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    out = args.out or os.path.join("runs", f"{args.scene}-sweep.h5")
+    figure = args.figure or os.path.splitext(out)[0] + ".png"
+    groups = sweep.group_scenes(scenes, [n_steps(s) for s in scenes])
+    import jax
+
+    print(f"{args.scene}: sweep of {len(members)} members over {', '.join(vary)} in {len(groups)} "
+          f"vmapped batch(es), sharded over {len(jax.devices())} device(s)")
+    t0 = time.perf_counter()
+    result = sweep.sweep(fn, members, n_steps, base=base, save_every=every, throw=False)
+    wall = time.perf_counter() - t0
+    path = io.write_sweep(out, result, list(vary), {"wall_time_s": wall, "settings": json.dumps(base)})
+    plot_sweep(io.read_sweep(path), figure)
+    rates = result.growth_rates() if scenes[0].mode is not None else None
+    for i, m in enumerate(members):
+        line = "  " + ", ".join(f"{k} = {v}" for k, v in m.items())
+        if not result.finite[i]:
+            line += ": went non-finite"
+        elif rates is not None:
+            line += (f": growth rate {rates['growth_rate'][i]:.4f} ± {rates['growth_rate_spread'][i]:.4f}"
+                     f", theory {rates['growth_rate_theory'][i]:.4f}")
+        print(line)
+    print(f"  wall time {wall:.1f} s; wrote {path} and {figure}")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="jaxpic", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -175,10 +252,20 @@ def main(argv=None) -> int:
     p.add_argument("--out")
     th = sub.add_parser("theory", help="print the linear-theory table of the paper's case")
     th.add_argument("--pm-top", type=float, help="magnetic pressure at the top wall (default 24)")
+    sw = sub.add_parser("sweep", help="run a vmapped, device-sharded sweep of a scene's parameters")
+    sw.add_argument("scene")
+    sw.add_argument("--vary", action="append", metavar="NAME=V1,V2,...", help="a varied parameter "
+                    "(several --vary make a grid of every combination)")
+    sw.add_argument("--set", action="append", metavar="NAME=VALUE", help="a fixed parameter")
+    sw.add_argument("--out", help="HDF5 file (default runs/SCENE-sweep.h5)")
+    sw.add_argument("--figure", help="PNG file (default: beside --out)")
+    sw.add_argument("--t-end", type=float, help="simulated time per member (default per scene)")
+    sw.add_argument("--steps", type=int, help="steps per member instead of --t-end")
+    sw.add_argument("--save-every", type=int, default=10, help="steps between diagnostics")
     args = parser.parse_args(argv)
-    if args.command == "run" and args.save_every <= 0:
+    if args.command in ("run", "sweep") and args.save_every <= 0:
         parser.error("--save-every must be a positive integer")
-    return {"run": _run, "plot": _plot, "theory": _theory}[args.command](args)
+    return {"run": _run, "plot": _plot, "theory": _theory, "sweep": _sweep}[args.command](args)
 
 
 if __name__ == "__main__":

@@ -13,9 +13,11 @@ A write is whole or absent: the file is written beside the target and renamed in
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import tempfile
+from collections.abc import Sequence
 
 import h5py
 import numpy as np
@@ -94,4 +96,81 @@ def read_run(path) -> dict:
     for key in ("settings", "params", "config", "theory"):
         if key in out["attrs"]:
             out["attrs"][key] = json.loads(out["attrs"][key])
+    return out
+
+
+@contextlib.contextmanager
+def atomic_h5(path):
+    """``with atomic_h5(path) as f:`` an open ``h5py.File`` that appears at ``path`` only when the
+    block completes; on any error nothing is left behind (the ``write_run`` contract)."""
+    path = os.fspath(path)
+    directory = os.path.dirname(os.path.abspath(path))
+    os.makedirs(directory, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(suffix=".h5.tmp", dir=directory)
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as f:
+            yield f
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def write_sweep(path, result, varied: Sequence[str], attrs: dict | None = None) -> str:
+    """Write a ``jaxpic.sweep.SweepResult`` atomically; returns the path.
+
+    Layout::
+
+        /                 attrs: scene, kind = "sweep", varied (JSON list), jaxpic_version, …
+        /sweep/<NAME>     [B] value of each varied parameter per member
+        /sweep/finite     [B] False where a member went non-finite
+        /sweep/growth_rate, growth_rate_theory, growth_rate_spread    [B] (seeded scenes; NaN
+                          where no growth was measured)
+        /members/<i>/diagnostics/<name>   member i's series; attrs settings, params, theory (JSON)
+    """
+    from . import __version__
+
+    with atomic_h5(path) as f:
+        f.attrs["scene"] = result.scenes[0].name
+        f.attrs["kind"] = "sweep"
+        f.attrs["jaxpic_version"] = __version__
+        f.attrs["varied"] = json.dumps(list(varied))
+        for key, value in (attrs or {}).items():
+            f.attrs[key] = value
+        s = f.create_group("sweep")
+        for name in varied:
+            s.create_dataset(name, data=result.values(name))
+        s.create_dataset("finite", data=result.finite)
+        if result.scenes[0].mode is not None:
+            for key, value in result.growth_rates().items():
+                s.create_dataset(key, data=value)
+        m = f.create_group("members")
+        for i, (scene, diag) in enumerate(zip(result.scenes, result.diagnostics, strict=True)):
+            g = m.create_group(f"{i:04d}")
+            g.attrs["settings"] = json.dumps(scene.settings, sort_keys=True)
+            g.attrs["params"] = _jsonable(params_dict(scene.params))
+            g.attrs["theory"] = _jsonable(scene.theory)
+            d = g.create_group("diagnostics")
+            for key, value in diag.items():
+                d.create_dataset(key, data=np.asarray(value))
+    return os.fspath(path)
+
+
+def read_sweep(path) -> dict:
+    """Read a sweep file back: ``{"attrs", "sweep", "members"}`` (members: list of dicts with
+    ``settings``, ``params``, ``theory``, ``diagnostics``)."""
+    with h5py.File(path, "r") as f:
+        out = {"attrs": dict(f.attrs), "sweep": {k: v[()] for k, v in f["sweep"].items()},
+               "members": []}
+        for name in sorted(f["members"]):
+            g = f["members"][name]
+            member = {k: json.loads(g.attrs[k]) for k in ("settings", "params", "theory")}
+            member["diagnostics"] = {k: v[()] for k, v in g["diagnostics"].items()}
+            out["members"].append(member)
+    out["attrs"]["varied"] = json.loads(out["attrs"]["varied"])
     return out

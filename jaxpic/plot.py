@@ -61,3 +61,47 @@ def plot_run(run: dict, path, n_maps: int = 4) -> str:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return str(path)
+
+
+def plot_sweep(sweep_file: dict, path) -> str:
+    """Draw a sweep: measured growth rate (± spread) against the first varied parameter, one
+    curve per value of the others, beside the scene's linear theory; for scenes without a growth
+    rate, √KE(t) of every member.
+
+    Args:
+        sweep_file: ``jaxpic.io.read_sweep`` output.
+        path: PNG file to write.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    s, varied = sweep_file["sweep"], sweep_file["attrs"]["varied"]
+    fig, ax = plt.subplots(figsize=(6.4, 4.4), constrained_layout=True)
+    if "growth_rate" in s:
+        x_name, others = varied[0], varied[1:]
+        x = np.asarray(s[x_name], float)
+        keys = [tuple(s[o][i] for o in others) for i in range(len(x))]
+        for c, key in enumerate(dict.fromkeys(keys)):
+            sel = np.asarray([k == key for k in keys])
+            order = np.argsort(x[sel])
+            label = ", ".join(f"{o} = {v:g}" for o, v in zip(others, key, strict=True))
+            ax.errorbar(x[sel][order], s["growth_rate"][sel][order], yerr=s["growth_rate_spread"][sel][order],
+                        fmt="o", color=f"C{c}", capsize=3, label=f"measured {label}".strip())
+            ax.plot(x[sel][order], s["growth_rate_theory"][sel][order], "-", color=f"C{c}", lw=1,
+                    label=f"theory {label}".strip())
+        ax.set_xlabel(x_name)
+        ax.set_ylabel(r"growth rate $\gamma$ [$c_s/\Delta$]")
+        ax.set_title(f"{sweep_file['attrs'].get('scene', '')}: sweep against linear theory")
+    else:
+        for i, m in enumerate(sweep_file["members"]):
+            d = m["diagnostics"]
+            label = ", ".join(f"{v} = {m['settings'][v]:g}" for v in varied)
+            ax.semilogy(d["t"], np.sqrt(d["kinetic_energy"]), label=label, color=f"C{i % 10}")
+        ax.set_xlabel(r"$t$ [$\Delta/c_s$]")
+        ax.set_ylabel(r"$\sqrt{KE}$")
+    ax.legend(fontsize=7)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)

@@ -1,0 +1,241 @@
+"""Parameter sweeps: many runs of one scene as one vmapped, device-sharded computation.
+
+A *member* of a sweep is a set of scene keyword arguments (``{"g": 0.03, "mode": 2}``). Every
+member's scene is built first, so a bad value anywhere is refused (``ValueError`` naming the
+parameter) before anything runs. Members whose static configuration and state shapes agree
+(same grid, shape function, field, particle count …) form one *group*: their states and params
+are stacked along a leading batch axis and run by ``jax.vmap`` of the scanned trajectory
+(``jaxpic.trajectory`` + ``schemes.make_step`` + ``diagnostics.diagnose``). The seeded mode m
+is data, not configuration, so members that differ only in ``mode`` share one batch.
+
+The batch axis is sharded over every device JAX sees (``jax.sharding.NamedSharding`` on a 1-D
+mesh): one CPU, one GPU, or many. A batch that does not divide the device count is padded with
+copies of its last member, whose results are dropped. Members do not talk to each other, so XLA
+partitions the vmapped run with no communication at all.
+
+Several hosts: call ``jax.distributed.initialize()`` on every host before anything else (same
+script, same arguments on each; see the JAX docs on multi-process). ``jax.devices()`` then lists
+every host's devices, the mesh spans them all, each host builds the same members, feeds only
+its own shards (``jax.make_array_from_callback``) and the results are gathered back to every
+host (``multihost_utils.process_allgather``). The single-host path is the same code.
+
+Runs that go non-finite are not stopped mid-batch (one member must not kill the others): their
+diagnostics hold NaN, ``SweepResult.finite`` marks them, and ``throw=True`` (the default)
+raises ``NonFiniteError`` naming them after the batch.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import itertools
+from collections.abc import Callable, Sequence
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .diagnostics import diagnose, measure_growth, mode_amplitude
+from .simulate import NonFiniteError, trajectory
+
+
+def grid(**values: Sequence) -> list[dict]:
+    """The Cartesian product of the given value lists: ``grid(g=[.03, .05], mode=[1, 2])`` →
+    four members, the last name varying fastest."""
+    names = list(values)
+    return [dict(zip(names, combo, strict=True)) for combo in itertools.product(*values.values())]
+
+
+def build_scenes(scene_fn: Callable, members: Sequence[dict], base: dict | None = None) -> list:
+    """Every member's scene, ``scene_fn(**base, **member)``; a bad member raises ``ValueError``
+    saying which member (its index and values) and, from the scene, which parameter."""
+    if not members:
+        raise ValueError("a sweep needs at least one member.")
+    scenes = []
+    for i, member in enumerate(members):
+        try:
+            scenes.append(scene_fn(**{**(base or {}), **member}))
+        except ValueError as err:
+            raise ValueError(f"sweep member {i} ({_describe(member)}): {err}") from None
+    return scenes
+
+
+def _describe(member: dict) -> str:
+    return ", ".join(f"{k}={v!r}" for k, v in member.items()) or "the base scene"
+
+
+def group_key(scene):
+    """What must agree for two scenes to share one vmapped batch: the static configuration,
+    the state's tree structure and every leaf's shape and dtype, and whether a mode is seeded."""
+    leaves, tree = jax.tree.flatten((scene.state, scene.params))
+    return (scene.config, tree, tuple((x.shape, x.dtype) for x in leaves), scene.mode is None)
+
+
+def group_scenes(scenes, steps=None) -> list[list[int]]:
+    """Member indices grouped by ``group_key`` (and step count, if given), in order of first
+    appearance."""
+    groups: dict = {}
+    for i, s in enumerate(scenes):
+        groups.setdefault((group_key(s), None if steps is None else steps[i]), []).append(i)
+    return list(groups.values())
+
+
+def member_diagnostics(config, params, state, mode):
+    """``diagnose`` plus the amplitude of mode ``mode`` (a traced scalar, so it can be batched)."""
+    out = diagnose(config, params, state, None)
+    if mode is not None:
+        out["mode_amplitude"] = mode_amplitude(state, mode, config.grid.lx)
+    return out
+
+
+@functools.lru_cache(maxsize=16)
+def _batched_run(config, n_steps: int, save_every: int, seeded: bool):
+    """jit(vmap(run)) for one static configuration: ``(states, params, modes) → (finite [B],
+    diagnostics {name: [B, n_steps/save_every + 1]})``, the initial state first."""
+    from .schemes import make_step
+
+    def diag(s, p, m):
+        return member_diagnostics(config, p, s, m if seeded else None)
+
+    def one(state, params, mode):
+        run = trajectory(make_step(config), n_steps, save_every=save_every,
+                         post_process=lambda s, p: diag(s, p, mode))
+        final, series = run(state, params)
+        first = diag(state, params, mode)
+        series = jax.tree.map(lambda a, b: jnp.concatenate([a[None], b]), first, series)
+        finite = jnp.all(jnp.stack([jnp.all(jnp.isfinite(x)) for x in jax.tree.leaves(final)
+                                    if jnp.issubdtype(x.dtype, jnp.floating)]))
+        return finite, series
+
+    return jax.jit(jax.vmap(one))
+
+
+def batch_sharding(devices=None):
+    """``NamedSharding`` that splits a leading batch axis over ``devices`` (default: all)."""
+    devices = jax.devices() if devices is None else list(devices)
+    mesh = jax.sharding.Mesh(np.asarray(devices), ("batch",))
+    return jax.sharding.NamedSharding(mesh, jax.sharding.PartitionSpec("batch"))
+
+
+def _put(host: np.ndarray, sharding):
+    """A global array from identical host data on every process (each feeds its own shards)."""
+    return jax.make_array_from_callback(host.shape, sharding, lambda idx: host[idx])
+
+
+def _gather(tree):
+    if jax.process_count() > 1:
+        from jax.experimental import multihost_utils
+
+        return multihost_utils.process_allgather(tree, tiled=True)
+    return jax.device_get(tree)
+
+
+def run_group(scenes, n_steps: int, *, save_every: int = 10, devices=None):
+    """Run scenes of one group (equal ``group_key``) as one batch sharded over ``devices``.
+
+    Returns:
+        (finite ``[B]`` bool, diagnostics ``{name: [B, n_steps // save_every + 1]}``) as NumPy.
+    """
+    if len({group_key(s) for s in scenes}) != 1:
+        raise ValueError("run_group needs scenes with one static configuration and state shape; "
+                         "use sweep(), which groups them.")
+    if n_steps <= 0 or n_steps % save_every:
+        raise ValueError(f"n_steps ({n_steps}) must be a positive multiple of save_every ({save_every}).")
+    sharding = batch_sharding(devices)
+    n_dev = sharding.mesh.size
+    b = len(scenes)
+    pad = [scenes[-1]] * (-b % n_dev)
+    seeded = scenes[0].mode is not None
+    dtype = scenes[0].state.x.dtype
+    batch = [(s.state, s.params, np.asarray(s.mode if seeded else 0, dtype)) for s in scenes + pad]
+    stacked = jax.tree.map(lambda *xs: np.stack([np.asarray(x) for x in xs]), *batch)
+    stacked = jax.tree.map(lambda x: _put(x, sharding), stacked)
+    finite, series = _gather(_batched_run(scenes[0].config, n_steps, save_every, seeded)(*stacked))
+    return np.asarray(finite)[:b], {k: np.asarray(v)[:b] for k, v in series.items()}
+
+
+@dataclasses.dataclass
+class SweepResult:
+    """What ``sweep`` returns (host-side NumPy).
+
+    Attributes:
+        members: the varied keyword arguments of each member, ``[B]`` dicts.
+        scenes: each member's scene.
+        diagnostics: each member's series, ``[B]`` dicts name → ``[n_saved]``.
+        finite: ``[B]`` bool, False where a member's state went non-finite.
+        growth: each member's ``measure_growth`` result, or ``None`` (no seeded mode, not
+            finite, or no linear window found).
+        groups: member indices of each vmapped batch.
+    """
+
+    members: list
+    scenes: list
+    diagnostics: list
+    finite: np.ndarray
+    growth: list
+    groups: list
+
+    def values(self, name: str) -> np.ndarray:
+        """``[B]`` values of a scene setting (varied or not) over the members."""
+        return np.asarray([s.settings[name] for s in self.scenes])
+
+    def growth_rates(self) -> dict:
+        """``growth_rate``, ``growth_rate_theory``, ``growth_rate_spread``, ``[B]`` each (NaN
+        where not measured)."""
+        nan = float("nan")
+        return {
+            "growth_rate": np.asarray([g["growth_rate"] if g else nan for g in self.growth]),
+            "growth_rate_theory": np.asarray([s.theory.get("growth_rate", nan) for s in self.scenes]),
+            "growth_rate_spread": np.asarray([g["growth_rate_spread"] if g else nan for g in self.growth]),
+        }
+
+
+def sweep(scene_fn: Callable, members: Sequence[dict], n_steps, *, base: dict | None = None,
+          save_every: int = 10, devices=None, throw: bool = True, measure: bool = True) -> SweepResult:
+    """Run every member of a sweep, vmapped per group and sharded over the devices.
+
+    Args:
+        scene_fn: a scene function (``jaxpic.scenes.rayleigh_taylor`` …).
+        members: keyword arguments of each member (``grid(...)`` makes a product).
+        n_steps: steps per member (a multiple of ``save_every``): one int, or ``f(scene) -> int``
+            (e.g. a fixed end time when ``dt`` varies; members with different step counts run
+            in different batches).
+        base: keyword arguments shared by all members (a member's own win).
+        save_every: steps between diagnostics.
+        devices: devices to shard the batch over (default ``jax.devices()``).
+        throw: raise ``NonFiniteError`` after the run if any member went non-finite.
+        measure: fit each seeded member's growth rate (``diagnostics.measure_growth``).
+
+    Raises:
+        ValueError: a member's scene refuses its values (before anything runs).
+        NonFiniteError: with ``throw``, naming the members that went non-finite.
+    """
+    scenes = build_scenes(scene_fn, members, base)
+    steps = [n_steps(s) if callable(n_steps) else n_steps for s in scenes]
+    for i, n in enumerate(steps):
+        if not (isinstance(n, int) and n > 0 and n % save_every == 0):
+            raise ValueError(f"sweep member {i} ({_describe(members[i])}): n_steps must be a "
+                             f"positive multiple of save_every ({save_every}); got {n!r}.")
+    groups = group_scenes(scenes, steps)
+    diagnostics: list = [None] * len(scenes)
+    finite = np.zeros(len(scenes), bool)
+    for idx in groups:
+        ok, series = run_group([scenes[i] for i in idx], steps[idx[0]], save_every=save_every,
+                               devices=devices)
+        for j, i in enumerate(idx):
+            finite[i] = ok[j]
+            diagnostics[i] = {k: v[j] for k, v in series.items()}
+    if throw and not finite.all():
+        bad = "; ".join(f"member {i} ({_describe(members[i])})" for i in np.flatnonzero(~finite))
+        raise NonFiniteError(f"the state went non-finite in {bad}. Try a smaller dt, or "
+                             "throw=False to keep the other members.")
+    growth = []
+    for s, d, ok in zip(scenes, diagnostics, finite, strict=True):
+        fit = None
+        if measure and ok and "mode_amplitude" in d:
+            try:
+                fit = measure_growth(d["t"], d["mode_amplitude"], d["kinetic_energy"])
+            except ValueError:
+                fit = None
+        growth.append(fit)
+    return SweepResult(list(members), scenes, diagnostics, finite, growth, groups)
