@@ -1,5 +1,5 @@
 """Command line: ``jaxpic run SCENE …``, ``jaxpic plot FILE.h5``, ``jaxpic theory``,
-``jaxpic sweep SCENE --vary NAME=V1,V2 …``.
+``jaxpic sweep SCENE --vary NAME=V1,V2 …``, ``jaxpic fit SCENE --sigma-target S …``.
 
 ``--set NAME=VALUE`` reaches every keyword of the scene function (``jaxpic run SCENE --help-set``
 lists them with their defaults). Unknown names and bad values are refused before anything runs.
@@ -233,6 +233,75 @@ def _sweep(args) -> int:
     return 0
 
 
+def _parse_list(text: str, kind, flag: str) -> list:
+    try:
+        return [kind(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ValueError(f"{flag} expects a comma-separated list of {kind.__name__}; got {text!r}.") from None
+
+
+def _fit(args) -> int:
+    from . import fit, io
+    from .plot import plot_fit
+    from .scenes import SCENES
+
+    if args.scene not in SCENES:
+        print(f"error: unknown scene {args.scene!r}; choose from {', '.join(SCENES)}.", file=sys.stderr)
+        return 2
+    fn = SCENES[args.scene]
+    try:
+        base = parse_sets(args.scene, fn, args.set)
+        if args.law != "none":
+            if "short_range" not in scene_parameters(fn):
+                raise ValueError(f"--law {args.law}: scene {args.scene} has no short-range force "
+                                 "in this build; --law none fits g as a stand-in.")
+            base["short_range"] = args.law
+        names = _parse_list(args.fit, str, "--fit") if args.fit else (
+            ["g"] if args.law == "none" else ["sr_amplitude", "r_eq"])
+        modes = _parse_list(args.modes, int, "--modes")
+        start = {}
+        for item in args.start or []:
+            name, _, text = item.partition("=")
+            start[name.strip()] = _parse_list(text, float, "--start")[0]
+        if args.seeds < 1:
+            raise ValueError(f"--seeds must be >= 1; got {args.seeds}.")
+        if args.steps <= 0 or args.steps % args.save_every:
+            raise ValueError(f"--steps must be a positive multiple of --save-every ({args.save_every}).")
+        seeds = [i / args.seeds for i in range(args.seeds)]  # sub-cell offsets of the loaded lattice
+        out = args.out or os.path.join("runs", f"{args.scene}-fit.h5")
+        figure = args.figure or os.path.splitext(out)[0] + ".png"
+        print(f"{args.scene}: fitting {', '.join(names)} to the growth rates of modes "
+              f"{', '.join(map(str, modes))} with sigma = {args.sigma_target:g} "
+              f"({len(modes) * len(seeds)} runs of {args.steps} steps per iteration)")
+        t0 = time.perf_counter()
+        result = fit.fit(fn, names, sigma_target=args.sigma_target, modes=modes, base=base, start=start,
+                         n_steps=args.steps, save_every=args.save_every, seeds=seeds,
+                         n_iter=args.iterations, learning_rate=args.learning_rate,
+                         progress=lambda i, loss, v: print(
+                             f"  {i:3d}  loss {loss:.3e}  " + "  ".join(f"{n} = {x:.5g}" for n, x in v.items()),
+                             flush=True))
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    wall = time.perf_counter() - t0
+    scene = fn(**base)
+    k_max = 2.0 * math.pi * (max(modes) + 0.5) / scene.config.grid.lx
+    ks = [k_max * (i + 1) / 40 for i in range(40)]
+    curves = {"k": ks}
+    for key, sigma in (("gamma_sigma", args.sigma_target), ("gamma_0", 0.0)):
+        curves[key] = [fit.target_growth_rates(scene, [k * scene.config.grid.lx / (2 * math.pi)], sigma)[0]
+                       for k in ks]
+    path = io.write_fit(out, result, {"scene": args.scene, "law": args.law, "wall_time_s": wall,
+                                      "settings": json.dumps(base)}, curves)
+    plot_fit(io.read_fit(path), figure)
+    for m, gt, g0, gf in zip(result.modes, result.gamma_target, result.gamma_start, result.gamma_fitted,
+                             strict=True):
+        print(f"  m = {m}: target {gt:.4f}, start {g0:.4f}, fitted {gf:.4f} ({gf / gt - 1:+.1%})")
+    print("  fitted: " + ", ".join(f"{n} = {v:.5g}" for n, v in result.fitted.items()))
+    print(f"  wall time {wall:.1f} s; wrote {path} and {figure}")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="jaxpic", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -262,10 +331,25 @@ def main(argv=None) -> int:
     sw.add_argument("--t-end", type=float, help="simulated time per member (default per scene)")
     sw.add_argument("--steps", type=int, help="steps per member instead of --t-end")
     sw.add_argument("--save-every", type=int, default=10, help="steps between diagnostics")
+    ft = sub.add_parser("fit", help="fit params by gradient so growth rates match a surface tension")
+    ft.add_argument("scene")
+    ft.add_argument("--law", default="none", help="short-range law (none: fit g as a stand-in)")
+    ft.add_argument("--sigma-target", type=float, required=True, help="target surface tension")
+    ft.add_argument("--modes", default="1,2,3", help="modes m to match (default 1,2,3)")
+    ft.add_argument("--fit", help="params to fit, comma-separated (default: the law's amplitude and r_eq; g)")
+    ft.add_argument("--start", action="append", metavar="NAME=VALUE", help="starting value of a fitted param")
+    ft.add_argument("--set", action="append", metavar="NAME=VALUE", help="scene parameter")
+    ft.add_argument("--steps", type=int, default=400, help="steps per run (default 400)")
+    ft.add_argument("--save-every", type=int, default=10, help="steps between samples")
+    ft.add_argument("--seeds", type=int, default=2, help="loading seeds averaged per mode (default 2)")
+    ft.add_argument("--iterations", type=int, default=20, help="gradient steps (default 20)")
+    ft.add_argument("--learning-rate", type=float, default=1.5, help="step on log(param) per unit gradient")
+    ft.add_argument("--out", help="HDF5 file (default runs/SCENE-fit.h5)")
+    ft.add_argument("--figure", help="PNG file (default: beside --out)")
     args = parser.parse_args(argv)
-    if args.command in ("run", "sweep") and args.save_every <= 0:
+    if args.command in ("run", "sweep", "fit") and args.save_every <= 0:
         parser.error("--save-every must be a positive integer")
-    return {"run": _run, "plot": _plot, "theory": _theory, "sweep": _sweep}[args.command](args)
+    return {"run": _run, "plot": _plot, "theory": _theory, "sweep": _sweep, "fit": _fit}[args.command](args)
 
 
 if __name__ == "__main__":

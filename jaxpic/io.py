@@ -174,3 +174,50 @@ def read_sweep(path) -> dict:
             out["members"].append(member)
     out["attrs"]["varied"] = json.loads(out["attrs"]["varied"])
     return out
+
+
+def write_fit(path, result, attrs: dict | None = None, curves: dict | None = None) -> str:
+    """Write a ``jaxpic.fit.FitResult`` atomically; returns the path.
+
+    Layout::
+
+        /                    attrs: kind = "fit", names (JSON), sigma_target, window, t_window, …
+        /fit/loss            [n_iter + 1] loss history
+        /fit/params/<name>   [n_iter + 1] each fitted param along the way (attrs start, fitted)
+        /fit/modes, k, gamma_target, gamma_start, gamma_fitted, gamma_seed_spread    [M]
+        /curves/<name>       optional dense curves (e.g. the target γ_σ(k)) for the figure
+    """
+    from . import __version__
+
+    with atomic_h5(path) as f:
+        f.attrs["kind"] = "fit"
+        f.attrs["jaxpic_version"] = __version__
+        f.attrs["names"] = json.dumps(result.names)
+        f.attrs["sigma_target"] = result.sigma_target
+        f.attrs["window"], f.attrs["t_window"] = result.window, result.t_window
+        for key, value in (attrs or {}).items():
+            f.attrs[key] = value
+        g = f.create_group("fit")
+        g.create_dataset("loss", data=result.loss)
+        p = g.create_group("params")
+        for name in result.names:
+            d = p.create_dataset(name, data=result.history[name])
+            d.attrs["start"], d.attrs["fitted"] = result.start[name], result.fitted[name]
+        for key in ("modes", "k", "gamma_target", "gamma_start", "gamma_fitted", "gamma_seed_spread"):
+            g.create_dataset(key, data=np.asarray(getattr(result, key)))
+        c = f.create_group("curves")
+        for key, value in (curves or {}).items():
+            c.create_dataset(key, data=np.asarray(value))
+    return os.fspath(path)
+
+
+def read_fit(path) -> dict:
+    """Read a fit file back: ``{"attrs", "fit", "params", "fitted", "curves"}`` as NumPy."""
+    with h5py.File(path, "r") as f:
+        out = {"attrs": dict(f.attrs),
+               "fit": {k: v[()] for k, v in f["fit"].items() if k != "params"},
+               "params": {k: v[()] for k, v in f["fit/params"].items()},
+               "fitted": {k: float(v.attrs["fitted"]) for k, v in f["fit/params"].items()},
+               "curves": {k: v[()] for k, v in f["curves"].items()}}
+    out["attrs"]["names"] = json.loads(out["attrs"]["names"])
+    return out

@@ -105,3 +105,37 @@ def plot_sweep(sweep_file: dict, path) -> str:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return str(path)
+
+
+def plot_fit(fit_file: dict, path) -> str:
+    """Draw a fit: the loss history, and the growth rates against k — the target theory γ_σ(k)
+    (and σ = 0), the start and the fitted simulation.
+
+    Args:
+        fit_file: ``jaxpic.io.read_fit`` output.
+        path: PNG file to write.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    f, c, attrs = fit_file["fit"], fit_file["curves"], fit_file["attrs"]
+    fig, (a0, a1) = plt.subplots(1, 2, figsize=(10.5, 4.2), constrained_layout=True)
+    a0.semilogy(f["loss"], "k.-")
+    a0.set_xlabel("iteration")
+    a0.set_ylabel(r"loss  mean$_m(\gamma/\gamma_\sigma - 1)^2$")
+    fitted = ", ".join(f"{n} = {v:.4g}" for n, v in fit_file["fitted"].items())
+    a0.set_title(f"fit: {fitted}")
+    if "k" in c:
+        a1.plot(c["k"], c["gamma_sigma"], "C2-", label=f"theory, σ = {attrs['sigma_target']:g} (target)")
+        a1.plot(c["k"], c["gamma_0"], "C7--", lw=1, label="theory, σ = 0")
+    a1.plot(f["k"], f["gamma_start"], "C0s", mfc="none", label="simulated, start")
+    a1.errorbar(f["k"], f["gamma_fitted"], yerr=f["gamma_seed_spread"], fmt="C3o", capsize=3,
+                label="simulated, fitted (± seed spread)")
+    a1.set_xlabel(r"$k$ [1/$\Delta$]")
+    a1.set_ylabel(r"growth rate $\gamma$ [$c_s/\Delta$]")
+    a1.legend(fontsize=8)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)

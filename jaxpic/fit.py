@@ -1,0 +1,226 @@
+"""Fitting params by gradient so that simulated growth rates match a surface-tension theory.
+
+The target: the growth rates γ_σ(k_m), m = 1…M, of ``jaxpic.theory.diffuse_compressible`` with
+surface tension σ_target for the scene's own profile, equilibrium and equation of state. The
+model: the simulated rate of each mode (``jaxpic.growth``), all modes and loading seeds in one
+``jax.vmap``. The loss: mean over modes of (⟨γ⟩_seeds / γ_σ − 1)². Optax gradient steps move
+the fitted params in log space (they are positive scales: amplitude, range, gravity), with the
+gradient clipped to a global norm.
+
+What keeps the gradient usable through particle dynamics:
+
+- a fixed window inside the linear phase, found once from a forward run of the scene at its own
+  params (``growth.linear_window`` for every mode; the shortest is kept), so the fit never sees
+  saturation, where the dynamics are chaotic and gradients explode;
+- loading seeds: the whole loaded lattice shifted by a sub-cell offset in x (B_z rebuilt for
+  it), which changes the grid aliasing and the noise seeded into other modes but not the
+  physics; averaging γ over seeds averages that noise out of the loss;
+- ``jax.checkpoint`` per block, float64 (the scene's ``dtype``), clipping.
+
+The fitted names are leaves of the scene's params (``"g"``, ``"sr_amplitude"``, …), found by
+attribute name anywhere in the params pytree.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from collections.abc import Callable, Sequence
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import growth, sweep, theory
+
+
+def target_growth_rates(scene, modes: Sequence[int], sigma: float) -> np.ndarray:
+    """γ of the interface mode, ``[M]``, of ``theory.diffuse_compressible`` with surface tension
+    ``sigma`` for an RT scene's profile, walls, field level and equation of state."""
+    s, p = scene.settings, scene.params
+    profile = theory.TanhProfile(s["rho1"], s["rho2"], s["y_int"], s["y_size"])
+    out = []
+    for m in modes:
+        k = 2.0 * math.pi * m / scene.config.grid.lx
+        modes_ = theory.diffuse_compressible(k, float(p.g), profile, scene.config.grid.ly,
+                                             pm_top=s["pm_top"], gamma=float(p.gamma),
+                                             rho0=float(p.rho0), p0=float(p.p0), sigma=sigma)
+        out.append(modes_.interface_gamma)
+    return np.asarray(out)
+
+
+def _where(params, name: str):
+    """The selector ``p -> p.<...>.name`` of the one leaf of ``params`` called ``name``."""
+    paths = [path for path, _ in jax.tree_util.tree_flatten_with_path(params)[0]
+             if getattr(path[-1], "name", None) == name]
+    if len(paths) != 1:
+        known = sorted({getattr(pth[-1], "name", "?") for pth, _ in jax.tree_util.tree_flatten_with_path(params)[0]})
+        raise ValueError(f"cannot fit {name!r}: the scene's params have {len(paths)} leaves of that "
+                         f"name; known: {', '.join(known)}.")
+
+    def select(p):
+        for key in paths[0]:
+            p = getattr(p, key.name)
+        return p
+
+    return select
+
+
+def with_values(params, values: dict):
+    """``params`` with the named leaves replaced (``{"g": 0.04}``), dtypes kept."""
+    for name, value in values.items():
+        sel = _where(params, name)
+        params = eqx.tree_at(sel, params, jnp.asarray(value, sel(params).dtype))
+    return params
+
+
+def shifted_state(state, delta: float, lx: float):
+    """A loading seed: every particle moved by ``delta`` cells in x (periodic). B_z must be
+    rebuilt for it (``growth.balanced_setup`` does, from the particles)."""
+    return eqx.tree_at(lambda s: s.x, state, state.x.at[:, 0].set(jnp.mod(state.x[:, 0] + delta, lx)))
+
+
+@dataclasses.dataclass
+class FitResult:
+    """What ``fit`` returns.
+
+    Attributes:
+        names: the fitted params' names.
+        start, fitted: ``{name: value}`` at the start and at the end.
+        loss: ``[n_iter + 1]`` loss history (the last entry at the fitted params).
+        history: ``{name: [n_iter + 1]}`` param values along the way.
+        modes: ``[M]`` mode numbers; ``k``: ``[M]`` wavenumbers, 1/cells.
+        gamma_target: ``[M]`` γ_σ of the theory; ``gamma_start``, ``gamma_fitted``: ``[M]``
+            simulated (seed-averaged) rates at the start and at the fitted params;
+        gamma_seed_spread: ``[M]`` standard deviation of the fitted rate over the seeds.
+        window: saved-sample indices of the linear-phase window; ``t_window`` its times.
+        sigma_target: the target surface tension.
+    """
+
+    names: list
+    start: dict
+    fitted: dict
+    loss: np.ndarray
+    history: dict
+    modes: np.ndarray
+    k: np.ndarray
+    gamma_target: np.ndarray
+    gamma_start: np.ndarray
+    gamma_fitted: np.ndarray
+    gamma_seed_spread: np.ndarray
+    window: tuple
+    t_window: tuple
+    sigma_target: float
+
+
+@functools.lru_cache(maxsize=8)
+def _value_and_grad(config, pm_top: float, n_steps: int, save_every: int, window: tuple,
+                    names: tuple, n_modes: int):
+    """jit(value_and_grad(loss)) with ``loss(log_values, params, states, modes, target) ->
+    (loss, γ [M, S])`` for members stacked mode-major (seeds inner); cached on the static setup,
+    so a second start (or a new target) reuses the compiled gradient."""
+    from .scenes import Scene
+
+    stub = Scene("fit", config, None, None, {"pm_top": pm_top}, {})
+    rate = growth.make_growth_rate(config, n_steps, save_every=save_every, window=window,
+                                   setup=growth.balanced_setup(stub))
+
+    def loss(log_values, params, states, modes, target):
+        for name in names:
+            params = eqx.tree_at(_where(params, name), params, jnp.exp(log_values[name]))
+        gam = jax.vmap(rate, in_axes=(None, 0, 0))(params, states, modes).reshape(n_modes, -1)
+        return jnp.mean((gam.mean(axis=1) / target - 1.0) ** 2), gam
+
+    return jax.jit(jax.value_and_grad(loss, has_aux=True))
+
+
+def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes: Sequence[int] = (1, 2, 3),
+        base: dict | None = None, start: dict | None = None, n_steps: int = 400, save_every: int = 10,
+        seeds: Sequence[float] = (0.0,), n_iter: int = 20, learning_rate: float = 1.5,
+        clip: float = 1.0, window: tuple | None = None, tol: float = 1e-8,
+        progress: Callable | None = None) -> FitResult:
+    """Fit ``names`` so that the simulated growth rates of ``modes`` match γ_σ_target.
+
+    Args:
+        scene_fn: an RT-like scene function (``jaxpic.scenes.rayleigh_taylor``).
+        names: params to fit (leaves of the scene's params, by name).
+        sigma_target: the target surface tension, (particles/cell) c_s² Δ (>= 0).
+        modes: mode numbers m (k = 2π m / nx).
+        base: scene keyword arguments (``dtype="float64"`` advised).
+        start: starting values ``{name: value}``; default the scene's.
+        n_steps: steps of each run; the window ends inside it.
+        save_every: steps between samples (and checkpointed blocks).
+        seeds: sub-cell x offsets of the loaded lattice (loading seeds), cells.
+        n_iter: gradient steps.
+        learning_rate: step size on log(param) per unit gradient of the loss.
+        clip: global-norm clip of the log-space gradient (bounds each step).
+        window: saved-sample window ``(i0, i1)``; default from a forward run of the scene at its
+            own params (not the start values, so every start fits the same window).
+        tol: stop when the loss falls below this.
+        progress: ``f(iteration, loss, values)`` called each iteration, or None.
+
+    Raises:
+        ValueError: bad names, values or modes (before anything runs).
+    """
+    import optax
+
+    base = dict(base or {})
+    if not (np.isfinite(sigma_target) and sigma_target >= 0):
+        raise ValueError(f"sigma_target must be a finite number >= 0; got {sigma_target!r}.")
+    if not modes:
+        raise ValueError("modes must name at least one mode.")
+    members = [{"mode": int(m)} for m in modes]
+    scenes0 = sweep.build_scenes(scene_fn, members, base)
+    for name in names:
+        _where(scenes0[0].params, name)
+    start = {n: float(_where(scenes0[0].params, n)(scenes0[0].params)) for n in names} | (start or {})
+    for name, value in start.items():
+        if not (np.isfinite(value) and value > 0):
+            raise ValueError(f"start value of {name} must be a finite number > 0; got {value!r}.")
+    lx = scenes0[0].config.grid.lx
+    scenes = [dataclasses.replace(s, state=shifted_state(s.state, d, lx)) for s in scenes0 for d in seeds]
+    target = target_growth_rates(scenes0[0], modes, sigma_target)
+    if window is None:  # the linear phase of the scene's own params, the shortest over the modes
+        setup = growth.balanced_setup(scenes[0])
+        fwd = [dataclasses.replace(s, state=setup(s.params, s.state)) for s in scenes]
+        _, series = sweep.run_group(fwd, n_steps, save_every=save_every)
+        ends = [growth.linear_window({k: v[i] for k, v in series.items()})[1] for i in range(len(fwd))]
+        window = (0, min(ends))
+    scenes = [dataclasses.replace(s, params=with_values(s.params, start)) for s in scenes]
+    value_and_grad = _value_and_grad(scenes[0].config, float(scenes[0].settings["pm_top"]), n_steps,
+                                     save_every, tuple(window), tuple(names), len(modes))
+    dtype = scenes[0].params.dt.dtype
+    data = (scenes[0].params, jax.tree.map(lambda *xs: jnp.stack(xs), *[s.state for s in scenes]),
+            jnp.asarray([m for m in modes for _ in seeds], dtype), jnp.asarray(target, dtype))
+    # Plain gradient steps in log space: the loss is a dimensionless mean square, so a step of
+    # ~1 is close to Gauss-Newton's for a rate ∝ a power of the params; Adam's fixed-size steps
+    # circle the minimum of so smooth a problem instead of settling.
+    opt = optax.chain(optax.clip_by_global_norm(clip), optax.sgd(learning_rate))
+    u = {n: jnp.asarray(math.log(v), dtype) for n, v in start.items() if n in names}
+    state = opt.init(u)
+    losses, history, gam_start = [], {n: [] for n in names}, None
+    for it in range(n_iter + 1):
+        (loss, gam), grads = value_and_grad(u, *data)
+        losses.append(float(loss))
+        for n in names:
+            history[n].append(math.exp(float(u[n])))
+        if gam_start is None:
+            gam_start = np.asarray(gam)
+        if progress is not None:
+            progress(it, float(loss), {n: history[n][-1] for n in names})
+        if it == n_iter or float(loss) < tol:
+            break
+        updates, state = opt.update(grads, state, u)
+        u = optax.apply_updates(u, updates)
+    gam = np.asarray(gam)
+    dt = float(scenes[0].params.dt)
+    return FitResult(
+        names=list(names), start={n: start[n] for n in names},
+        fitted={n: history[n][-1] for n in names}, loss=np.asarray(losses),
+        history={n: np.asarray(v) for n, v in history.items()}, modes=np.asarray(modes),
+        k=2.0 * math.pi * np.asarray(modes) / lx, gamma_target=target,
+        gamma_start=gam_start.mean(axis=1), gamma_fitted=gam.mean(axis=1),
+        gamma_seed_spread=gam.std(axis=1), window=tuple(window),
+        t_window=(window[0] * save_every * dt, window[1] * save_every * dt), sigma_target=float(sigma_target))
