@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -81,7 +82,9 @@ def balanced_setup(scene):
     """``setup(params, state) -> state``: the state with B_z rebuilt in JAX for ``params`` (g, p0,
     ρ0, γ) by the RT scene's own discrete balance (P_{j+1} − P_{j−1})/2 = −g ρ̄_j from the
     deposited density, top-wall magnetic pressure ``scene.settings["pm_top"]``; so the start stays
-    quiet as those params move. At the scene's own params it returns the scene's B_z.
+    quiet as those params move. At the scene's own params it returns the scene's B_z (for a
+    short-range scene: that of its ``sr_start="paper"``, which leaves the pair force out of the
+    balance).
     """
     config = scene.config
     if config.field != "z" or "pm_top" not in scene.settings:
@@ -105,8 +108,7 @@ def balanced_setup(scene):
         _, rest = jax.lax.scan(down, (top, below), jnp.arange(ny - 1, 0, -1))
         P = jnp.concatenate([rest[::-1], jnp.stack([below, top])])
         bz = jnp.sqrt(8.0 * math.pi * jnp.maximum(P[None, :] - p, 0.0))
-        return type(state)(x=state.x, v=state.v, b=bz[None].astype(state.b.dtype), t=state.t,
-                           step=state.step)
+        return eqx.tree_at(lambda s: s.b, state, bz[None].astype(state.b.dtype))
 
     return setup
 

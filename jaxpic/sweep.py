@@ -21,7 +21,10 @@ host (``multihost_utils.process_allgather``). The single-host path is the same c
 
 Runs that go non-finite are not stopped mid-batch (one member must not kill the others): their
 diagnostics hold NaN, ``SweepResult.finite`` marks them, and ``throw=True`` (the default)
-raises ``NonFiniteError`` naming them after the batch.
+raises ``NonFiniteError`` naming them after the batch. A member whose neighbour list overflowed
+(pairs dropped) is marked the same way, with a ``neighbor_overflow`` series saying when: a batch
+cannot reallocate one member's list alone (capacities are shapes), so rerun it with a larger
+``sr_skin``/capacity or on its own with ``jaxpic.simulate``, which reallocates.
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from . import neighbors
 from .diagnostics import diagnose, measure_growth, mode_amplitude
 from .simulate import NonFiniteError, trajectory
 
@@ -105,6 +109,8 @@ def _batched_run(config, n_steps: int, save_every: int, seeded: bool):
         series = jax.tree.map(lambda a, b: jnp.concatenate([a[None], b]), first, series)
         finite = jnp.all(jnp.stack([jnp.all(jnp.isfinite(x)) for x in jax.tree.leaves(final)
                                     if jnp.issubdtype(x.dtype, jnp.floating)]))
+        if "neighbor_overflow" in series:  # the list dropped pairs somewhere in the run
+            finite = finite & ~(jnp.any(series["neighbor_overflow"] > 0) | neighbors.overflowed(final.neighbors))
         return finite, series
 
     return jax.jit(jax.vmap(one))
@@ -162,7 +168,8 @@ class SweepResult:
         members: the varied keyword arguments of each member, ``[B]`` dicts.
         scenes: each member's scene.
         diagnostics: each member's series, ``[B]`` dicts name → ``[n_saved]``.
-        finite: ``[B]`` bool, False where a member's state went non-finite.
+        finite: ``[B]`` bool, False where a member's state went non-finite or its neighbour
+            list overflowed.
         growth: each member's ``measure_growth`` result, or ``None`` (no seeded mode, not
             finite, or no linear window found).
         groups: member indices of each vmapped batch.
@@ -227,8 +234,8 @@ def sweep(scene_fn: Callable, members: Sequence[dict], n_steps, *, base: dict | 
             diagnostics[i] = {k: v[j] for k, v in series.items()}
     if throw and not finite.all():
         bad = "; ".join(f"member {i} ({_describe(members[i])})" for i in np.flatnonzero(~finite))
-        raise NonFiniteError(f"the state went non-finite in {bad}. Try a smaller dt, or "
-                             "throw=False to keep the other members.")
+        raise NonFiniteError(f"the state went non-finite (or its neighbour list overflowed) in {bad}. "
+                             "Try a smaller dt, or throw=False to keep the other members.")
     growth = []
     for s, d, ok in zip(scenes, diagnostics, finite, strict=True):
         fit = None
