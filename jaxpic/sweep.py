@@ -92,10 +92,16 @@ def member_diagnostics(config, params, state, mode):
     return out
 
 
+BATCHING = ("vmap", "map")
+
+
 @functools.lru_cache(maxsize=16)
-def _batched_run(config, n_steps: int, save_every: int, seeded: bool):
+def _batched_run(config, n_steps: int, save_every: int, seeded: bool, batching: str = "vmap"):
     """jit(vmap(run)) for one static configuration: ``(states, params, modes) → (finite [B],
-    diagnostics {name: [B, n_steps/save_every + 1]})``, the initial state first."""
+    diagnostics {name: [B, n_steps/save_every + 1]})``, the initial state first. With
+    ``batching="map"`` the members of each device's shard run one after another
+    (``lax.map``) instead of side by side: the same results in the memory of one member
+    (``benchmarks/results/sweep.md`` compares the two speeds)."""
     from .schemes import make_step
 
     def diag(s, p, m):
@@ -113,6 +119,8 @@ def _batched_run(config, n_steps: int, save_every: int, seeded: bool):
             finite = finite & ~(jnp.any(series["neighbor_overflow"] > 0) | neighbors.overflowed(final.neighbors))
         return finite, series
 
+    if batching == "map":
+        return jax.jit(lambda *args: jax.lax.map(lambda a: one(*a), args))
     return jax.jit(jax.vmap(one))
 
 
@@ -136,8 +144,11 @@ def _gather(tree):
     return jax.device_get(tree)
 
 
-def run_group(scenes, n_steps: int, *, save_every: int = 10, devices=None):
+def run_group(scenes, n_steps: int, *, save_every: int = 10, devices=None, batching: str = "vmap"):
     """Run scenes of one group (equal ``group_key``) as one batch sharded over ``devices``.
+
+    ``batching``: ``"vmap"`` (members side by side) or ``"map"`` (one after another on each
+    device; see ``_batched_run``).
 
     Returns:
         (finite ``[B]`` bool, diagnostics ``{name: [B, n_steps // save_every + 1]}``) as NumPy.
@@ -147,6 +158,8 @@ def run_group(scenes, n_steps: int, *, save_every: int = 10, devices=None):
                          "use sweep(), which groups them.")
     if n_steps <= 0 or n_steps % save_every:
         raise ValueError(f"n_steps ({n_steps}) must be a positive multiple of save_every ({save_every}).")
+    if batching not in BATCHING:
+        raise ValueError(f"batching must be one of {', '.join(BATCHING)}; got {batching!r}.")
     sharding = batch_sharding(devices)
     n_dev = sharding.mesh.size
     b = len(scenes)
@@ -156,7 +169,8 @@ def run_group(scenes, n_steps: int, *, save_every: int = 10, devices=None):
     batch = [(s.state, s.params, np.asarray(s.mode if seeded else 0, dtype)) for s in scenes + pad]
     stacked = jax.tree.map(lambda *xs: np.stack([np.asarray(x) for x in xs]), *batch)
     stacked = jax.tree.map(lambda x: _put(x, sharding), stacked)
-    finite, series = _gather(_batched_run(scenes[0].config, n_steps, save_every, seeded)(*stacked))
+    run = _batched_run(scenes[0].config, n_steps, save_every, seeded, batching)
+    finite, series = _gather(run(*stacked))
     return np.asarray(finite)[:b], {k: np.asarray(v)[:b] for k, v in series.items()}
 
 
@@ -198,7 +212,8 @@ class SweepResult:
 
 
 def sweep(scene_fn: Callable, members: Sequence[dict], n_steps, *, base: dict | None = None,
-          save_every: int = 10, devices=None, throw: bool = True, measure: bool = True) -> SweepResult:
+          save_every: int = 10, devices=None, throw: bool = True, measure: bool = True,
+          batching: str = "vmap") -> SweepResult:
     """Run every member of a sweep, vmapped per group and sharded over the devices.
 
     Args:
@@ -212,6 +227,7 @@ def sweep(scene_fn: Callable, members: Sequence[dict], n_steps, *, base: dict | 
         devices: devices to shard the batch over (default ``jax.devices()``).
         throw: raise ``NonFiniteError`` after the run if any member went non-finite.
         measure: fit each seeded member's growth rate (``diagnostics.measure_growth``).
+        batching: ``"vmap"`` or ``"map"`` (see ``run_group``).
 
     Raises:
         ValueError: a member's scene refuses its values (before anything runs).
@@ -228,7 +244,7 @@ def sweep(scene_fn: Callable, members: Sequence[dict], n_steps, *, base: dict | 
     finite = np.zeros(len(scenes), bool)
     for idx in groups:
         ok, series = run_group([scenes[i] for i in idx], steps[idx[0]], save_every=save_every,
-                               devices=devices)
+                               devices=devices, batching=batching)
         for j, i in enumerate(idx):
             finite[i] = ok[j]
             diagnostics[i] = {k: v[j] for k, v in series.items()}

@@ -1,5 +1,6 @@
 """Sweeps: vmapped members equal single runs; bad members are refused first; sharding over two
-forced host devices (batch axis, and one run's particle axis) equals the unsharded run."""
+forced host devices (batch axis, vmapped or mapped, and one run's particle axis) equals the
+unsharded run."""
 
 import dataclasses
 import json
@@ -130,7 +131,10 @@ _TWO_DEVICES = textwrap.dedent("""
     a = sweep.sweep(rayleigh_taylor, members, 100, base=small, measure=False)
     b = sweep.sweep(rayleigh_taylor, members, 100, base=small, measure=False,
                     devices=jax.devices()[:1])
+    c = sweep.sweep(rayleigh_taylor, members, 100, base=small, measure=False, batching="map")
     out["batch_devices"] = sweep.batch_sharding().mesh.size
+    out["map_rel"] = max(float(np.max(np.abs(dc[k] - db[k])) / max(np.max(np.abs(db[k])), 1.0))
+                         for dc, db in zip(c.diagnostics, b.diagnostics) for k in dc if k != "t")
     out["batch_rel"] = max(float(np.max(np.abs(da[k] - db[k])) / max(np.max(np.abs(db[k])), 1.0))
                            for da, db in zip(a.diagnostics, b.diagnostics) for k in da if k != "t")
     # particle axis of one run (grid-only scheme: pressure, Lorentz, gravity, B advanced)
@@ -162,6 +166,6 @@ def test_sharded_equals_unsharded_on_two_host_devices():
     assert proc.returncode == 0, proc.stderr[-3000:]
     out = json.loads(proc.stdout.split("RESULT", 1)[1])
     assert out["batch_devices"] == 2 and out["particle_devices"] == 2
-    assert out["batch_rel"] < 1e-12
+    assert out["batch_rel"] < 1e-12 and out["map_rel"] < 1e-12  # lax.map: members one by one
     assert out["particle_x"] < 1e-12 and out["particle_v"] < 1e-12
     assert out["particle_b_rel"] < 1e-12 and out["particle_diag_rel"] < 1e-12
