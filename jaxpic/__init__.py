@@ -8,7 +8,8 @@ Everyday API::
     step = jaxpic.adiabatic(scene.config)          # pure step(state, params) -> state
     result = jaxpic.simulate(scene, 2000)          # chunked scan, progress bar, NaN guard
 
-Domains imported on purpose: ``jaxpic.scenes``, ``jaxpic.theory``, ``jaxpic.io``.
+Domains imported on purpose: ``jaxpic.scenes``, ``jaxpic.theory``, ``jaxpic.io``, ``jaxpic.sweep``,
+``jaxpic.shard``, ``jaxpic.growth``, ``jaxpic.fit``, ``jaxpic.surface_tension``.
 """
 
 __version__ = "0.1.0"
