@@ -28,10 +28,18 @@ def _jsonable(tree) -> str:
 
 
 def params_dict(params) -> dict:
-    """Scalar parameters of an ``AdiabaticParams`` as Python floats."""
+    """Scalar parameters of an ``AdiabaticParams`` as Python floats (a nested parameter module,
+    such as the short-range law's ``sr``, contributes its own fields; ``None`` ones are left out)."""
     import dataclasses
 
-    return {f.name: float(getattr(params, f.name)) for f in dataclasses.fields(params)}
+    out = {}
+    for f in dataclasses.fields(params):
+        value = getattr(params, f.name)
+        if dataclasses.is_dataclass(value):
+            out.update(params_dict(value))
+        elif value is not None:
+            out[f.name] = float(value)
+    return out
 
 
 def write_run(path, scene, result, attrs: dict | None = None) -> str:

@@ -70,6 +70,6 @@ def test_cli_fit_writes_the_file_contract(tmp_path, capsys):
     assert "fitted: g = " in capsys.readouterr().out
 
 
-def test_cli_fit_refuses_a_law_the_scene_lacks(capsys):
-    assert cli.main(["fit", "rayleigh-taylor", "--law", "paper", "--sigma-target", "0.1"]) == 2
-    assert "no short-range force" in capsys.readouterr().err
+def test_cli_fit_refuses_an_unknown_law_before_running(capsys):
+    assert cli.main(["fit", "rayleigh-taylor", "--law", "wobbly", "--sigma-target", "0.1"]) == 2
+    assert "short_range must be 'none' or one of paper, lj, poly" in capsys.readouterr().err
