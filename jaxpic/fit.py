@@ -185,7 +185,10 @@ def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes:
     if window is None:  # the linear phase of the scene's own params, the shortest over the modes
         setup = growth.balanced_setup(scenes[0])
         fwd = [dataclasses.replace(s, state=setup(s.params, s.state)) for s in scenes]
-        _, series = sweep.run_group(fwd, n_steps, save_every=save_every)
+        ok, series = sweep.run_group(fwd, n_steps, save_every=save_every)
+        if not ok.all():
+            raise ValueError("the forward run at the scene's params went non-finite or overflowed its "
+                             "neighbour list; the gradient runs would drop pairs silently.")
         ends = [growth.linear_window({k: v[i] for k, v in series.items()})[1] for i in range(len(fwd))]
         window = (0, min(ends))
     scenes = [dataclasses.replace(s, params=with_values(s.params, start)) for s in scenes]
