@@ -10,7 +10,8 @@ Everyday API::
     result = jaxpic.simulate(scene, 2000)          # chunked scan, progress bar, NaN guard
 
 Domains imported on purpose: ``jaxpic.scenes``, ``jaxpic.theory``, ``jaxpic.io``,
-``jaxpic.solvers``.
+``jaxpic.solvers``, ``jaxpic.sweep``, ``jaxpic.shard``, ``jaxpic.growth``, ``jaxpic.fit``,
+``jaxpic.surface_tension``.
 """
 
 __version__ = "0.1.0"
