@@ -318,7 +318,7 @@ def _parse_list(text: str, kind, flag: str) -> list:
 def _fit(args) -> int:
     from . import fit, io
     from .plot import plot_fit
-    from .scenes import SCENES
+    from .scenes import SCENES, scene_parameters
 
     if args.scene not in SCENES:
         print(f"error: unknown scene {args.scene!r}; choose from {', '.join(SCENES)}.", file=sys.stderr)
