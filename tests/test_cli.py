@@ -123,3 +123,16 @@ def test_restart_continues_to_the_bit(tmp_path, monkeypatch):
     assert cli.main(["run", "rayleigh-taylor", "--restart", str(stopped), "--no-progress"]) == 2
     assert cli.main(["run", "rayleigh-taylor", "--restart", str(stopped), "--steps", "300",
                      "--set", "g=0.1", "--no-progress"]) == 2  # the physics is the file's
+
+
+def test_restart_with_the_short_range_force_continues_to_the_bit(tmp_path):
+    # The neighbour list (idx, reference positions, rebuild count) is part of the state, so a
+    # continued liquid drop rebuilds its list at the same steps and sums pairs in the same order.
+    whole, part = tmp_path / "whole.h5", tmp_path / "part.h5"
+    common = ["--set", "dtype=float64", "--snapshot-every", "20", "--no-progress"]
+    assert cli.main(["run", "liquid-drop", "--out", str(whole), "--steps", "40", *common]) == 0
+    assert cli.main(["run", "liquid-drop", "--out", str(part), "--steps", "20", *common]) == 0
+    assert cli.main(["run", "liquid-drop", "--restart", str(part), "--steps", "40", "--no-progress"]) == 0
+    a, b = io.read_run(whole), io.read_run(part)
+    assert "neighbors/idx" in a["snapshots"][-1]["state"]
+    _same_run(a, b)
