@@ -218,13 +218,17 @@ def plot(rows, path: Path, theory_note: str):
     for r in inc:
         e = max(abs(r["error"]), 1e-4)
         errs.append(e)
-        ax.scatter(r["cost"], e, marker="D", s=45, facecolors="none", edgecolors="tab:blue",
-                   linewidths=1.5, zorder=3)
-        ax.annotate(f"incompr. {r['solver']} dt={r['dt']:g}", (r["cost"], e), xytext=(5, 4),
+        loose = r.get("tol", 1e-6) != 1e-6  # the float32-friendly tolerance: filled, label below
+        ax.scatter(r["cost"], e, marker="D", s=45, facecolors="tab:blue" if loose else "none",
+                   edgecolors="tab:blue", linewidths=1.5, zorder=3)
+        name = f"{'SOR ' if r['solver'] == 'sor' else ''}dt={r['dt']:g}"
+        ax.annotate(name, (r["cost"], e), xytext=(4, -11) if loose else (4, 5),
                     textcoords="offset points", fontsize=7.5, color="tab:blue")
     if inc:
         ax.scatter([], [], marker="D", facecolors="none", edgecolors="tab:blue",
-                   label="incompressible θ-scheme\n(vs its own theory, 0.0477)")
+                   label="incompressible θ-scheme, tol 1e-6\n(vs its own theory, 0.0477)")
+        ax.scatter([], [], marker="D", facecolors="tab:blue", edgecolors="tab:blue",
+                   label="incompressible, tol 1e-5")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ys = errs + ([top] if failed else [])
@@ -237,7 +241,7 @@ def plot(rows, path: Path, theory_note: str):
         ax.scatter([], [], marker=m, facecolors="none", edgecolors="0.3", label=shape)
     ax.scatter([], [], marker="o", facecolors="none", edgecolors="0.3", label="paper's ppc")
     ax.scatter([], [], marker="o", facecolors="0.3", edgecolors="0.3", label="4x ppc")
-    ax.legend(fontsize=8, loc="lower left")
+    ax.legend(fontsize=8, loc="upper right")
     ax.grid(True, which="both", alpha=0.25)
     fig.tight_layout()
     fig.savefig(path, dpi=130)

@@ -134,6 +134,27 @@ def test_stable_interface_oscillates_at_the_interfacial_wave_frequency():
     assert omega == pytest.approx(scene.theory["frequency"], rel=0.03)
 
 
+def test_alfven_wave_runs_at_va_k_under_the_projection():
+    # The B path of the θ-scheme (Lorentz force of eq. 11, induction of eqs. 16 and 19): a
+    # standing Alfvén wave along a uniform B_x, seeded divergence-free (32 x 32, 2 x 2 per cell,
+    # v_A = 2, float64, dt = 0.2, two periods). Incompressible MHD gives ω = v_A k_x for any k_y;
+    # the compressible fast branch of the same wall mode (k_y = π/32) would be 12 % higher, so
+    # 2 % tells the two apart. Measured: −0.9 % (the grid's dispersion, as in the adiabatic test).
+    from jaxpic.diagnostics import velocity_projection
+    from jaxpic.scenes import alfven_wave
+
+    scene = alfven_wave(scheme="incompressible", ny=32, dt=0.2, dtype="float64")
+    probe = lambda s, p: velocity_projection(s, scene.mode, scene.config.grid.lx, 1)  # noqa: E731
+    _, y = jax.jit(trajectory(make_step(scene.config), 160, post_process=probe))(scene.state, scene.params)
+    omega = fit_frequency(np.arange(1, 161) * 0.2 - 0.1, np.asarray(y))  # v is U_p^{n+1/2}
+    assert scene.theory["frequency"] == pytest.approx(2.0 * 2 * math.pi / 32, rel=1e-12)
+    assert omega == pytest.approx(scene.theory["frequency"], rel=0.02)
+    with pytest.raises(ValueError, match="theta must lie"):
+        alfven_wave(scheme="incompressible", theta=0.3)
+    with pytest.raises(ValueError, match="scheme must be"):
+        alfven_wave(scheme="implicit")
+
+
 def test_interfacial_wave_theory_is_the_reversed_growth_rate():
     k, prof = theory.wavenumber(1), theory.paper_profile()
     w = theory.interfacial_wave_frequency(k, 0.05, prof, reversed_gravity=True)

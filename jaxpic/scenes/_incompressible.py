@@ -24,7 +24,8 @@ from ..stability import check_incompressible_time_step
 from ._scene import DTYPES, Scene, check_nu, check_positive
 
 
-def _check(theta, solver, tol, max_iter, omega, grid_velocity, g):
+def check_knobs(*, theta, solver, tol, max_iter=200, omega=1.9, grid_velocity="deposited", nu=0.0):
+    """Refuse bad values of the θ-scheme's knobs, naming the knob and what it allows."""
     if not 0.5 <= theta <= 1.0:
         raise ValueError(f"theta must lie in [0.5, 1] (0.5 is the paper's time-centred choice; "
                          f"< 0.5 is unstable); got {theta!r}.")
@@ -38,17 +39,18 @@ def _check(theta, solver, tol, max_iter, omega, grid_velocity, g):
         raise ValueError(f"omega (SOR over-relaxation) must lie in (0, 2); got {omega!r}.")
     if grid_velocity not in GRID_VELOCITIES:
         raise ValueError(f"grid_velocity must be one of {', '.join(GRID_VELOCITIES)}; got {grid_velocity!r}.")
-    if not (np.isfinite(g) and g != 0):
-        raise ValueError(f"g must be a finite non-zero number (< 0: gravity along +y); got {g!r}.")
+    check_nu(nu)
 
 
 def incompressible_scene(grid, x, v, dtype, *, rho1, rho2, y_int, y_size, g, dt, nu, mode, amplitude,
                          shape, n_row, theta, solver, tol, max_iter, omega, grid_velocity) -> Scene:
     """The incompressible RT scene from the loaded particles ``x`` and seeded velocities ``v``."""
     tol = float(tol)
-    _check(theta, solver, tol, max_iter, omega, grid_velocity, g)
+    check_knobs(theta=theta, solver=solver, tol=tol, max_iter=max_iter, omega=omega,
+                grid_velocity=grid_velocity, nu=nu)
+    if not (np.isfinite(g) and g != 0):
+        raise ValueError(f"g must be a finite non-zero number (< 0: gravity along +y); got {g!r}.")
     check_positive(dt=dt)
-    check_nu(nu)
     profile = theory.TanhProfile(rho1, rho2, y_int, y_size)
     check_incompressible_time_step(dt, theory.short_wave_limit(abs(g), profile, grid.ly),
                                    float(jnp.max(jnp.abs(v))))

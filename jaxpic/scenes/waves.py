@@ -10,6 +10,9 @@ the continuum ω (rad per unit time):
 * Alfvén along a uniform B_x: the in-plane transverse wave. Walls at y = 0, ny force v_y = 0
   there, so it is seeded as sin(kx) sin(πy/ny); its exact frequency is the fast branch of the
   magnetosonic dispersion at (k, π/ny), which tends to v_A k as ny grows (``theory`` gives both).
+  Under the incompressible θ-scheme (``scheme="incompressible"``) the seed is made divergence-free
+  (the stream function cos(kx) sin(πy/ny)/k) and the frequency is v_A k exactly, for any k_y:
+  the test of the scheme's Lorentz force and induction (eqs. 11, 16, 19).
 """
 
 from __future__ import annotations
@@ -21,7 +24,10 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..grid import Grid
+from ..interp import Shape
+from ..schemes.incompressible import IncompressibleConfig, IncompressibleParams, initial_state
 from ..stability import check_time_step
+from ._incompressible import check_knobs
 from ._scene import Scene, check_dtype, check_positive, make_config, make_params, make_state
 
 
@@ -168,7 +174,8 @@ def magnetosonic_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int
 def alfven_wave(*, nx: int = 32, ny: int = 64, ppc_side: int = 2, mode: int = 1,
                 amplitude: float = 0.01, v_a: float = 2.0, dt: float = 0.05,
                 gamma: float = 5.0 / 3.0, nu: float = 0.0, shape: str = "cic",
-                dtype: str = "float32", forces: str = "brunel") -> Scene:
+                dtype: str = "float32", forces: str = "brunel", scheme: str = "adiabatic",
+                theta: float = 0.5, solver: str = "cg", tol: float = 1e-6) -> Scene:
     """In-plane Alfvén wave along a uniform B_x (see the module docstring for the walls).
 
     Args:
@@ -184,8 +191,53 @@ def alfven_wave(*, nx: int = 32, ny: int = 64, ppc_side: int = 2, mode: int = 1,
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
         forces: only ``"brunel"``: ``"energy"`` is refused, in-plane B is not frozen into the
             particles as a scalar flux and needs the paper's induction step (eqs. 5, 9).
+        scheme: ``"adiabatic"`` (paper steps 1–12) or ``"incompressible"`` (the θ-scheme; its
+            wave is exactly v_A k; ``gamma`` is then unused).
+        theta, solver, tol: the incompressible scheme's θ in [1/2, 1], projection solver
+            (``"cg"`` or ``"sor"``) and tolerance on max|∇·U| (1/time); ignored by the
+            adiabatic scheme.
     """
     check_positive(v_a=v_a)
+    if scheme == "incompressible":
+        if forces != "brunel":
+            raise ValueError(f"forces={forces!r} is a variant of the adiabatic scheme; the "
+                             "incompressible scheme takes its forces from the projection.")
+        return _incompressible_alfven(nx=nx, ny=ny, ppc_side=ppc_side, mode=mode,
+                                      amplitude=amplitude, v_a=v_a, dt=dt, nu=nu, shape=shape,
+                                      dtype=dtype, theta=theta, solver=solver, tol=tol)
+    if scheme != "adiabatic":
+        raise ValueError(f"scheme must be 'adiabatic' or 'incompressible'; got {scheme!r}.")
     return _wave("alfven-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude,
                  dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype, field="xy", v_a=v_a,
                  forces=forces)
+
+
+def _incompressible_alfven(*, nx, ny, ppc_side, mode, amplitude, v_a, dt, nu, shape, dtype, theta,
+                           solver, tol):
+    """The Alfvén wave under the θ-scheme: v = ∇×(ψ ẑ), ψ = (A/k) cos(kx) sin(πy/ny)."""
+    check_positive(amplitude=amplitude)
+    if not (isinstance(mode, int) and 1 <= mode <= nx // 2):
+        raise ValueError(f"mode must be an integer in [1, nx/2 = {nx // 2}]; got {mode!r}.")
+    dtype_ = check_dtype(dtype)
+    tol = float(tol)
+    check_knobs(theta=theta, solver=solver, tol=tol, nu=nu)
+    check_time_step(dt, v_a)  # the explicit induction (eqs. 16, 19) carries the Alfvén wave
+    grid = Grid(nx, ny)
+    rho0 = float(ppc_side**2)
+    x = lattice(grid, ppc_side)
+    k, ky = 2.0 * math.pi * mode / grid.lx, math.pi / grid.ly
+    v = np.zeros_like(x)
+    v[:, 0] = amplitude * (ky / k) * np.cos(k * x[:, 0]) * np.cos(ky * x[:, 1])  # ∂ψ/∂y
+    v[:, 1] = amplitude * np.sin(k * x[:, 0]) * np.sin(ky * x[:, 1])  # −∂ψ/∂x
+    b = np.zeros((2,) + grid.shape)
+    b[0] = math.sqrt(4.0 * math.pi * rho0) * v_a  # v_A² = B²/4πρ
+    config = IncompressibleConfig(grid=grid, shape=Shape.parse(shape), field="xy", relax=nu != 0,
+                                  solver=solver, tol=tol)
+    a = lambda val: jnp.asarray(val, dtype_)  # noqa: E731
+    params = IncompressibleParams(dt=a(dt), g=a(0.0), theta=a(theta), nu=a(nu), omega=a(1.9))
+    state = initial_state(config, a(x), a(v), a(b))
+    theory = {"frequency": v_a * k, "frequency_parallel": v_a * k}
+    settings = dict(nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude, dt=dt, nu=nu,
+                    shape=config.shape.value, dtype=dtype, v_a=v_a, scheme="incompressible",
+                    theta=theta, solver=solver, tol=tol, n_particles=len(x))
+    return Scene("alfven-wave", config, params, state, settings, theory, None, mode)
