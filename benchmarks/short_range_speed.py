@@ -1,16 +1,18 @@
 """Cost of the short-range force: ns per particle-step of the RT scene with and without it.
 
-For each size (``--scales 1 4 16``: the paper's 64 x 64 and 2x, 4x per side at the same
-densities) and neighbour-list format, runs ``--steps`` steps of the float32 scene with eq. 26
-(grid coupling) and without the force through ``jaxpic.simulate`` (so rebuilds, overflow reruns
-and diagnostics are all counted), and reports ns/particle-step averaged over the whole run, the
-list rebuilds per step, the compile time (first chunk − a warm chunk), the list's capacity and
-the XLA temporary memory of the compiled chunk. Also times one forced rebuild and one force
-evaluation alone.
+For each size (``--scales 1 2 4``: the paper's 64 x 64 and 2x, 4x per side at the same
+densities, i.e. 1x, 4x and 16x the particles), law (``--laws``: ``paper``, eq. 26 at the paper's
+settings; ``soft``, the clean run with the repulsive law) and neighbour-list format, runs
+``--steps`` steps (``--dt``, the paper's 0.05) of the float32 scene with and without the force
+through ``jaxpic.simulate`` (so rebuilds, overflow reruns and diagnostics are all counted, warm:
+the compile is excluded and reported beside), and reports ns/particle-step averaged over the
+whole run, the list rebuilds per step, the list's capacity and the XLA temporary memory of the
+compiled step. Also times one forced rebuild and one force evaluation alone.
 
-Usage: ``python benchmarks/short_range_speed.py [--scales 1] [--formats dense sparse ordered]
-[--steps 110]``; writes ``benchmarks/results/short_range_speed.{json,md}``. The 2 CPU cores
-were shared with other jobs when it ran: read the numbers as upper bounds.
+Usage: ``python benchmarks/short_range_speed.py [--scales 1] [--laws soft paper]
+[--formats dense sparse ordered] [--steps 110] [--dt 0.05]``; writes
+``benchmarks/results/short_range_speed.{json,md}``. Run it on quiet cores: the table records the
+load average.
 """
 
 from __future__ import annotations
@@ -43,23 +45,30 @@ def timed(fn, *args, repeats=3):
     return best
 
 
-def case(scale, fmt, steps, force):
+LAWS = {  # the paper's eq. 26 at its own settings, and the clean run of short_range_clean.py
+    "paper": dict(short_range="paper"),
+    "soft": dict(short_range="soft", sr_coupling="direct", sr_start="balanced"),
+}
+
+
+def case(scale, fmt, steps, law, dt):
+    """One run of ``steps`` steps: compiled once, then timed warm (reruns after an overflow and
+    the rebuilds included); ``law`` None is the run without the force."""
+    force = law is not None
     size = dict(nx=64 * scale, ny=64 * scale, y_int=32.0 * scale, y_size=4.0 * scale)
-    kw = dict(short_range="paper", sr_format=fmt) if force else {}
-    scene = rayleigh_taylor(**size, **kw)
+    kw = dict(LAWS[law], sr_format=fmt) if force else {}
+    scene = rayleigh_taylor(**size, dt=dt, **kw)
     n = scene.state.x.shape[0]
+    go = lambda: jaxpic.simulate(scene, steps, save_every=10, chunk=steps, progress=False)  # noqa: E731
     t0 = time.perf_counter()
-    jaxpic.simulate(scene, 10, save_every=10, progress=False)  # compile (and 10 steps)
+    go()  # compiles (and reallocates, compiling again, if the list overflows)
     first = time.perf_counter() - t0
     t0 = time.perf_counter()
-    jaxpic.simulate(scene, 10, save_every=10, progress=False)
-    warm10 = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    res = jaxpic.simulate(scene, steps, save_every=10, chunk=steps, progress=False)
+    res = go()
     wall = time.perf_counter() - t0
-    row = {"scale": scale, "format": fmt if force else "—", "force": force, "particles": n,
-           "ns_per_particle_step": wall / (n * steps) * 1e9, "compile_s": first - warm10,
-           "steps": steps}
+    row = {"scale": scale, "law": law or "—", "format": fmt if force else "—", "force": force,
+           "particles": n, "dt": dt, "ns_per_particle_step": wall / (n * steps) * 1e9,
+           "compile_s": first - wall, "steps": steps}
     if force:
         d = res.diagnostics
         row.update(rebuilds_per_step=float(d["neighbor_rebuilds"][-1]) / steps,
@@ -81,22 +90,29 @@ def main():
     ap.add_argument("--scales", type=int, nargs="+", default=[1])
     ap.add_argument("--formats", nargs="+", default=["dense", "sparse", "ordered"])
     ap.add_argument("--steps", type=int, default=110)
+    ap.add_argument("--laws", nargs="+", default=["soft", "paper"], choices=list(LAWS))
+    ap.add_argument("--dt", type=float, default=0.05, help="the paper's 0.05")
     args = ap.parse_args()
     OUT.mkdir(exist_ok=True)
     rows = []
     for scale in args.scales:
-        rows.append(case(scale, "dense", args.steps, False))
-        for fmt in args.formats:
-            rows.append(case(scale, fmt, args.steps, True))
+        rows.append(case(scale, "dense", args.steps, None, args.dt))
+        for law in args.laws:
+            for fmt in args.formats:
+                rows.append(case(scale, fmt, args.steps, law, args.dt))
     (OUT / "short_range_speed.json").write_text(json.dumps(rows, indent=1))
-    lines = ["# Cost of the short-range force (RT scene, float32, eq. 26, grid coupling)", "",
+    lines = ["# Cost of the short-range force (RT scene, float32)", "",
              f"Generated by `python benchmarks/short_range_speed.py --scales {' '.join(map(str, args.scales))} "
-             f"--steps {args.steps}`; load average at the end {os.getloadavg()[0]:.1f} on 2 shared cores.", "",
-             "| particles | format | ns/particle-step | rebuilds/step | rebuild ms | force ms | capacity | reallocations | compile s | XLA temp MiB |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             f"--steps {args.steps} --dt {args.dt:g} --laws {' '.join(args.laws)} --formats {' '.join(args.formats)}`; "
+             f"{os.cpu_count()} CPU cores, load average {os.getloadavg()[0]:.1f} at the end. `paper`: eq. 26, "
+             "grid coupling, the paper's start; `soft`: the repulsive law, direct coupling, balanced start "
+             "(the clean run of `short_range_clean.py`). Whole warm runs through `simulate` (rebuilds, "
+             "overflow reruns and diagnostics every 10 steps included; compile excluded).", "",
+             "| particles | law | format | ns/particle-step | rebuilds/step | rebuild ms | force ms | capacity | reallocations | compile s | XLA temp MiB |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in rows:
         g = lambda k, f="{:.2f}": f.format(r[k]) if k in r else "—"  # noqa: E731
-        lines.append(f"| {r['particles']} | {r['format']} | {r['ns_per_particle_step']:.0f} | {g('rebuilds_per_step')} | "
+        lines.append(f"| {r['particles']} | {r['law']} | {r['format']} | {r['ns_per_particle_step']:.0f} | {g('rebuilds_per_step')} | "
                      f"{g('rebuild_ms', '{:.0f}')} | {g('force_ms', '{:.0f}')} | {g('capacity', '{}')} | "
                      f"{g('reallocations', '{}')} | {r['compile_s']:.1f} | {g('xla_temp_mib', '{:.0f}')} |")
     (OUT / "short_range_speed.md").write_text("\n".join(lines) + "\n")

@@ -3,6 +3,7 @@ boundaries, overflow, conservation, the crystal, the drop, and gradients of the 
 
 import dataclasses
 import logging
+import math
 
 import jax
 import jax.numpy as jnp
@@ -132,6 +133,35 @@ def test_bad_knobs_are_refused(bad):
     with pytest.raises(ValueError, match=name):
         rayleigh_taylor(nx=16, ny=16, y_int=8.0, rho1=2.0, rho2=6.0, pm_top=6.0,
                         **{"short_range": "paper", **bad})
+
+
+def test_soft_law_is_repulsive_with_a_rising_pressure():
+    # "soft" is the law without a spinodal: U ≥ 0 and F = −U' ≥ 0 below r_eq, both 0 beyond,
+    # and the virial pressure of its hexagonal lattice never falls as ρ rises over the RT scene's
+    # 1–14 per cell (any attraction would give a falling stretch). The scenes that need cohesion
+    # refuse it.
+    p = sr.make_short_range_params(jnp.float64)
+    r_eq = float(p.r_eq)
+    r = jnp.linspace(0.0, 1.5 * r_eq, 301)
+    u = sr.pair_potential("soft", r, p)
+    f = -jax.vmap(jax.grad(lambda s: sr.pair_potential("soft", s, p)))(r)
+    inside = np.asarray(r) < r_eq
+    assert float(u[0]) == pytest.approx(float(sr.well_depth(p)), rel=1e-12)
+    assert np.all(np.asarray(u)[inside] > 0) and np.all(np.asarray(f)[inside] > 0)
+    assert np.all(np.asarray(u)[~inside] == 0) and np.all(np.asarray(f)[~inside] == 0)
+
+    def hex_pressure(rho):  # (ρ/4) Σ_R r F(r) over the lattice vectors of density rho
+        a = math.sqrt(2.0 / (math.sqrt(3.0) * rho))
+        i, j = np.meshgrid(np.arange(-4, 5), np.arange(-4, 5), indexing="ij")
+        d = np.hypot(a * (i + 0.5 * j), a * (math.sqrt(3.0) / 2) * j).ravel()
+        d = jnp.asarray(d[d > 0])
+        return 0.25 * rho * float(jnp.sum(sr.pair_virial("soft", d, p)))
+
+    pressures = np.array([hex_pressure(rho) for rho in np.linspace(1.0, 14.0, 66)])
+    assert np.all(np.diff(pressures) >= -1e-12) and pressures[-1] > 1.0
+    for scene in (crystal, liquid_drop):
+        with pytest.raises(ValueError, match="cohesion"):
+            scene(short_range="soft")
 
 
 def test_both_couplings_conserve_momentum(warm_drop, small_rt):

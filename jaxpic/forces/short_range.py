@@ -37,8 +37,8 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float, Int
 
-LAWS = ("paper", "lj", "poly")
-DEFAULT_SR_CUT = {"paper": 2.0, "lj": 2.0, "poly": 2.0}  # cut-off / r_eq; eq. 26's is fixed at 2
+LAWS = ("paper", "lj", "poly", "soft")
+DEFAULT_SR_CUT = {"paper": 2.0, "lj": 2.0, "poly": 2.0, "soft": 2.0}  # cut-off / r_eq: "paper" fixes 2, "soft" 1
 
 
 class ShortRangeParams(eqx.Module):
@@ -48,7 +48,8 @@ class ShortRangeParams(eqx.Module):
         sr_amplitude: A of eq. 26 (the paper's is 1), c_s²/Δ: the force scale; every law's well
             depth is 2 A r_eq/π.
         r_eq: the pair's equilibrium distance (the zero of the force), Δ.
-        sr_cut: cut-off in units of r_eq for ``"lj"`` and ``"poly"`` (eq. 26's is 2, fixed).
+        sr_cut: cut-off in units of r_eq for ``"lj"`` and ``"poly"`` (eq. 26's is 2, fixed;
+            ``"soft"`` is cut at r_eq).
     """
 
     sr_amplitude: Float[Array, ""]
@@ -75,8 +76,10 @@ def check_law(law: str) -> str:
 
 
 def cutoff(law: str, p: ShortRangeParams):
-    """The law's cut-off radius r_c, Δ (2 r_eq for eq. 26)."""
-    return 2.0 * p.r_eq if law == "paper" else p.sr_cut * p.r_eq
+    """The law's cut-off radius r_c, Δ (2 r_eq for eq. 26, r_eq for ``"soft"``)."""
+    if law == "paper":
+        return 2.0 * p.r_eq
+    return p.r_eq if law == "soft" else p.sr_cut * p.r_eq
 
 
 def well_depth(p: ShortRangeParams):
@@ -101,6 +104,8 @@ def pair_potential(law: str, r, p: ShortRangeParams):
         u_c = _lj(rc, p.r_eq)
         du_c = 12.0 * ((p.r_eq / rc) ** 6 - (p.r_eq / rc) ** 12) / rc  # dU_LJ/dr at r_c
         u = eps * (_lj(rs, p.r_eq) - u_c - (rs - rc) * du_c)
+    elif law == "soft":
+        u = well_depth(p) * (1.0 - r / rc) ** 2
     else:
         s = 1.0 - r / rc
         s_eq = 1.0 - 1.0 / p.sr_cut  # minimum at r = r_eq: 4a s³ − 3b s² = 0 there

@@ -98,6 +98,9 @@ def _pure_short_range(name, grid, force, dt, dtype_):
     if not force.on:
         raise ValueError(f"{name} is pure short-range dynamics: short_range must be one of "
                          f"{', '.join(sr.LAWS)}; got 'none'.")
+    if force.settings["short_range"] == "soft":
+        raise ValueError(f"{name} needs a law with cohesion (an attractive well): 'soft' is purely "
+                         "repulsive, its particles fly apart; use 'poly', 'lj' or 'paper'.")
     config = make_config(grid, "cic", "", 0.0, **force.config_fields, grid_forces=False)
     # gamma, p0, rho0 are unused without grid forces; g = 0
     params = make_params(dtype_, dt=dt, g=0.0, gamma=5.0 / 3.0, p0=1.0, rho0=1.0, nu=0.0, sr=force.params)

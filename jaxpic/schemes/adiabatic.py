@@ -61,7 +61,7 @@ class AdiabaticConfig(eqx.Module):
             −∂E/∂x_p of one discrete energy (``jaxpic.schemes.energy``; CIC or TSC, no in-plane B).
         csf: CSF surface tension (``jaxpic.forces.csf.CSFConfig``), or ``None``: not compiled.
         short_range: the pair law of step 4, ``"none"`` or one of
-            ``jaxpic.forces.short_range.LAWS`` (``"paper"``, ``"lj"``, ``"poly"``).
+            ``jaxpic.forces.short_range.LAWS`` (``"paper"``, ``"lj"``, ``"poly"``, ``"soft"``).
         sr_coupling: ``"grid"`` (deposit and gather back, the paper's) or ``"direct"``.
         sr_neighbors: the neighbour list's geometry (``jaxpic.neighbors.NeighborSpec``; its
             ``r_cut`` must cover the law's cut-off), required when the force is on.
