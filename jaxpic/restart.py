@@ -2,13 +2,19 @@
 
 A snapshot stores the state's leaves under ``/snapshots/<step>/state/<name>`` (``x``, ``v``,
 ``b``, ``t``, ``step``, and whatever a scheme or force adds, e.g. a neighbour list's
-``nbrs/idx``). ``resume(path)`` rebuilds the scene from the file's settings (the scene is
+``neighbors/idx``). ``resume(path)`` rebuilds the scene from the file's settings (the scene is
 deterministic in them), puts the stored leaves into its state, and hands ``simulate`` the
 diagnostics and snapshots so far: the continued run is, to the bit, the uninterrupted one.
+
+A neighbour list that ``simulate`` reallocated after an overflow is larger than the rebuilt
+scene's: its capacity is the stored ``neighbors/idx``'s shape and its cell-list capacity (static,
+so not a leaf) is stored beside it as ``neighbors/cell_capacity``; the restored list takes both,
+so the continued run compiles the same step as the uninterrupted one.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import jax
@@ -20,18 +26,39 @@ def _name(path) -> str:
 
 
 def state_arrays(state) -> dict:
-    """``{name: NumPy array}`` of every array leaf of ``state`` (names like ``x``, ``nbrs/idx``)."""
+    """``{name: NumPy array}`` of every array leaf of ``state`` (names like ``x``,
+    ``neighbors/idx``), and a neighbour list's ``neighbors/cell_capacity``."""
     leaves, _ = jax.tree_util.tree_flatten_with_path(state)
-    return {_name(path): np.asarray(leaf) for path, leaf in leaves}
+    out = {_name(path): np.asarray(leaf) for path, leaf in leaves}
+    nbrs = getattr(state, "neighbors", None)
+    if nbrs is not None and nbrs.cell_capacity is not None:
+        out["neighbors/cell_capacity"] = np.asarray(nbrs.cell_capacity, np.int64)
+    return out
+
+
+def _stored_list(template, arrays: dict):
+    """``template`` with its neighbour list sized as the stored one (after a reallocation)."""
+    nbrs = getattr(template, "neighbors", None)
+    if nbrs is None or "neighbors/idx" not in arrays:
+        return template
+    idx = np.asarray(arrays["neighbors/idx"])
+    if idx.ndim != nbrs.idx.ndim:  # another list format: let restore_state name the mismatch
+        return template
+    cell = arrays.get("neighbors/cell_capacity")
+    sized = dataclasses.replace(nbrs, idx=jax.numpy.zeros(idx.shape, nbrs.idx.dtype),
+                                cell_capacity=nbrs.cell_capacity if cell is None else int(cell))
+    return dataclasses.replace(template, neighbors=sized)
 
 
 def restore_state(template, arrays: dict):
     """``template`` (a state of the same scene) with every leaf replaced by ``arrays[name]``.
 
+    A stored neighbour list keeps its own capacity (see the module docstring).
+
     Raises:
         ValueError: a leaf is missing, or its shape or dtype differs from the template's.
     """
-    leaves, treedef = jax.tree_util.tree_flatten_with_path(template)
+    leaves, treedef = jax.tree_util.tree_flatten_with_path(_stored_list(template, arrays))
     out = []
     for path, leaf in leaves:
         name = _name(path)

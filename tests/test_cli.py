@@ -136,3 +136,19 @@ def test_restart_with_the_short_range_force_continues_to_the_bit(tmp_path):
     a, b = io.read_run(whole), io.read_run(part)
     assert "neighbors/idx" in a["snapshots"][-1]["state"]
     _same_run(a, b)
+
+
+def test_restart_after_a_list_reallocation_continues_to_the_bit(tmp_path):
+    # Eq. 26 on a 16 x 16 RT box clumps at once: the list overflows in steps 20-30 and simulate
+    # reallocates it (capacity 55 -> 82). The snapshot at step 30 holds the bigger list and its
+    # cell capacity; the restart takes both and continues as the uninterrupted run does.
+    whole, part = tmp_path / "whole.h5", tmp_path / "part.h5"
+    common = ["--set", "nx=16", "--set", "ny=16", "--set", "y_int=8.0", "--set", "y_size=2.0",
+              "--set", "pm_top=6.0", "--set", "short_range=paper", "--set", "dtype=float64",
+              "--save-every", "10", "--snapshot-every", "10", "--no-progress"]
+    assert cli.main(["run", "rayleigh-taylor", "--out", str(whole), "--steps", "40", *common]) == 0
+    assert cli.main(["run", "rayleigh-taylor", "--out", str(part), "--steps", "30", *common]) == 0
+    stored = io.read_run(part)["snapshots"][-1]["state"]
+    assert stored["neighbors/idx"].shape[1] > 55  # reallocated before the snapshot
+    assert cli.main(["run", "rayleigh-taylor", "--restart", str(part), "--steps", "40", "--no-progress"]) == 0
+    _same_run(io.read_run(whole), io.read_run(part))
