@@ -119,6 +119,13 @@ def _compiled_blocks(config, mode, save_every):
     return run_blocks
 
 
+@functools.lru_cache(maxsize=32)
+def _compiled_diagnose(config, mode):
+    """``diagnose`` of one state, compiled once per configuration (run eagerly, op by op, a
+    neighbour-list update alone takes about a second)."""
+    return jax.jit(lambda params, state: diagnose(config, params, state, mode))
+
+
 @dataclasses.dataclass
 class Result:
     """What ``simulate`` returns: host-side NumPy arrays.
@@ -197,7 +204,7 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
 
     if start is None:
         state = scene.state
-        diag = jax.device_get(diagnose(config, params, state, mode))
+        diag = jax.device_get(_compiled_diagnose(config, mode)(params, state))
         series = {k: [np.asarray(v)[None]] for k, v in diag.items()}
         snaps = [snapshot(config, state)]
     else:
