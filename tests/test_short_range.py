@@ -207,7 +207,8 @@ def _energy_error(scene, dt, n_steps):
     def energy(s):
         nbrs = nb.update(cfg.sr_neighbors, s.neighbors, s.x)
         a = pair_accelerations(cfg, p, s.x, nbrs)
-        u = sr.neighbor_energy(cfg.short_range, p.sr, s.x, nbrs.idx, nb.periodic_x(cfg.grid.lx), dense=True)
+        u = sr.neighbor_energy(cfg.short_range, p.sr, s.x, nbrs.idx, nb.periodic_x(cfg.grid.lx),
+                               **nb.pair_mask(cfg.sr_neighbors, nbrs))
         return 0.5 * jnp.sum((s.v + 0.5 * dt * a) ** 2) + u
 
     def body(s, _):

@@ -115,7 +115,7 @@ def _state(config, x, v, dtype_):
 def crystal(*, nx: int = 8, ny: int = 8, n_rows: int = 12, short_range: str = "poly",
             sr_amplitude: float = 1.0, r_eq: float = 0.4, sr_cut: float = 1.6,
             spacing: float = 0.0,
-            sr_skin: float = 0.2, sr_format: str = "dense", sr_coupling: str = "direct",
+            sr_skin: float = 0.2, sr_format: str = "ordered", sr_coupling: str = "direct",
             temperature: float = 0.0, seed: int = 0, dt: float = 0.02,
             dtype: str = "float32") -> Scene:
     """A hexagonal crystal slab at the law's zero-pressure spacing (see the module docstring).
@@ -164,7 +164,7 @@ def crystal(*, nx: int = 8, ny: int = 8, n_rows: int = 12, short_range: str = "p
 
 def liquid_drop(*, nx: int = 16, ny: int = 16, radius: float = 3.0, short_range: str = "poly",
                 sr_amplitude: float = 1.0, r_eq: float = R_EQ_PAPER, sr_cut: float = 1.6,
-                sr_skin: float = 0.2, sr_format: str = "dense", sr_coupling: str = "direct",
+                sr_skin: float = 0.2, sr_format: str = "ordered", sr_coupling: str = "direct",
                 temperature: float = 0.02, seed: int = 0, dt: float = 0.02,
                 dtype: str = "float32") -> Scene:
     """A drop: a disc of the law's hexagonal lattice, thermal velocities, held by cohesion alone.

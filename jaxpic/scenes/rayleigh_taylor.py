@@ -185,7 +185,7 @@ def rayleigh_taylor(
     r_eq: float = R_EQ_PAPER,
     sr_cut: float = 2.0,
     sr_skin: float = 0.3,
-    sr_format: str = "dense",
+    sr_format: str = "ordered",
     sr_start: str = "paper",
     sr_relax_steps: int = 400,
 ) -> Scene:
@@ -224,7 +224,8 @@ def rayleigh_taylor(
             the range of ``"soft"``).
         sr_cut: cut-off of ``"lj"`` and ``"poly"``, units of r_eq (eq. 26's is 2).
         sr_skin: neighbour-list skin, cells (rebuilt when a particle moved sr_skin/2).
-        sr_format: neighbour-list format, ``"dense"``, ``"sparse"`` or ``"ordered"``.
+        sr_format: neighbour-list format, ``"ordered"`` (default: each pair once, the fastest
+            measured, ``benchmarks/short_range_speed.py``), ``"dense"`` or ``"sparse"``.
         sr_start: with the force on, ``"paper"`` (the row loader as is), ``"balanced"`` (B_z also
             balances the row-mean short-range force of the loaded particles) or ``"relaxed"``
             (particles first settled by damped dynamics, ``sr_relax_steps`` steps, then B_z
