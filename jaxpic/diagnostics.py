@@ -154,6 +154,23 @@ def fit_frequency(t, y):
     return math.pi / half_period
 
 
+def fit_damped_cosine(t, y, omega):
+    """Least-squares fit of y ≈ a e^{−λt} cos(ωt + φ) + c (scipy ``curve_fit``), started at
+    the angular frequency ``omega`` and the signal's first value.
+
+    Returns:
+        dict with ``frequency`` ω, ``damping`` λ, ``phase`` φ, and ``residual``: the rms misfit
+        over |a| (a clean single mode leaves well under 1 %).
+    """
+    from scipy.optimize import curve_fit
+
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    f = lambda t, a, lam, w, ph, c: a * np.exp(-lam * t) * np.cos(w * t + ph) + c  # noqa: E731
+    p, _ = curve_fit(f, t, y, p0=[y[0], 0.0, omega, 0.0, 0.0])
+    return {"frequency": float(p[2]), "damping": float(p[1]), "phase": float(p[3]),
+            "residual": float(np.std(y - f(t, *p)) / abs(p[0]))}
+
+
 def measure_growth(t, mode_amp, kinetic_energy, *, max_residual: float = 0.01, t_min: float = 0.0):
     """Growth rate of a seeded mode, with the linear window found from the data.
 

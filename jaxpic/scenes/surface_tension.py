@@ -12,7 +12,8 @@ density so that the total pressure P = p + B_z²/8π is the scene's equilibrium 
   so what moves is the curvature error of the discrete CSF: the parasitic currents.
 * **capillary-wave**: the Rayleigh–Taylor layout (``rho1`` below, ``rho2`` above, tanh interface
   at ``y_int`` of thickness ``y_size``, walls at 0 and ny), with g = 0 by default, seeded with
-  the RT velocity eigenmode of eqs. 24–25. The interface oscillates at the frequency of the
+  the RT velocity eigenmode of eqs. 24–25 (``seed="paper"``) or with the mode of the diffuse
+  interface itself (``seed="eigenmode"``). The interface oscillates at the frequency of the
   diffuse-interface theory with σ (``jaxpic.theory``).
 """
 
@@ -33,6 +34,25 @@ from ._scene import Scene, check_dtype, check_positive, make_config, make_params
 from .rayleigh_taylor import _cumulative_mass, magnetohydrostatic_bz, perturbation, row_loader
 
 DEFAULT_EPSILON = 5e-3
+SEEDS = ("paper", "eigenmode")
+
+
+def eigenmode_velocity(x, y, *, k, amplitude, y_mode, xi_y):
+    """The divergence-free velocity of an interface mode with vertical shape ξ_y(y):
+    v_y = A ξ_y(y) cos(kx), v_x = −A ξ_y'(y) sin(kx)/k.
+
+    Args:
+        x, y: node coordinates (any equal shapes), cells.
+        k: wavenumber, 1/cells.
+        amplitude: A, c_s.
+        y_mode, xi_y: the mode on its own grid ``[m]`` (``jaxpic.theory.surface_tension``).
+
+    Returns:
+        ``(vx, vy)`` of the shape of ``x``.
+    """
+    w = np.interp(y, y_mode, xi_y)
+    dw = np.interp(y, y_mode, np.gradient(xi_y, y_mode))
+    return -amplitude * np.sin(k * x) * dw / k, amplitude * np.cos(k * x) * w
 
 
 def drop_density(r, rho_in, rho_out, radius, width):
@@ -177,6 +197,7 @@ def capillary_wave(
     csf_smoothing: int = 4,
     mode: int = 1,
     amplitude: float = 0.01,
+    seed: str = "paper",
     pm_top: float = 1.0,
     dt: float = 0.1,
     gamma: float = 5.0 / 3.0,
@@ -193,10 +214,17 @@ def capillary_wave(
             heavy on top with g > 0 is RT with surface tension).
         g: gravity along −y (default 0: a pure capillary wave).
         sigma, epsilon, csf_iteration, csf_smoothing: the CSF force (see ``laplace_drop``).
+        seed: ``"paper"`` (eqs. 24–25: the sharp interface's RT mode bridged across the layer)
+            or ``"eigenmode"`` (the diffuse-interface mode of the theory, v_y = A ξ_y cos kx).
+            The paper's seed puts 11 % of its kinetic energy into the slower internal modes of
+            the diffuse layer (ω = 0.018, 0.012, ... for the default scene), which bias a
+            fitted frequency; the eigenmode excites the one mode.
         pm_top: magnetic pressure at the top wall above the least that keeps B_z² >= 0.
 
     The theory holds ``frequency`` (rad per unit time) of the diffuse interface between walls
-    with σ (``jaxpic.theory.surface_tension.capillary_wave``; 0 if the mode grows), ``frequency_sharp``
+    with σ (``jaxpic.theory.surface_tension.capillary_wave``, incompressible; 0 if the mode
+    grows), ``frequency_compressible`` (the same mode of this scene's compressible, B_z-held
+    layer: ``capillary_wave_compressible``, 0.46 % lower by default), ``frequency_sharp``
     (sharp interface, same walls) and, only if the mode is unstable, ``growth_rate``.
     """
     dt_ = check_dtype(dtype)
@@ -211,7 +239,11 @@ def capillary_wave(
         raise ValueError(f"g must be a finite number >= 0 (gravity points along -y); got {g!r}.")
     if not (np.isfinite(pm_top) and pm_top >= 0):
         raise ValueError(f"pm_top must be a finite number >= 0; got {pm_top!r}.")
+    if seed not in SEEDS:
+        raise ValueError(f"seed must be one of {', '.join(SEEDS)}; got {seed!r}.")
     grid = Grid(nx, ny)
+    k = 2.0 * math.pi * mode / grid.lx
+    wave = st_theory.capillary_wave(k, sigma, rho1, rho2, y_int, y_size, grid.ly, g=g)
     if n_row is None:  # square packing of the lighter fluid: rows < 1 cell apart in both
         n_row = 2 * max(1, round(grid.lx * math.sqrt(2.0 * min(rho1, rho2)) / 2))
     x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
@@ -233,22 +265,27 @@ def capillary_wave(
     check_time_step(dt, float(fast.max()))
 
     xn, yn = np.meshgrid(np.arange(nx), np.arange(ny + 1), indexing="ij")
-    vx, vy = perturbation(xn, yn, mode=mode, amplitude=amplitude, y_int=y_int, y_size=y_size,
-                          lx=grid.lx, ly=grid.ly)
+    if seed == "paper":
+        vx, vy = perturbation(xn, yn, mode=mode, amplitude=amplitude, y_int=y_int, y_size=y_size,
+                              lx=grid.lx, ly=grid.ly)
+    else:
+        vx, vy = eigenmode_velocity(xn, yn, k=k, amplitude=amplitude, y_mode=wave.y, xi_y=wave.xi_y)
     vy[:, 0] = vy[:, -1] = 0.0
     v = gather(st, jnp.asarray(np.stack([vx, vy]), dt_), (1.0, -1.0))
     x, v = reflect_and_wrap(grid, x, v)
     state = PICState(x=x, v=v, b=jnp.asarray(bz[None], dt_), t=jnp.zeros((), dt_),
                      step=jnp.zeros((), jnp.int32))
-    k = 2.0 * math.pi * mode / grid.lx
-    wave = st_theory.capillary_wave(k, sigma, rho1, rho2, y_int, y_size, grid.ly, g=g)
-    theory = {"frequency": wave.frequency, "frequency_sharp": wave.frequency_sharp, **extra}
+    compressible = st_theory.capillary_wave_compressible(
+        k, sigma, rho1, rho2, y_int, y_size, grid.ly, pm_top=pm_top, gamma=gamma, rho0=rho_mean,
+        p0=rho_mean / gamma, g=g)
+    theory = {"frequency": wave.frequency, "frequency_compressible": compressible,
+              "frequency_sharp": wave.frequency_sharp, **extra}
     if wave.growth_rate > 0:  # heavy on top with g > σk²/[ρ]: RT with tension
         theory |= {"growth_rate": wave.growth_rate, "growth_rate_classical": math.sqrt(
             max(st_theory.sharp_gamma2(k, g, rho1, rho2, y_int, grid.ly - y_int, sigma), 0.0))}
     settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g,
                     **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing), mode=mode,
-                    amplitude=amplitude, pm_top=pm_top, dt=dt, gamma=gamma, nu=nu,
+                    amplitude=amplitude, seed=seed, pm_top=pm_top, dt=dt, gamma=gamma, nu=nu,
                     shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0))
     equilibrium = {"y": np.arange(ny + 1, dtype=float), "density": rho.mean(axis=0),
                    "pressure": p.mean(axis=0), "bz": bz.mean(axis=0), "total_pressure": P}
