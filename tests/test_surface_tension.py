@@ -187,17 +187,12 @@ def test_laplace_drop_pressure_jump_and_parasitic_currents():
     assert max(speeds) < 0.01 * scene.theory["capillary_velocity"]
 
 
-# The capillary wave whose frequency is measured: the default scene (σ = 5, g = 0, heavy below,
-# m = 1 on 32 x 32, dt = 0.1) seeded with the diffuse interface's own mode (the paper's seed puts
-# 11 % of its energy into slower internal modes of the layer), ν = 0.02 (eq. 6: at ν = 0 a noise
-# at ω ≈ 0.3 grows in the adiabatic scheme with or without CSF and swamps the wave within half a
-# period), amplitude 0.02, two periods (2900 steps). Signal: v_y cos(kx) weighted to the interface.
-CAPILLARY = dict(seed="eigenmode", nu=0.02, amplitude=0.02, dtype="float64")
-
-
+# The default capillary wave (σ = 5, g = 0, heavy below, m = 1 on 32 x 32, dt = 0.1, seeded with
+# the diffuse interface's own mode, ν = 0.02, amplitude 0.02, compensated CSF filter) over two
+# periods (2900 steps). Signal: v_y cos(kx) weighted to the interface.
 @pytest.fixture(scope="module")
 def capillary_run():
-    scene = capillary_wave(**CAPILLARY)
+    scene = capillary_wave(dtype="float64")
     k = 2 * math.pi / 32
     yi, ys = 16.0, 2.0
 
@@ -207,45 +202,28 @@ def capillary_run():
 
     _, (t, y) = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), 2900, save_every=10,
                                           post_process=signal))(scene.state, scene.params)
-    t, y = np.asarray(t), np.asarray(y)
-    return scene, t, y, fit_damped_cosine(t, y, scene.theory["frequency"])
+    return scene, np.asarray(t), np.asarray(y)
 
 
-def test_capillary_wave_is_one_clean_mode_near_its_frequency(capillary_run):
-    # Over two periods the signal is one damped cosine (rms misfit < 2 %, measured 0.5 %) whose
-    # four zero crossings fall at odd quarter periods of the compressible theory within 5 %, and
-    # whose fitted ω is within 5 % of that theory (measured −3.7 %, see the xfail below).
-    scene, t, y, fit = capillary_run
+def test_capillary_wave_frequency_matches_theory(capillary_run):
+    # The frequency within 3 % of the theory (the tolerance) of this scene: the diffuse
+    # interface with σ in the compressible, B_z-held layer (0.46 % below the incompressible
+    # one). Two measures over two periods: the fit of one damped cosine (rms misfit < 2 %,
+    # measured 0.5 %; ω measured −1.8 %) and the four zero crossings at odd quarter periods
+    # (measured −0.4 … +1.6 %). What is left is the scheme's own: an interfacial gravity wave
+    # of the same ω without CSF runs 1.6–1.8 % below its compressible theory. With the plain
+    # binomial filter (cos^8(kΔ/2) = 0.962 on the mode's curvature) ω is −3.7 %: the 3 % is then
+    # missed (benchmarks/capillary_wave.py).
+    scene, t, y = capillary_run
     om = scene.theory["frequency_compressible"]
     assert om == pytest.approx(scene.theory["frequency"] * (1 - 0.0046), rel=1e-3)
+    fit = fit_damped_cosine(t, y, om)
     assert fit["residual"] < 0.02
+    assert fit["frequency"] == pytest.approx(om, rel=0.03)
     idx = np.nonzero(np.signbit(y[:-1]) != np.signbit(y[1:]))[0]
     tz = t[idx] - y[idx] * (t[idx + 1] - t[idx]) / (y[idx + 1] - y[idx])
     assert len(tz) == 4
-    np.testing.assert_allclose(tz * om / (0.5 * math.pi), [1, 3, 5, 7], rtol=0.05)
-    assert fit["frequency"] == pytest.approx(om, rel=0.05)
-
-
-def test_capillary_wave_frequency_matches_the_filtered_force(capillary_run):
-    # The one systematic error of the discrete CSF force at this k: the 4 (1,2,1) passes before
-    # n̂ and κ multiply the curvature of mode k by cos^{2s}(kΔ/2) = 0.962 (measured on the exact
-    # grid density of the displaced eigenmode: 0.959), and ω² ∝ σ at g = 0. With it, the fitted
-    # ω is within 3 % of the compressible theory (measured −1.8 %; what is left is the scheme's
-    # own: an interfacial gravity wave of the same ω without CSF runs 1.5 % below its theory).
-    scene, _, _, fit = capillary_run
-    k, s = 2 * math.pi / 32, scene.settings["csf_smoothing"]
-    filtered = scene.theory["frequency_compressible"] * math.cos(0.5 * k) ** s
-    assert fit["frequency"] == pytest.approx(filtered, rel=0.03)
-
-
-@pytest.mark.xfail(strict=True, reason="measured −3.7 % (−4.1 % of the incompressible theory): "
-                   "the smoothing filter's cos^8(kΔ/2) costs 1.9 %, the scheme itself ~1.5 %; see README")
-def test_capillary_wave_frequency_matches_theory(capillary_run):
-    # The check: the frequency within 3 % of the theory (the compressible diffuse
-    # interface with σ, the adiabatic scheme's physics). Strict xfail: it turns into an error the
-    # day the force or the resolution gets this right.
-    scene, _, _, fit = capillary_run
-    assert fit["frequency"] == pytest.approx(scene.theory["frequency_compressible"], rel=0.03)
+    np.testing.assert_allclose(tz * om / (0.5 * math.pi), [1, 3, 5, 7], rtol=0.03)
 
 
 @pytest.mark.parametrize("kw,match", [

@@ -46,7 +46,16 @@ derivative with respect to ε almost everywhere (a mask).
 Smoothing trades noise for bias: s passes of the 1-2-1 filter multiply the curvature of an
 interface mode k by cos^{2s}(kΔ/2) (0.86 for k = 0.39 at s = 4), while on the particles'
 deposited density fewer passes leave κ noise-dominated (rms of κr − 1 on a drop's rim 1.1–1.9
-at s = 1, 0.13–0.25 at s = 4; ``benchmarks/surface_tension.py``).
+at s = 1, 0.13–0.25 at s = 4; ``benchmarks/surface_tension.py``). ``compensate`` adds one
+pass of (−s/4, 1 + s/2, −s/4) in x after the s passes (the compensated binomial filter of PIC
+codes, e.g. Birdsall & Langdon, Plasma Physics via Computer Simulation, app. C): its response
+1 + s sin²(kΔ/2) cancels the k² term of cos^{2s}(kΔ/2), so a mode k along x keeps its curvature to O(k⁴) (0.9991 for k = 0.196 at
+s = 4, against 0.962), while the product still falls monotonically to 0 at the grid scale. It
+is applied along x only, the direction of the flat RT / capillary interface: smoothing across
+a flat interface (in y) does not change its linearised κ, so y needs no compensation, and
+sharpening across it was measured to drive the capillary wave's bulk unstable (as did 8 and 10
+compensated passes in both directions). For a drop, whose rim runs every way, it is anisotropic
+and not offered by that scene.
 """
 
 from __future__ import annotations
@@ -72,11 +81,13 @@ class CSFConfig(eqx.Module):
         iteration: ``"explicit"`` (the force of the current density) or ``"implicit"`` (the
             paper's inner iteration of eq. 23, incompressible scheme only).
         mask_smoothing: passes on the density whose gradient the ε mask reads.
+        compensate: follow the ``smoothing`` passes by the compensating pass in x (module doc).
     """
 
     smoothing: int = eqx.field(static=True, default=0)
     iteration: str = eqx.field(static=True, default="explicit")
     mask_smoothing: int = eqx.field(static=True, default=4)
+    compensate: bool = eqx.field(static=True, default=False)
 
     def __check_init__(self):
         for name in ("smoothing", "mask_smoothing"):
@@ -101,12 +112,21 @@ class CSFParams(eqx.Module):
     jump: Float[Array, ""]
 
 
-def smooth(rho: Float[Array, "nx ny1"], passes: int) -> Float[Array, "nx ny1"]:
-    """``passes`` of the 1-2-1 filter in x (periodic) and y (even mirror at the walls)."""
+def _three_point(rho, side: float, centre: float):
+    """One pass of (side, centre, side) in x (periodic), then in y (even mirror at the walls)."""
+    rho = side * (jnp.roll(rho, 1, axis=0) + jnp.roll(rho, -1, axis=0)) + centre * rho
+    g = pad_y(rho, EVEN)
+    return side * (g[:, :-2] + g[:, 2:]) + centre * g[:, 1:-1]
+
+
+def smooth(rho: Float[Array, "nx ny1"], passes: int, compensate: bool = False) -> Float[Array, "nx ny1"]:
+    """``passes`` of the 1-2-1 filter in x (periodic) and y (even mirror at the walls); with
+    ``compensate`` (and passes > 0), then one pass of (−s/4, 1 + s/2, −s/4) in x, s = ``passes``."""
     for _ in range(passes):
-        rho = 0.25 * (jnp.roll(rho, 1, axis=0) + 2.0 * rho + jnp.roll(rho, -1, axis=0))
-        g = pad_y(rho, EVEN)
-        rho = 0.25 * (g[:, :-2] + 2.0 * g[:, 1:-1] + g[:, 2:])
+        rho = _three_point(rho, 0.25, 0.5)
+    if compensate and passes:
+        c = 0.25 * passes
+        rho = (1.0 + 2.0 * c) * rho - c * (jnp.roll(rho, 1, axis=0) + jnp.roll(rho, -1, axis=0))
     return rho
 
 
@@ -126,14 +146,16 @@ def cell_normals(rho: Float[Array, "nx ny1"]):
     return _safe_unit(gx, gy)
 
 
-def curvature(rho: Float[Array, "nx ny1"], smoothing: int = 0) -> Float[Array, "nx ny1"]:
+def curvature(rho: Float[Array, "nx ny1"], smoothing: int = 0,
+              compensate: bool = False) -> Float[Array, "nx ny1"]:
     """κ = −∇·n̂ on the nodes (1/Δ); a heavy drop of radius R has κ ≈ 1/R on its rim.
 
     Args:
         rho: deposited density ``[nx, ny + 1]``.
         smoothing: 1-2-1 passes applied to ``rho`` first.
+        compensate: then the compensating pass (``smooth``).
     """
-    return _curvature(smooth(rho, smoothing))
+    return _curvature(smooth(rho, smoothing, compensate))
 
 
 def _curvature(rho):
@@ -157,7 +179,7 @@ def _pad_centres(c, parity):
 def csf_force(config: CSFConfig, params: CSFParams, rho: Float[Array, "nx ny1"]):
     """F = σ κ ∇ρ/[ρ] where |∇ρ| ≥ ε|[ρ]|/Δ (eq. 22, BKZ form): ``[2, nx, ny + 1]`` force per
     unit volume, x even and y odd at the walls."""
-    kappa = curvature(rho, config.smoothing)
+    kappa = curvature(rho, config.smoothing, config.compensate)
     rho_m = smooth(rho, config.mask_smoothing)
     sx, sy = ddx(rho_m), ddy(rho_m, EVEN)  # the mask sees a smoothed density: less noise
     on = sx * sx + sy * sy >= (params.epsilon * params.jump) ** 2

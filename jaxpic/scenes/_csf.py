@@ -20,6 +20,8 @@ from ..forces.csf import ITERATIONS, CSFConfig, CSFParams, capillary_time_step
 # variant is refused (see README "surface tension"): the explicit force is refused past BKZ's own
 # limit.
 REFUSE_FACTOR = {"explicit": 1.0, "implicit": 4.0}
+# The filter before n̂ and κ: s 1-2-1 passes, optionally compensated (``jaxpic.forces.csf``).
+CSF_FILTERS = ("binomial", "compensated")
 DEFAULT_CSF_RELAX = 0.7
 
 
@@ -67,20 +69,24 @@ def with_csf(config, params, csf_config: CSFConfig, *, sigma, epsilon, jump):
 
 
 def apply_csf(config, params, *, sigma, epsilon, csf_iteration, csf_smoothing, jump,
-              mean_density, dt, scheme="adiabatic"):
-    """Check the knobs and the time step; switch CSF on when σ > 0.
+              mean_density, dt, scheme="adiabatic", csf_filter="binomial"):
+    """Check the knobs and the time step; switch CSF on when σ > 0 (``csf_filter``: one of
+    ``CSF_FILTERS``, ``"compensated"`` adds the compensating pass after the 1-2-1 passes).
 
     Returns:
         ``(config, params, theory_extras)``: ``theory_extras`` holds ``capillary_dt_limit``.
     """
     check_csf(sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
               csf_smoothing=csf_smoothing, scheme=scheme)
+    if csf_filter not in CSF_FILTERS:
+        raise ValueError(f"csf_filter must be one of {', '.join(CSF_FILTERS)}; got {csf_filter!r}.")
     if sigma == 0:
         return config, params, {}
     if jump == 0:
         raise ValueError("sigma > 0 needs two different densities (the jump [ρ] of eq. 22).")
     limit = check_capillary_time_step(dt, mean_density, sigma, csf_iteration)
-    config, params = with_csf(config, params, CSFConfig(csf_smoothing, csf_iteration),
+    config, params = with_csf(config, params, CSFConfig(csf_smoothing, csf_iteration,
+                                                        compensate=csf_filter == "compensated"),
                               sigma=sigma, epsilon=epsilon, jump=jump)
     return config, params, {"capillary_dt_limit": limit}
 

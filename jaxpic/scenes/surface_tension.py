@@ -195,25 +195,34 @@ def capillary_wave(
     epsilon: float = DEFAULT_EPSILON,
     csf_iteration: str = "explicit",
     csf_smoothing: int = 4,
+    csf_filter: str = "compensated",
     mode: int = 1,
-    amplitude: float = 0.01,
-    seed: str = "paper",
+    amplitude: float = 0.02,
+    seed: str = "eigenmode",
     pm_top: float = 1.0,
     dt: float = 0.1,
     gamma: float = 5.0 / 3.0,
-    nu: float = 0.0,
+    nu: float = 0.02,
     shape: str = "cic",
     dtype: str = "float32",
     n_row: int | None = None,
 ) -> Scene:
     """A standing capillary(-gravity) wave on the RT layout.
 
+    The defaults are those measured to keep the wave clean over two periods and within 3 % of
+    its frequency (README "surface tension"): the diffuse mode as seed, ν = 0.02 (at ν = 0 a
+    noise at ω ≈ 0.3, there without CSF too, swamps the wave within half a period), the
+    compensated filter (the plain one lowers ω by 1.9 %).
+
     Args:
         nx, ny, rho1, rho2, y_int, y_size, mode, amplitude, dt, gamma, nu, shape, dtype, n_row:
             as for ``rayleigh_taylor`` (``rho1`` below, ``rho2`` above; either may be heavier:
-            heavy on top with g > 0 is RT with surface tension).
+            heavy on top with g > 0 is RT with surface tension; ``nu`` defaults to 0.02 here).
         g: gravity along −y (default 0: a pure capillary wave).
         sigma, epsilon, csf_iteration, csf_smoothing: the CSF force (see ``laplace_drop``).
+        csf_filter: ``"binomial"`` (the ``csf_smoothing`` 1-2-1 passes, which take the mode's
+            curvature down by cos^{2s}(kΔ/2), 0.962 for m = 1 here) or ``"compensated"`` (one
+            more pass in x that restores it to O(k⁴), 0.9991; ``jaxpic.forces.csf``).
         seed: ``"paper"`` (eqs. 24–25: the sharp interface's RT mode bridged across the layer)
             or ``"eigenmode"`` (the diffuse-interface mode of the theory, v_y = A ξ_y cos kx).
             The paper's seed puts 11 % of its kinetic energy into the slower internal modes of
@@ -253,7 +262,7 @@ def capillary_wave(
     config, params, extra = apply_csf(config, params, sigma=sigma, epsilon=epsilon,
                                       csf_iteration=csf_iteration, csf_smoothing=csf_smoothing,
                                       jump=rho2 - rho1, mean_density=mean_density_across(rho1, rho2),
-                                      dt=dt)
+                                      dt=dt, csf_filter=csf_filter)
     x = jnp.asarray(x0, dt_)
     st = stencil(grid, x, config.shape)
     rho = np.asarray(deposit(grid, st), np.float64)
@@ -284,8 +293,8 @@ def capillary_wave(
         theory |= {"growth_rate": wave.growth_rate, "growth_rate_classical": math.sqrt(
             max(st_theory.sharp_gamma2(k, g, rho1, rho2, y_int, grid.ly - y_int, sigma), 0.0))}
     settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g,
-                    **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing), mode=mode,
-                    amplitude=amplitude, seed=seed, pm_top=pm_top, dt=dt, gamma=gamma, nu=nu,
+                    **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing),
+                    csf_filter=csf_filter, mode=mode, amplitude=amplitude, seed=seed, pm_top=pm_top, dt=dt, gamma=gamma, nu=nu,
                     shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0))
     equilibrium = {"y": np.arange(ny + 1, dtype=float), "density": rho.mean(axis=0),
                    "pressure": p.mean(axis=0), "bz": bz.mean(axis=0), "total_pressure": P}
