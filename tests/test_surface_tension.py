@@ -210,8 +210,8 @@ def test_capillary_wave_frequency_matches_theory(capillary_run):
     # interface with σ in the compressible, B_z-held layer (0.46 % below the incompressible
     # one). Two measures over two periods: the fit of one damped cosine (rms misfit < 2 %,
     # measured 0.5 %; ω measured −1.8 %) and the four zero crossings at odd quarter periods
-    # (measured −0.4 … +1.6 %). What is left is the scheme's own: an interfacial gravity wave
-    # of the same ω without CSF runs 1.6–1.8 % below its compressible theory. With the plain
+    # (measured 0.1 … 1.6 % late). What is left is the scheme's own: an interfacial gravity wave
+    # of the same ω without CSF runs 1.5 % below its compressible theory. With the plain
     # binomial filter (cos^8(kΔ/2) = 0.962 on the mode's curvature) ω is −3.7 %: the 3 % is then
     # missed (benchmarks/capillary_wave.py).
     scene, t, y = capillary_run

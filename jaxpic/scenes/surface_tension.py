@@ -226,8 +226,8 @@ def capillary_wave(
         seed: ``"paper"`` (eqs. 24–25: the sharp interface's RT mode bridged across the layer)
             or ``"eigenmode"`` (the diffuse-interface mode of the theory, v_y = A ξ_y cos kx).
             The paper's seed puts 11 % of its kinetic energy into the slower internal modes of
-            the diffuse layer (ω = 0.018, 0.012, ... for the default scene), which bias a
-            fitted frequency; the eigenmode excites the one mode.
+            the diffuse layer (ω = 0.018, 0.012, ... for the default scene), which beat with the
+            wave (a fitted ω +0.4 %, twice the misfit); the eigenmode excites the one mode.
         pm_top: magnetic pressure at the top wall above the least that keeps B_z² >= 0.
 
     The theory holds ``frequency`` (rad per unit time) of the diffuse interface between walls
