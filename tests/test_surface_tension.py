@@ -226,6 +226,40 @@ def test_capillary_wave_frequency_matches_theory(capillary_run):
     np.testing.assert_allclose(tz * om / (0.5 * math.pi), [1, 3, 5, 7], rtol=0.03)
 
 
+def test_compensated_filter_response():
+    # On a mode cos(kx) (uniform in y) s 1-2-1 passes give cos^{2s}(k/2), and the compensating
+    # pass multiplies that by 1 + s sin²(k/2) exactly (so the k² term cancels); y is untouched.
+    from jaxpic.forces.csf import smooth
+
+    x = np.arange(32)[:, None] * np.ones((1, 17))
+    for m in (1, 4, 8):
+        k = 2 * math.pi * m / 32
+        f = jnp.asarray(np.cos(k * x))
+        u = math.sin(k / 2) ** 2
+        for s, comp, want in ((4, False, (1 - u) ** 4), (4, True, (1 - u) ** 4 * (1 + 4 * u))):
+            np.testing.assert_allclose(smooth(f, s, comp), want * np.cos(k * x), atol=1e-12)
+    assert (1 - math.sin(math.pi / 32) ** 2) ** 4 * (1 + 4 * math.sin(math.pi / 32) ** 2) > 0.999
+
+
+def test_compressible_capillary_wave_tends_to_the_incompressible_one():
+    # The compressible ω of the B_z-held layer rises to the incompressible one as the field (and
+    # so the fast speed c) grows: (ω/ck)² → 0. Default level: 0.46 % below.
+    k = 2 * math.pi / 32
+    args = (k, 5.0, 12.3, 3.0, 16.0, 2.0, 32.0)
+    inc = st_theory.capillary_wave(*args).frequency
+    low, high = (st_theory.capillary_wave_compressible(*args, pm_top=pm, gamma=5 / 3, rho0=7.65,
+                                                       p0=7.65 * 0.6) for pm in (1.0, 1e4))
+    assert low == pytest.approx(inc * (1 - 0.0046), rel=1e-3)
+    assert high == pytest.approx(inc, rel=1e-4) and low < high < inc
+
+
+@pytest.mark.parametrize("kw,match", [(dict(seed="sharp"), "seed"),
+                                      (dict(csf_filter="gauss"), "csf_filter")])
+def test_bad_capillary_settings_are_refused(kw, match):
+    with pytest.raises(ValueError, match=match):
+        capillary_wave(nx=16, ny=16, y_int=8.0, **kw)
+
+
 @pytest.mark.parametrize("kw,match", [
     (dict(sigma=-1.0), "sigma"),
     (dict(sigma=1.0, epsilon=0.0), "epsilon"),

@@ -12,9 +12,10 @@ density so that the total pressure P = p + B_z²/8π is the scene's equilibrium 
   so what moves is the curvature error of the discrete CSF: the parasitic currents.
 * **capillary-wave**: the Rayleigh–Taylor layout (``rho1`` below, ``rho2`` above, tanh interface
   at ``y_int`` of thickness ``y_size``, walls at 0 and ny), with g = 0 by default, seeded with
-  the RT velocity eigenmode of eqs. 24–25 (``seed="paper"``) or with the mode of the diffuse
-  interface itself (``seed="eigenmode"``). The interface oscillates at the frequency of the
-  diffuse-interface theory with σ (``jaxpic.theory``).
+  the mode of the diffuse interface itself (``seed="eigenmode"``, the default) or with the RT
+  velocity eigenmode of eqs. 24–25 (``seed="paper"``). The interface oscillates at the
+  frequency of the diffuse-interface theory with σ (``jaxpic.theory``; the compressible one
+  of the scene's layer is 0.46 % lower).
 """
 
 from __future__ import annotations
@@ -294,7 +295,8 @@ def capillary_wave(
             max(st_theory.sharp_gamma2(k, g, rho1, rho2, y_int, grid.ly - y_int, sigma), 0.0))}
     settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g,
                     **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing),
-                    csf_filter=csf_filter, mode=mode, amplitude=amplitude, seed=seed, pm_top=pm_top, dt=dt, gamma=gamma, nu=nu,
+                    csf_filter=csf_filter, mode=mode, amplitude=amplitude, seed=seed,
+                    pm_top=pm_top, dt=dt, gamma=gamma, nu=nu,
                     shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0))
     equilibrium = {"y": np.arange(ny + 1, dtype=float), "density": rho.mean(axis=0),
                    "pressure": p.mean(axis=0), "bz": bz.mean(axis=0), "total_pressure": P}
