@@ -49,13 +49,13 @@ deposited density fewer passes leave κ noise-dominated (rms of κr − 1 on a d
 at s = 1, 0.13–0.25 at s = 4; ``benchmarks/surface_tension.py``). ``compensate`` adds one
 pass of (−s/4, 1 + s/2, −s/4) in x after the s passes (the compensated binomial filter of PIC
 codes, e.g. Birdsall & Langdon, Plasma Physics via Computer Simulation, app. C): its response
-1 + s sin²(kΔ/2) cancels the k² term of cos^{2s}(kΔ/2), so a mode k along x keeps its curvature to O(k⁴) (0.9991 for k = 0.196 at
-s = 4, against 0.962), while the product still falls monotonically to 0 at the grid scale. It
-is applied along x only, the direction of the flat RT / capillary interface: smoothing across
-a flat interface (in y) does not change its linearised κ, so y needs no compensation, and
-sharpening across it was measured to drive the capillary wave's bulk unstable (as did 8 and 10
-compensated passes in both directions). For a drop, whose rim runs every way, it is anisotropic
-and not offered by that scene.
+1 + s sin²(kΔ/2) cancels the k² term of cos^{2s}(kΔ/2), so a mode k along x keeps its
+curvature to O(k⁴) (0.9991 for k = 0.196 at s = 4, against 0.962), while the product still falls
+monotonically to 0 at the grid scale. It is applied along x only, the direction of the flat
+RT / capillary interface: smoothing across a flat interface (in y) does not change its
+linearised κ, so y needs no compensation, and sharpening across it (the same pass in y too, at
+s = 4, 8 or 10) was measured to drive the capillary wave's bulk unstable. For a drop, whose rim
+runs every way, it is anisotropic and not offered by that scene.
 """
 
 from __future__ import annotations
@@ -119,7 +119,8 @@ def _three_point(rho, side: float, centre: float):
     return side * (g[:, :-2] + g[:, 2:]) + centre * g[:, 1:-1]
 
 
-def smooth(rho: Float[Array, "nx ny1"], passes: int, compensate: bool = False) -> Float[Array, "nx ny1"]:
+def smooth(rho: Float[Array, "nx ny1"], passes: int,
+           compensate: bool = False) -> Float[Array, "nx ny1"]:
     """``passes`` of the 1-2-1 filter in x (periodic) and y (even mirror at the walls); with
     ``compensate`` (and passes > 0), then one pass of (−s/4, 1 + s/2, −s/4) in x, s = ``passes``."""
     for _ in range(passes):
