@@ -13,7 +13,7 @@ import pytest
 import jaxpic
 from jaxpic import theory
 from jaxpic.theory import surface_tension as st_theory
-from jaxpic.diagnostics import measure_growth
+from jaxpic.diagnostics import fit_damped_cosine, measure_growth
 from jaxpic.forces.csf import curvature
 from jaxpic.interp import deposit, stencil
 from jaxpic.scenes import capillary_wave, laplace_drop, rayleigh_taylor
@@ -187,11 +187,12 @@ def test_laplace_drop_pressure_jump_and_parasitic_currents():
     assert max(speeds) < 0.01 * scene.theory["capillary_velocity"]
 
 
-def test_capillary_wave_first_quarter_period():
-    # The default capillary wave (σ = 5, g = 0, heavy below, m = 1 on 32 x 32): the interface
-    # velocity v_y cos(kx), weighted to the interface, first crosses zero at a quarter period
-    # of the diffuse-interface theory, π/2ω, within 5 %.
-    scene = capillary_wave(amplitude=0.05, dtype="float64")
+# The default capillary wave (σ = 5, g = 0, heavy below, m = 1 on 32 x 32, dt = 0.1, seeded with
+# the diffuse interface's own mode, ν = 0.02, amplitude 0.02, compensated CSF filter) over two
+# periods (2900 steps). Signal: v_y cos(kx) weighted to the interface.
+@pytest.fixture(scope="module")
+def capillary_run():
+    scene = capillary_wave(dtype="float64")
     k = 2 * math.pi / 32
     yi, ys = 16.0, 2.0
 
@@ -199,12 +200,64 @@ def test_capillary_wave_first_quarter_period():
         w = jnp.exp(-(((s.x[:, 1] - yi) / (2 * ys)) ** 2))
         return s.t, jnp.mean(s.v[:, 1] * jnp.cos(k * s.x[:, 0]) * w)
 
-    _, (t, y) = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), 600, save_every=5,
+    _, (t, y) = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), 2900, save_every=10,
                                           post_process=signal))(scene.state, scene.params)
-    t, y = np.asarray(t), np.asarray(y)
-    i = int(np.argmax(y < 0))
-    t0 = t[i - 1] - y[i - 1] * (t[i] - t[i - 1]) / (y[i] - y[i - 1])
-    assert t0 == pytest.approx(0.5 * math.pi / scene.theory["frequency"], rel=0.05)
+    return scene, np.asarray(t), np.asarray(y)
+
+
+def test_capillary_wave_frequency_matches_theory(capillary_run):
+    # The frequency within 3 % of the theory (the tolerance) of this scene: the diffuse
+    # interface with σ in the compressible, B_z-held layer (0.46 % below the incompressible
+    # one). Two measures over two periods: the fit of one damped cosine (rms misfit < 2 %,
+    # measured 0.5 %; ω measured −1.8 %) and the four zero crossings at odd quarter periods
+    # (measured 0.1 … 1.6 % late). What is left is the scheme's own: an interfacial gravity wave
+    # of the same ω without CSF runs 1.5 % below its compressible theory. With the plain
+    # binomial filter (cos^8(kΔ/2) = 0.962 on the mode's curvature) ω is −3.7 %: the 3 % is then
+    # missed (benchmarks/capillary_wave.py).
+    scene, t, y = capillary_run
+    om = scene.theory["frequency_compressible"]
+    assert om == pytest.approx(scene.theory["frequency"] * (1 - 0.0046), rel=1e-3)
+    fit = fit_damped_cosine(t, y, om)
+    assert fit["residual"] < 0.02
+    assert fit["frequency"] == pytest.approx(om, rel=0.03)
+    idx = np.nonzero(np.signbit(y[:-1]) != np.signbit(y[1:]))[0]
+    tz = t[idx] - y[idx] * (t[idx + 1] - t[idx]) / (y[idx + 1] - y[idx])
+    assert len(tz) == 4
+    np.testing.assert_allclose(tz * om / (0.5 * math.pi), [1, 3, 5, 7], rtol=0.03)
+
+
+def test_compensated_filter_response():
+    # On a mode cos(kx) (uniform in y) s 1-2-1 passes give cos^{2s}(k/2), and the compensating
+    # pass multiplies that by 1 + s sin²(k/2) exactly (so the k² term cancels); y is untouched.
+    from jaxpic.forces.csf import smooth
+
+    x = np.arange(32)[:, None] * np.ones((1, 17))
+    for m in (1, 4, 8):
+        k = 2 * math.pi * m / 32
+        f = jnp.asarray(np.cos(k * x))
+        u = math.sin(k / 2) ** 2
+        for s, comp, want in ((4, False, (1 - u) ** 4), (4, True, (1 - u) ** 4 * (1 + 4 * u))):
+            np.testing.assert_allclose(smooth(f, s, comp), want * np.cos(k * x), atol=1e-12)
+    assert (1 - math.sin(math.pi / 32) ** 2) ** 4 * (1 + 4 * math.sin(math.pi / 32) ** 2) > 0.999
+
+
+def test_compressible_capillary_wave_tends_to_the_incompressible_one():
+    # The compressible ω of the B_z-held layer rises to the incompressible one as the field (and
+    # so the fast speed c) grows: (ω/ck)² → 0. Default level: 0.46 % below.
+    k = 2 * math.pi / 32
+    args = (k, 5.0, 12.3, 3.0, 16.0, 2.0, 32.0)
+    inc = st_theory.capillary_wave(*args).frequency
+    low, high = (st_theory.capillary_wave_compressible(*args, pm_top=pm, gamma=5 / 3, rho0=7.65,
+                                                       p0=7.65 * 0.6) for pm in (1.0, 1e4))
+    assert low == pytest.approx(inc * (1 - 0.0046), rel=1e-3)
+    assert high == pytest.approx(inc, rel=1e-4) and low < high < inc
+
+
+@pytest.mark.parametrize("kw,match", [(dict(seed="sharp"), "seed"),
+                                      (dict(csf_filter="gauss"), "csf_filter")])
+def test_bad_capillary_settings_are_refused(kw, match):
+    with pytest.raises(ValueError, match=match):
+        capillary_wave(nx=16, ny=16, y_int=8.0, **kw)
 
 
 @pytest.mark.parametrize("kw,match", [

@@ -12,8 +12,10 @@ density so that the total pressure P = p + B_z²/8π is the scene's equilibrium 
   so what moves is the curvature error of the discrete CSF: the parasitic currents.
 * **capillary-wave**: the Rayleigh–Taylor layout (``rho1`` below, ``rho2`` above, tanh interface
   at ``y_int`` of thickness ``y_size``, walls at 0 and ny), with g = 0 by default, seeded with
-  the RT velocity eigenmode of eqs. 24–25. The interface oscillates at the frequency of the
-  diffuse-interface theory with σ (``jaxpic.theory``).
+  the mode of the diffuse interface itself (``seed="eigenmode"``, the default) or with the RT
+  velocity eigenmode of eqs. 24–25 (``seed="paper"``). The interface oscillates at the
+  frequency of the diffuse-interface theory with σ (``jaxpic.theory``; the compressible one
+  of the scene's layer is 0.46 % lower).
 """
 
 from __future__ import annotations
@@ -33,6 +35,25 @@ from ._scene import Scene, check_dtype, check_positive, make_config, make_params
 from .rayleigh_taylor import _cumulative_mass, magnetohydrostatic_bz, perturbation, row_loader
 
 DEFAULT_EPSILON = 5e-3
+SEEDS = ("paper", "eigenmode")
+
+
+def eigenmode_velocity(x, y, *, k, amplitude, y_mode, xi_y):
+    """The divergence-free velocity of an interface mode with vertical shape ξ_y(y):
+    v_y = A ξ_y(y) cos(kx), v_x = −A ξ_y'(y) sin(kx)/k.
+
+    Args:
+        x, y: node coordinates (any equal shapes), cells.
+        k: wavenumber, 1/cells.
+        amplitude: A, c_s.
+        y_mode, xi_y: the mode on its own grid ``[m]`` (``jaxpic.theory.surface_tension``).
+
+    Returns:
+        ``(vx, vy)`` of the shape of ``x``.
+    """
+    w = np.interp(y, y_mode, xi_y)
+    dw = np.interp(y, y_mode, np.gradient(xi_y, y_mode))
+    return -amplitude * np.sin(k * x) * dw / k, amplitude * np.cos(k * x) * w
 
 
 def drop_density(r, rho_in, rho_out, radius, width):
@@ -175,28 +196,45 @@ def capillary_wave(
     epsilon: float = DEFAULT_EPSILON,
     csf_iteration: str = "explicit",
     csf_smoothing: int = 4,
+    csf_filter: str = "compensated",
     mode: int = 1,
-    amplitude: float = 0.01,
+    amplitude: float = 0.02,
+    seed: str = "eigenmode",
     pm_top: float = 1.0,
     dt: float = 0.1,
     gamma: float = 5.0 / 3.0,
-    nu: float = 0.0,
+    nu: float = 0.02,
     shape: str = "cic",
     dtype: str = "float32",
     n_row: int | None = None,
 ) -> Scene:
     """A standing capillary(-gravity) wave on the RT layout.
 
+    The defaults are those measured to keep the wave clean over two periods and within 3 % of
+    its frequency (README "surface tension"): the diffuse mode as seed, ν = 0.02 (at ν = 0 a
+    noise at ω ≈ 0.3, there without CSF too, swamps the wave within half a period), the
+    compensated filter (the plain one lowers ω by 1.9 %).
+
     Args:
         nx, ny, rho1, rho2, y_int, y_size, mode, amplitude, dt, gamma, nu, shape, dtype, n_row:
             as for ``rayleigh_taylor`` (``rho1`` below, ``rho2`` above; either may be heavier:
-            heavy on top with g > 0 is RT with surface tension).
+            heavy on top with g > 0 is RT with surface tension; ``nu`` defaults to 0.02 here).
         g: gravity along −y (default 0: a pure capillary wave).
         sigma, epsilon, csf_iteration, csf_smoothing: the CSF force (see ``laplace_drop``).
+        csf_filter: ``"binomial"`` (the ``csf_smoothing`` 1-2-1 passes, which take the mode's
+            curvature down by cos^{2s}(kΔ/2), 0.962 for m = 1 here) or ``"compensated"`` (one
+            more pass in x that restores it to O(k⁴), 0.9991; ``jaxpic.forces.csf``).
+        seed: ``"paper"`` (eqs. 24–25: the sharp interface's RT mode bridged across the layer)
+            or ``"eigenmode"`` (the diffuse-interface mode of the theory, v_y = A ξ_y cos kx).
+            The paper's seed puts 11 % of its kinetic energy into the slower internal modes of
+            the diffuse layer (ω = 0.018, 0.012, ... for the default scene), which beat with the
+            wave (a fitted ω +0.4 %, twice the misfit); the eigenmode excites the one mode.
         pm_top: magnetic pressure at the top wall above the least that keeps B_z² >= 0.
 
     The theory holds ``frequency`` (rad per unit time) of the diffuse interface between walls
-    with σ (``jaxpic.theory.surface_tension.capillary_wave``; 0 if the mode grows), ``frequency_sharp``
+    with σ (``jaxpic.theory.surface_tension.capillary_wave``, incompressible; 0 if the mode
+    grows), ``frequency_compressible`` (the same mode of this scene's compressible, B_z-held
+    layer: ``capillary_wave_compressible``, 0.46 % lower by default), ``frequency_sharp``
     (sharp interface, same walls) and, only if the mode is unstable, ``growth_rate``.
     """
     dt_ = check_dtype(dtype)
@@ -211,7 +249,11 @@ def capillary_wave(
         raise ValueError(f"g must be a finite number >= 0 (gravity points along -y); got {g!r}.")
     if not (np.isfinite(pm_top) and pm_top >= 0):
         raise ValueError(f"pm_top must be a finite number >= 0; got {pm_top!r}.")
+    if seed not in SEEDS:
+        raise ValueError(f"seed must be one of {', '.join(SEEDS)}; got {seed!r}.")
     grid = Grid(nx, ny)
+    k = 2.0 * math.pi * mode / grid.lx
+    wave = st_theory.capillary_wave(k, sigma, rho1, rho2, y_int, y_size, grid.ly, g=g)
     if n_row is None:  # square packing of the lighter fluid: rows < 1 cell apart in both
         n_row = 2 * max(1, round(grid.lx * math.sqrt(2.0 * min(rho1, rho2)) / 2))
     x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
@@ -221,7 +263,7 @@ def capillary_wave(
     config, params, extra = apply_csf(config, params, sigma=sigma, epsilon=epsilon,
                                       csf_iteration=csf_iteration, csf_smoothing=csf_smoothing,
                                       jump=rho2 - rho1, mean_density=mean_density_across(rho1, rho2),
-                                      dt=dt)
+                                      dt=dt, csf_filter=csf_filter)
     x = jnp.asarray(x0, dt_)
     st = stencil(grid, x, config.shape)
     rho = np.asarray(deposit(grid, st), np.float64)
@@ -233,22 +275,28 @@ def capillary_wave(
     check_time_step(dt, float(fast.max()))
 
     xn, yn = np.meshgrid(np.arange(nx), np.arange(ny + 1), indexing="ij")
-    vx, vy = perturbation(xn, yn, mode=mode, amplitude=amplitude, y_int=y_int, y_size=y_size,
-                          lx=grid.lx, ly=grid.ly)
+    if seed == "paper":
+        vx, vy = perturbation(xn, yn, mode=mode, amplitude=amplitude, y_int=y_int, y_size=y_size,
+                              lx=grid.lx, ly=grid.ly)
+    else:
+        vx, vy = eigenmode_velocity(xn, yn, k=k, amplitude=amplitude, y_mode=wave.y, xi_y=wave.xi_y)
     vy[:, 0] = vy[:, -1] = 0.0
     v = gather(st, jnp.asarray(np.stack([vx, vy]), dt_), (1.0, -1.0))
     x, v = reflect_and_wrap(grid, x, v)
     state = PICState(x=x, v=v, b=jnp.asarray(bz[None], dt_), t=jnp.zeros((), dt_),
                      step=jnp.zeros((), jnp.int32))
-    k = 2.0 * math.pi * mode / grid.lx
-    wave = st_theory.capillary_wave(k, sigma, rho1, rho2, y_int, y_size, grid.ly, g=g)
-    theory = {"frequency": wave.frequency, "frequency_sharp": wave.frequency_sharp, **extra}
+    compressible = st_theory.capillary_wave_compressible(
+        k, sigma, rho1, rho2, y_int, y_size, grid.ly, pm_top=pm_top, gamma=gamma, rho0=rho_mean,
+        p0=rho_mean / gamma, g=g)
+    theory = {"frequency": wave.frequency, "frequency_compressible": compressible,
+              "frequency_sharp": wave.frequency_sharp, **extra}
     if wave.growth_rate > 0:  # heavy on top with g > σk²/[ρ]: RT with tension
         theory |= {"growth_rate": wave.growth_rate, "growth_rate_classical": math.sqrt(
             max(st_theory.sharp_gamma2(k, g, rho1, rho2, y_int, grid.ly - y_int, sigma), 0.0))}
     settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g,
-                    **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing), mode=mode,
-                    amplitude=amplitude, pm_top=pm_top, dt=dt, gamma=gamma, nu=nu,
+                    **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing),
+                    csf_filter=csf_filter, mode=mode, amplitude=amplitude, seed=seed,
+                    pm_top=pm_top, dt=dt, gamma=gamma, nu=nu,
                     shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0))
     equilibrium = {"y": np.arange(ny + 1, dtype=float), "density": rho.mean(axis=0),
                    "pressure": p.mean(axis=0), "bz": bz.mean(axis=0), "total_pressure": P}
