@@ -45,6 +45,18 @@ def timed(fn, *args, repeats=3):
     return best
 
 
+def compile_time(scene, steps):
+    """Seconds to compile what ``simulate`` runs, its scanned chunk of ``steps`` steps (call it
+    before running: JAX caches the executable, and a second compile takes no time)."""
+    from jaxpic.simulate import _compiled_blocks
+
+    carry = (scene.state, jax.numpy.asarray(-1, jax.numpy.int32), jax.numpy.asarray(0, jax.numpy.int32))
+    lowered = _compiled_blocks(scene.config, scene.mode, 10).lower(carry, scene.params, steps // 10)
+    t0 = time.perf_counter()
+    lowered.compile()
+    return time.perf_counter() - t0
+
+
 LAWS = {  # the paper's eq. 26 at its own settings, and the clean run of short_range_clean.py
     "paper": dict(short_range="paper"),
     "soft": dict(short_range="soft", sr_coupling="direct", sr_start="balanced"),
@@ -59,6 +71,7 @@ def case(scale, fmt, steps, law, dt):
     kw = dict(LAWS[law], sr_format=fmt) if force else {}
     scene = rayleigh_taylor(**size, dt=dt, **kw)
     n = scene.state.x.shape[0]
+    compile_s = compile_time(scene, steps)  # first: once compiled, the executable is cached
     go = lambda: jaxpic.simulate(scene, steps, save_every=10, chunk=steps, progress=False)  # noqa: E731
     t0 = time.perf_counter()
     go()  # compiles (and reallocates, compiling again, if the list overflows)
@@ -68,7 +81,8 @@ def case(scale, fmt, steps, law, dt):
     wall = time.perf_counter() - t0
     row = {"scale": scale, "law": law or "—", "format": fmt if force else "—", "force": force,
            "particles": n, "dt": dt, "ns_per_particle_step": wall / (n * steps) * 1e9,
-           "compile_s": first - wall, "steps": steps}
+           "first_run_s": first, "warm_run_s": wall, "compile_s": compile_s,
+           "steps": steps}
     if force:
         d = res.diagnostics
         row.update(rebuilds_per_step=float(d["neighbor_rebuilds"][-1]) / steps,
@@ -103,7 +117,8 @@ def main():
                     f"--formats {' '.join(args.formats)}{' --append' if args.append else ''} "
                     f"(load average {os.getloadavg()[0]:.1f} at its end)")
     for scale in args.scales:
-        rows.append(case(scale, "dense", args.steps, None, args.dt))
+        if not any(r["scale"] == scale and not r["force"] for r in rows):  # the baseline, once
+            rows.append(case(scale, "dense", args.steps, None, args.dt))
         for law in args.laws:
             for fmt in args.formats:
                 rows.append(case(scale, fmt, args.steps, law, args.dt))
