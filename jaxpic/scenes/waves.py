@@ -86,11 +86,15 @@ def uniform_gas(*, nx: int = 16, ny: int = 16, ppc_side: int = 3, load: str = "l
     return Scene("uniform-gas", config, params, state, settings, {})
 
 
-def _wave(name, *, nx, ny, ppc_side, mode, amplitude, dt, gamma, nu, shape, dtype, field, v_a,
-          forces):
+def _check_seed(amplitude, mode, nx):
     check_positive(amplitude=amplitude)
     if not (isinstance(mode, int) and 1 <= mode <= nx // 2):
         raise ValueError(f"mode must be an integer in [1, nx/2 = {nx // 2}]; got {mode!r}.")
+
+
+def _wave(name, *, nx, ny, ppc_side, mode, amplitude, dt, gamma, nu, shape, dtype, field, v_a,
+          forces):
+    _check_seed(amplitude, mode, nx)
     grid, config, params, dtype_, rho0 = _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype,
                                                  field, forces, v_a)
     x = lattice(grid, ppc_side)
@@ -215,9 +219,7 @@ def alfven_wave(*, nx: int = 32, ny: int = 64, ppc_side: int = 2, mode: int = 1,
 def _incompressible_alfven(*, nx, ny, ppc_side, mode, amplitude, v_a, dt, nu, shape, dtype, theta,
                            solver, tol):
     """The Alfvén wave under the θ-scheme: v = ∇×(ψ ẑ), ψ = (A/k) cos(kx) sin(πy/ny)."""
-    check_positive(amplitude=amplitude)
-    if not (isinstance(mode, int) and 1 <= mode <= nx // 2):
-        raise ValueError(f"mode must be an integer in [1, nx/2 = {nx // 2}]; got {mode!r}.")
+    _check_seed(amplitude, mode, nx)
     dtype_ = check_dtype(dtype)
     tol = float(tol)
     check_knobs(theta=theta, solver=solver, tol=tol, nu=nu)
