@@ -40,12 +40,13 @@ def mode_amplitude(state, mode: int, lx: float):
 
 
 def short_range_energy(config, params, state):
-    """Σ_pairs U(|x_p − x_q|), the pair potential energy (paper Fig. 3), and the list used:
+    """Σ_pairs U_pq(|x_p − x_q|), the pair potential energy (paper Fig. 3), and the list used:
     the state's list brought up to date at ``state.x`` (so no pair within the cut-off is missed)."""
     spec = config.sr_neighbors
     nbrs = neighbors.update(spec, state.neighbors, state.x)
     u = sr.neighbor_energy(config.short_range, params.sr, state.x, nbrs.idx,
-                           neighbors.periodic_x(spec.lx), **neighbors.pair_mask(spec, nbrs))
+                           neighbors.periodic_x(spec.lx), **neighbors.pair_mask(spec, nbrs),
+                           species=getattr(state, "species", None))
     return u, nbrs
 
 

@@ -46,6 +46,30 @@ def test_neighbor_forces_equal_all_pairs(crowded, fmt):
         np.testing.assert_allclose(e, sr.brute_force_energy(law, p, x, disp), rtol=ROUND_OFF)
 
 
+def test_two_fluid_weights_on_the_list_equal_all_pairs_and_keep_newtons_third_law(crowded):
+    # U_pq = (1 + χ (c_p − c_q)²) U: the list sum with labels equals the all-pairs one, unlike
+    # pairs count (1 + χ) times (χ = 0 gives the one-fluid forces back), and Σ a = 0 still.
+    x, p = crowded
+    p2 = sr.make_short_range_params(jnp.float64, sr_cross=1.5)
+    c = (jnp.arange(x.shape[0]) % 3 == 0).astype(jnp.float64)
+    disp = nb.periodic_x(LX)
+    spec = nb.NeighborSpec(lx=LX, ly=LY, r_cut=float(sr.cutoff("soft", p2)), skin=0.2)
+    nbrs = nb.allocate(spec, x)
+    a = sr.neighbor_accelerations("soft", p2, x, nbrs.idx, disp, **nb.pair_mask(spec, nbrs), species=c)
+    ref = sr.brute_force_accelerations("soft", p2, x, disp, species=c)
+    scale = float(jnp.max(jnp.abs(ref)))
+    np.testing.assert_allclose(a, ref, rtol=0, atol=ROUND_OFF * scale)
+    np.testing.assert_allclose(jnp.sum(a, axis=0), 0.0, atol=ROUND_OFF * float(jnp.sum(jnp.abs(a))))
+    one = sr.brute_force_accelerations("soft", p, x, disp)
+    assert float(jnp.max(jnp.abs(ref - one))) > 0.1 * scale  # the labels do change the forces
+    np.testing.assert_allclose(sr.brute_force_accelerations("soft", p, x, disp, species=c), one, atol=0)
+    e = sr.neighbor_energy("soft", p2, x, nbrs.idx, disp, **nb.pair_mask(spec, nbrs), species=c)
+    same = c[:, None] == c[None, :]
+    dr = jax.vmap(jax.vmap(disp, (None, 0)), (0, None))(x, x)
+    u = jnp.where(jnp.eye(x.shape[0], dtype=bool), 0.0, sr.pair_energy("soft", dr, p))
+    np.testing.assert_allclose(e, 0.5 * float(jnp.sum(jnp.where(same, u, 2.5 * u))), rtol=ROUND_OFF)
+
+
 def test_pairs_meet_across_x_never_across_the_walls():
     p = sr.make_short_range_params(jnp.float64)
     spec = nb.NeighborSpec(lx=LX, ly=LY, r_cut=float(sr.cutoff("paper", p)), skin=0.1)
@@ -294,3 +318,15 @@ def test_gradients_of_the_law_match_finite_differences(warm_drop):
     fd = ((f(a0 + h, r0) - f(a0 - h, r0)) / (2 * h), (f(a0, r0 + h) - f(a0, r0 - h)) / (2 * h))
     for g, d in zip(grads, fd):
         np.testing.assert_allclose(float(g), float(d), rtol=1e-6)
+
+
+def test_two_fluid_knob_is_checked_and_labels_only_where_asked():
+    with pytest.raises(ValueError, match="sr_cross=1.0 needs a pair law"):
+        rayleigh_taylor(nx=8, ny=8, y_int=4.0, sr_cross=1.0)
+    with pytest.raises(ValueError, match="sr_cross must be a finite number >= 0"):
+        rayleigh_taylor(nx=8, ny=8, y_int=4.0, short_range="soft", sr_cross=-1.0)
+    s = rayleigh_taylor(nx=8, ny=8, y_int=4.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0,
+                        short_range="soft", sr_cross=0.5)
+    np.testing.assert_array_equal(np.asarray(s.state.species), np.asarray(s.state.x[:, 1] > 4.0))
+    assert rayleigh_taylor(nx=8, ny=8, y_int=4.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0,
+                           short_range="soft").state.species is None

@@ -20,6 +20,12 @@ numbers are differentiable ``ShortRangeParams``):
 Every law has the same well depth ε = 2 A r_eq/π as eq. 26 at the same amplitude A, so the
 amplitude means the same thing across laws (the "lj" well is a little shallower after the shift).
 
+**Two fluids.** A scene may label each particle with its fluid, c_p = 0 (light) or 1 (heavy),
+and give unlike pairs an excess χ = ``sr_cross``: U_pq = (1 + χ (c_p − c_q)²) U(r). With χ > 0
+the fluids are immiscible: an interface between them costs energy, a surface tension that needs
+no attraction (the way dissipative particle dynamics makes two liquids immiscible, Groot &
+Warren 1997), so the purely repulsive ``"soft"`` law gets one without a spinodal.
+
 Layers (jax-md style): ``pair_potential(law, r, p)`` for one distance; ``pair_energy`` /
 ``pair_force`` for one displacement vector dr = x_i − x_j; ``brute_force_*`` over all pairs (the
 reference); ``neighbor_*`` over a jax-md neighbour list (``jaxpic.neighbors``).
@@ -50,23 +56,33 @@ class ShortRangeParams(eqx.Module):
         r_eq: the pair's equilibrium distance (the zero of the force), Δ.
         sr_cut: cut-off in units of r_eq for ``"lj"`` and ``"poly"`` (eq. 26's is 2, fixed;
             ``"soft"`` is cut at r_eq).
+        sr_cross: χ, the excess of an unlike pair's potential over a like pair's (two-fluid
+            scenes; ignored where the particles carry no fluid label).
     """
 
     sr_amplitude: Float[Array, ""]
     r_eq: Float[Array, ""]
     sr_cut: Float[Array, ""]
+    sr_cross: Float[Array, ""]
 
 
 def make_short_range_params(dtype, *, sr_amplitude=1.0, r_eq=math.sqrt(2.0 / 12.3),
-                            sr_cut=2.0) -> ShortRangeParams:
-    """``ShortRangeParams`` of one dtype, checked: amplitude ≥ 0, r_eq > 0, sr_cut > 1."""
+                            sr_cut=2.0, sr_cross=0.0) -> ShortRangeParams:
+    """``ShortRangeParams`` of one dtype, checked: amplitude ≥ 0, r_eq > 0, sr_cut > 1, χ ≥ 0."""
     for name, value, ok, allowed in (("sr_amplitude", sr_amplitude, sr_amplitude >= 0, ">= 0"),
                                      ("r_eq", r_eq, r_eq > 0, "> 0 (cells)"),
-                                     ("sr_cut", sr_cut, sr_cut > 1.0, "> 1 (units of r_eq)")):
+                                     ("sr_cut", sr_cut, sr_cut > 1.0, "> 1 (units of r_eq)"),
+                                     ("sr_cross", sr_cross, sr_cross >= 0, ">= 0")):
         if not (math.isfinite(value) and ok):
             raise ValueError(f"{name} must be a finite number {allowed}; got {value!r}.")
     a = lambda v: jnp.asarray(v, dtype)  # noqa: E731
-    return ShortRangeParams(sr_amplitude=a(sr_amplitude), r_eq=a(r_eq), sr_cut=a(sr_cut))
+    return ShortRangeParams(sr_amplitude=a(sr_amplitude), r_eq=a(r_eq), sr_cut=a(sr_cut),
+                            sr_cross=a(sr_cross))
+
+
+def pair_weight(p: ShortRangeParams, c_i, c_j):
+    """1 + χ (c_i − c_j)²: the factor of a pair's potential for fluid labels c (0 or 1)."""
+    return 1.0 + p.sr_cross * (c_i - c_j) ** 2
 
 
 def check_law(law: str) -> str:
@@ -136,19 +152,24 @@ DisplacementFn = Callable[[Array, Array], Array]
 
 
 def brute_force_accelerations(law: str, p: ShortRangeParams, x: Float[Array, "n 2"],
-                              displacement_fn: DisplacementFn) -> Float[Array, "n 2"]:
-    """Σ_q F(x_p − x_q) over all pairs (eq. 3), the O(N²) reference: ``[n, 2]``."""
+                              displacement_fn: DisplacementFn, species=None) -> Float[Array, "n 2"]:
+    """Σ_q F(x_p − x_q) over all pairs (eq. 3), the O(N²) reference: ``[n, 2]``.
+    ``species``: fluid labels ``[n]`` (0 or 1) for a two-fluid law, or ``None``."""
     dr = jax.vmap(jax.vmap(displacement_fn, (None, 0)), (0, None))(x, x)  # [n, n, 2]
     f = jax.vmap(jax.vmap(lambda d: pair_force(law, d, p)))(dr)
+    if species is not None:
+        f = f * pair_weight(p, species[:, None], species[None, :])[..., None]
     self_pair = jnp.eye(x.shape[0], dtype=bool)[:, :, None]
     return jnp.sum(jnp.where(self_pair, 0.0, f), axis=1)
 
 
 def brute_force_energy(law: str, p: ShortRangeParams, x: Float[Array, "n 2"],
-                       displacement_fn: DisplacementFn):
-    """Σ_{p<q} U(|x_p − x_q|) over all pairs: the reference potential energy."""
+                       displacement_fn: DisplacementFn, species=None):
+    """Σ_{p<q} U_pq(|x_p − x_q|) over all pairs: the reference potential energy."""
     dr = jax.vmap(jax.vmap(displacement_fn, (None, 0)), (0, None))(x, x)
     u = pair_energy(law, dr, p)
+    if species is not None:
+        u = u * pair_weight(p, species[:, None], species[None, :])
     return 0.5 * jnp.sum(jnp.where(jnp.eye(x.shape[0], dtype=bool), 0.0, u))
 
 
@@ -164,7 +185,7 @@ def _pairs(idx: Int[Array, "..."], dense: bool, n: int):
 
 def neighbor_accelerations(law: str, p: ShortRangeParams, x: Float[Array, "n 2"], idx,
                            displacement_fn: DisplacementFn, *, dense: bool,
-                           ordered: bool = False) -> Float[Array, "n 2"]:
+                           ordered: bool = False, species=None) -> Float[Array, "n 2"]:
     """Σ_q F(x_p − x_q) over a neighbour list's pairs: ``[n, 2]``.
 
     Args:
@@ -173,12 +194,15 @@ def neighbor_accelerations(law: str, p: ShortRangeParams, x: Float[Array, "n 2"]
         dense: the list is Dense.
         ordered: the list is OrderedSparse (each pair once; its force is added to both ends with
             opposite signs, Newton's third law by construction).
+        species: fluid labels ``[n]`` (0 or 1) for a two-fluid law, or ``None``.
     """
     n = x.shape[0]
     i, j, valid = _pairs(idx, dense, n)
     jj = jnp.where(valid, j, 0)
     dr = jax.vmap(displacement_fn)(x[i], x[jj])
     f = jnp.where(valid[:, None], jax.vmap(lambda d: pair_force(law, d, p))(dr), 0.0)
+    if species is not None:
+        f = f * pair_weight(p, species[i], species[jj])[:, None]
     if dense:
         return f.reshape(n, -1, 2).sum(axis=1)
     out = jax.ops.segment_sum(f, jnp.where(valid, i, n), num_segments=n + 1)[:n]
@@ -188,12 +212,16 @@ def neighbor_accelerations(law: str, p: ShortRangeParams, x: Float[Array, "n 2"]
 
 
 def neighbor_energy(law: str, p: ShortRangeParams, x: Float[Array, "n 2"], idx,
-                    displacement_fn: DisplacementFn, *, dense: bool, ordered: bool = False):
-    """Σ_{pairs} U over a neighbour list (each pair once)."""
+                    displacement_fn: DisplacementFn, *, dense: bool, ordered: bool = False,
+                    species=None):
+    """Σ_{pairs} U_pq over a neighbour list (each pair once); ``species`` as above."""
     n = x.shape[0]
     i, j, valid = _pairs(idx, dense, n)
-    dr = jax.vmap(displacement_fn)(x[i], x[jnp.where(valid, j, 0)])
+    jj = jnp.where(valid, j, 0)
+    dr = jax.vmap(displacement_fn)(x[i], x[jj])
     u = jnp.where(valid, pair_energy(law, dr, p), 0.0)
+    if species is not None:
+        u = u * pair_weight(p, species[i], species[jj])
     return jnp.sum(u) if ordered else 0.5 * jnp.sum(u)
 
 

@@ -84,11 +84,12 @@ def make_config(grid, shape, field, nu, forces="brunel", **short_range) -> Adiab
                            forces=forces, **short_range)
 
 
-def make_state(config, x, v, b, dtype, flux=None) -> PICState:
+def make_state(config, x, v, b, dtype, flux=None, species=None) -> PICState:
     """The ``PICState`` at t = 0 (without a neighbour list: ``_short_range.with_neighbors``).
 
     With ``forces="energy"`` and B_z, ``flux`` (φ_p = B_z/ρ per particle, ``[n]``) is the state
     and ``b`` is deposited from it (``b`` is ignored); ν-relaxation starts its dissipation at 0.
+    ``species``: the particles' fluid labels for a two-fluid pair law, or ``None``.
     """
     a = lambda q: None if q is None else jnp.asarray(q, dtype)  # noqa: E731
     zero = jnp.zeros((), dtype)
@@ -97,4 +98,4 @@ def make_state(config, x, v, b, dtype, flux=None) -> PICState:
         b = magnetic_field(config, x, flux) if config.field else None
         return PICState(x=x, v=a(v), b=b, t=zero, step=jnp.zeros((), jnp.int32), flux=flux,
                         dissipated=zero if config.relax else None)
-    return PICState(x=a(x), v=a(v), b=a(b), t=zero, step=jnp.zeros((), jnp.int32))
+    return PICState(x=a(x), v=a(v), b=a(b), t=zero, step=jnp.zeros((), jnp.int32), species=a(species))

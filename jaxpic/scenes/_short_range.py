@@ -32,7 +32,8 @@ class ShortRangeSetup:
 
 
 def short_range_setup(grid, dtype, *, short_range: str, sr_coupling: str, sr_amplitude: float,
-                      r_eq: float, sr_cut: float, sr_skin: float, sr_format: str) -> ShortRangeSetup:
+                      r_eq: float, sr_cut: float, sr_skin: float, sr_format: str,
+                      sr_cross: float = 0.0) -> ShortRangeSetup:
     """Check the knobs (``ValueError`` naming the bad one) and build the force's pieces.
 
     The neighbour list's cut-off is the law's cut-off at these params (a fit that lengthens
@@ -45,10 +46,13 @@ def short_range_setup(grid, dtype, *, short_range: str, sr_coupling: str, sr_amp
     fmt = neighbors.Format.parse(sr_format)
     if not (np.isfinite(sr_skin) and sr_skin >= 0):
         raise ValueError(f"sr_skin must be a finite number >= 0 (cells); got {sr_skin!r}.")
-    p = sr.make_short_range_params(dtype, sr_amplitude=sr_amplitude, r_eq=r_eq, sr_cut=sr_cut)
+    p = sr.make_short_range_params(dtype, sr_amplitude=sr_amplitude, r_eq=r_eq, sr_cut=sr_cut,
+                                   sr_cross=sr_cross)
     settings = dict(short_range=short_range, sr_coupling=sr_coupling, sr_amplitude=sr_amplitude,
-                    r_eq=r_eq, sr_cut=sr_cut, sr_skin=sr_skin, sr_format=fmt.value)
+                    r_eq=r_eq, sr_cut=sr_cut, sr_skin=sr_skin, sr_format=fmt.value, sr_cross=sr_cross)
     if short_range == "none":
+        if sr_cross != 0:
+            raise ValueError(f"sr_cross={sr_cross!r} needs a pair law: set short_range too.")
         return ShortRangeSetup({}, None, settings)
     r_cut = float(sr.cutoff(short_range, p))
     spec = neighbors.NeighborSpec(lx=grid.lx, ly=grid.ly, r_cut=r_cut, skin=float(sr_skin), format=fmt)
@@ -66,10 +70,12 @@ def with_neighbors(config, state):
 SR_STARTS = ("paper", "balanced", "relaxed")
 
 
-def row_force_density(config, params, x):
+def row_force_density(config, params, x, species=None, nbrs=None):
     """Row means of the upward short-range force density f_y ``[ny + 1]`` of particles at ``x``
     (as the step applies it: smoothed through the grid for ``sr_coupling="grid"``), particles
-    per cell × c_s²/Δ: what the balanced start adds to the magnetohydrostatic balance."""
+    per cell × c_s²/Δ: what the balanced start adds to the magnetohydrostatic balance. Pure JAX
+    (``growth.balanced_setup`` differentiates it); ``nbrs`` a list valid at ``x`` (default: one
+    allocated here, on the host)."""
     import jax.numpy as jnp
 
     from ..interp import deposit, stencil
@@ -77,14 +83,15 @@ def row_force_density(config, params, x):
 
     grid = config.grid
     st = stencil(grid, x, config.shape)
-    a = pair_accelerations(config, params, x, neighbors.allocate(config.sr_neighbors, x))
+    nbrs = neighbors.allocate(config.sr_neighbors, x) if nbrs is None else nbrs
+    a = pair_accelerations(config, params, x, nbrs, species)
     if config.sr_coupling == "grid":
         a = grid_smoothed(config, st, deposit(grid, st), a)
     f = deposit(grid, st, a[:, 1]).at[:, 0].set(0.0).at[:, -1].set(0.0)  # the walls carry the load
-    return np.asarray(jnp.mean(f, axis=0), np.float64)
+    return jnp.mean(f, axis=0)
 
 
-def relaxed_positions(config, params, x, b, n_steps: int, damping: float = 0.05):
+def relaxed_positions(config, params, x, b, n_steps: int, damping: float = 0.05, species=None):
     """Positions after ``n_steps`` of the full step from rest with the velocities damped by
     ``(1 − damping)`` each step: the particles settle toward their local equilibrium."""
     import jax
@@ -103,7 +110,7 @@ def relaxed_positions(config, params, x, b, n_steps: int, damping: float = 0.05)
         return jax.lax.scan(body, state, None, length=n_steps)[0]
 
     state = PICState(x=x, v=jnp.zeros_like(x), b=b, t=jnp.zeros((), x.dtype),
-                     step=jnp.zeros((), jnp.int32))
+                     step=jnp.zeros((), jnp.int32), species=species)
     nbrs = neighbors.allocate(config.sr_neighbors, x)
     while True:
         out = run(dataclasses.replace(state, neighbors=nbrs))

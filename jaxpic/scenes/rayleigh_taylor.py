@@ -188,6 +188,7 @@ def rayleigh_taylor(
     sr_format: str = "ordered",
     sr_start: str = "paper",
     sr_relax_steps: int = 400,
+    sr_cross: float = 0.0,
 ) -> Scene:
     """The paper's Rayleigh–Taylor scene (defaults: the paper's run).
 
@@ -231,6 +232,10 @@ def rayleigh_taylor(
             (particles first settled by damped dynamics, ``sr_relax_steps`` steps, then B_z
             rebuilt from their density).
         sr_relax_steps: damped steps of the relaxed start.
+        sr_cross: χ ≥ 0, the excess of an unlike pair's potential: with χ > 0 each particle is
+            labelled with its fluid (heavy if loaded above y_int) and U_pq = (1 + χ[c_p ≠ c_q]) U,
+            so the two fluids are immiscible and their interface has a surface tension
+            (``jaxpic.surface_tension``); χ = 0 compiles no labels.
 
     The equation of state uses ρ0 = ρ̄ (the mean density) and p0 = ρ̄/γ, so c_s = 1 at ρ̄.
     """
@@ -259,8 +264,9 @@ def rayleigh_taylor(
     grid = Grid(nx, ny)
     force = short_range_setup(grid, dt_, short_range=short_range, sr_coupling=sr_coupling,
                               sr_amplitude=sr_amplitude, r_eq=r_eq, sr_cut=sr_cut, sr_skin=sr_skin,
-                              sr_format=sr_format)
+                              sr_format=sr_format, sr_cross=sr_cross)
     x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
+    species = jnp.asarray(x0[:, 1] > y_int, dt_) if sr_cross > 0 else None  # the fluid's label
     check_csf(sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
               csf_smoothing=csf_smoothing, scheme=scheme)
     if scheme == "incompressible":
@@ -292,10 +298,11 @@ def rayleigh_taylor(
     x = jnp.asarray(x0, dt_)
     st, rho, p, (bz, P) = balance(x)
     if force.on and sr_start == "relaxed":
-        x = relaxed_positions(config, params, x, jnp.asarray(bz[None], dt_), sr_relax_steps)
+        x = relaxed_positions(config, params, x, jnp.asarray(bz[None], dt_), sr_relax_steps,
+                              species=species)
         st, rho, p, (bz, P) = balance(x)
     if force.on and sr_start in ("balanced", "relaxed"):
-        st, rho, p, (bz, P) = balance(x, row_force_density(config, params, x))
+        st, rho, p, (bz, P) = balance(x, np.asarray(row_force_density(config, params, x, species), np.float64))
     fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
     check_time_step(dt, float(fast.max()))
 
@@ -313,7 +320,7 @@ def rayleigh_taylor(
 
     x, v = seeded_velocities(grid, config.shape, x, dt_, mode=mode, amplitude=amplitude, y_int=y_int,
                              y_size=y_size)
-    state = with_neighbors(config, make_state(config, x, v, bz[None], dt_, flux))
+    state = with_neighbors(config, make_state(config, x, v, bz[None], dt_, flux, species))
 
     k = 2.0 * math.pi * mode / grid.lx
     modes = theory.diffuse_compressible(k, g, theory.TanhProfile(rho1, rho2, y_int, y_size), grid.ly,

@@ -160,6 +160,8 @@ class PICState(eqx.Module):
             t = 0 (a scalar); else ``None``.
         neighbors: the short-range force's neighbour list (``jaxpic.neighbors.Neighbors``), or
             ``None`` when the scene has no short-range force.
+        species: each particle's fluid, 0 (light) or 1 (heavy) ``[n]``, for a two-fluid pair law
+            (χ = ``sr_cross`` > 0); else ``None``.
     """
 
     x: Float[Array, "n 2"]
@@ -170,6 +172,7 @@ class PICState(eqx.Module):
     flux: Float[Array, " n"] | None = None
     dissipated: Float[Array, ""] | None = None
     neighbors: neighbors.Neighbors | None = None
+    species: Float[Array, " n"] | None = None
 
 
 def reflect_and_wrap(grid: Grid, x, v):
@@ -204,14 +207,16 @@ def fluid_velocity(config: AdiabaticConfig, st: Stencil, v, rho=None):
     return mom * inverse_density(rho)[None]
 
 
-def pair_accelerations(config: AdiabaticConfig, params: AdiabaticParams, x, nbrs):
-    """Σ_q F_s(x_p − x_q) (eq. 3) over the list ``nbrs`` (valid at ``x``): ``[n, 2]``.
+def pair_accelerations(config: AdiabaticConfig, params: AdiabaticParams, x, nbrs, species=None):
+    """Σ_q F_s(x_p − x_q) (eq. 3) over the list ``nbrs`` (valid at ``x``): ``[n, 2]``; ``species``
+    the particles' fluid labels for a two-fluid law (``PICState.species``), or ``None``.
 
     Refuses (``eqx.error_if``) a law whose cut-off exceeds the list's: pairs would be missed.
     """
     spec = config.sr_neighbors
     a = sr.neighbor_accelerations(config.short_range, params.sr, x, nbrs.idx,
-                                  neighbors.periodic_x(spec.lx), **neighbors.pair_mask(spec, nbrs))
+                                  neighbors.periodic_x(spec.lx), **neighbors.pair_mask(spec, nbrs),
+                                  species=species)
     too_long = sr.cutoff(config.short_range, params.sr) > spec.r_cut
     return eqx.error_if(a, too_long, "the pair law's cut-off exceeds the neighbour list's r_cut: "
                         "rebuild the scene's config with a larger sr_neighbors.r_cut.")
@@ -246,7 +251,7 @@ def adiabatic(config: AdiabaticConfig):
         nbrs = state.neighbors
         if config.has_short_range:  # (4), eq. 3
             nbrs = neighbors.update(config.sr_neighbors, nbrs, state.x)
-            a_sr = pair_accelerations(config, params, state.x, nbrs)
+            a_sr = pair_accelerations(config, params, state.x, nbrs, state.species)
             if config.sr_coupling == "grid":
                 a_sr = grid_smoothed(config, st, rho, a_sr)
             a_p = a_p + a_sr
@@ -265,6 +270,7 @@ def adiabatic(config: AdiabaticConfig):
             vf_half = fluid_velocity(config, st_half, v_new)  # (10)
             b = induction.lax_full_step(b, b_half, vf_half, config.field, dt)  # (11)
         x_new, v_new = reflect_and_wrap(grid, x_half + 0.5 * dt * v_new, v_new)  # (12)
-        return PICState(x=x_new, v=v_new, b=b, t=state.t + dt, step=state.step + 1, neighbors=nbrs)
+        return PICState(x=x_new, v=v_new, b=b, t=state.t + dt, step=state.step + 1, neighbors=nbrs,
+                        species=state.species)
 
     return step_fn
