@@ -29,6 +29,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from . import neighbors
 from .diagnostics import measure_growth, mode_amplitude
 from .interp import deposit, stencil
 from .simulate import trajectory
@@ -80,29 +81,36 @@ def fit_growth(t, y, *, n_scan: int = 200, n_newton: int = 12):
 
 def balanced_setup(scene):
     """``setup(params, state) -> state``: the state with B_z rebuilt in JAX for ``params`` (g, p0,
-    ρ0, γ) by the RT scene's own discrete balance (P_{j+1} − P_{j−1})/2 = −g ρ̄_j from the
+    ρ0, γ) by the RT scene's own discrete balance (P_{j+1} − P_{j−1})/2 = −g ρ̄_j + f̄_j from the
     deposited density, top-wall magnetic pressure ``scene.settings["pm_top"]``; so the start stays
-    quiet as those params move. At the scene's own params it returns the scene's B_z (for a
-    short-range scene: that of its ``sr_start="paper"``, which leaves the pair force out of the
-    balance).
+    quiet as those params move. f̄_j, the row-mean short-range force density, is counted where
+    the scene's start counts it (``sr_start`` ``"balanced"`` or ``"relaxed"``), so the balance
+    also follows the pair law's params; with ``sr_start="paper"`` it is left out, as there. At
+    the scene's own params it returns the scene's B_z.
     """
+    from .scenes._short_range import row_force_density
+
     config = scene.config
     if config.field != "z" or "pm_top" not in scene.settings:
         raise ValueError("balanced_setup needs a B_z-supported scene (rayleigh-taylor).")
     pm_top = scene.settings["pm_top"]
+    with_pairs = config.has_short_range and scene.settings.get("sr_start") in ("balanced", "relaxed")
     grid = config.grid
 
     def setup(params, state):
         rho = deposit(grid, stencil(grid, state.x, config.shape))
         p = params.p0 * (rho / params.rho0) ** params.gamma
-        rho_row = rho.mean(axis=0)
+        load = params.g * rho.mean(axis=0)
+        if with_pairs:
+            nbrs = neighbors.update(config.sr_neighbors, state.neighbors, state.x)
+            load = load - row_force_density(config, params, state.x, state.species, nbrs)
         ny = rho.shape[1] - 1
         top = p[:, ny].mean() + pm_top
-        below = top + 0.5 * params.g * (rho_row[ny] + rho_row[ny - 1])  # trapezoid first step
+        below = top + 0.5 * (load[ny] + load[ny - 1])  # trapezoid first step
 
-        def down(carry, j):  # P_{j−1} = P_{j+1} + 2 g ρ̄_j
+        def down(carry, j):  # P_{j−1} = P_{j+1} + 2 (g ρ̄_j − f̄_j)
             p_above, p_here = carry
-            p_below = p_above + 2.0 * params.g * rho_row[j]
+            p_below = p_above + 2.0 * load[j]
             return (p_here, p_below), p_below
 
         _, rest = jax.lax.scan(down, (top, below), jnp.arange(ny - 1, 0, -1))

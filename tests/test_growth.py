@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from jaxpic import growth
+from jaxpic.scenes import rayleigh_taylor
 from jaxpic.diagnostics import fit_exponential
 
 
@@ -34,6 +35,18 @@ def test_fit_matches_the_scipy_fit_and_differentiates():
 def test_balanced_setup_rebuilds_the_scenes_field(small_rt):
     b = growth.balanced_setup(small_rt)(small_rt.params, small_rt.state).b
     np.testing.assert_allclose(np.asarray(b), np.asarray(small_rt.state.b), rtol=1e-13, atol=1e-13)
+
+
+def test_balanced_setup_counts_the_pair_force_where_the_scene_does():
+    # Two fluids with the pair force in the balance (sr_start="balanced"): the JAX rebuild gives
+    # the scene's B_z; with twice the unlike excess it gives another one (the balance follows χ).
+    s = rayleigh_taylor(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0,
+                        dtype="float64", short_range="soft", sr_coupling="grid", sr_start="balanced",
+                        r_eq=1.5, sr_amplitude=0.05, sr_cross=0.6)
+    setup = growth.balanced_setup(s)
+    np.testing.assert_allclose(np.asarray(setup(s.params, s.state).b), np.asarray(s.state.b), rtol=1e-13, atol=1e-13)
+    more = eqx.tree_at(lambda p: p.sr.sr_cross, s.params, jnp.asarray(1.2))
+    assert float(jnp.max(jnp.abs(setup(more, s.state).b - s.state.b))) > 1e-3
 
 
 def test_window_must_hold_four_samples(small_rt):
