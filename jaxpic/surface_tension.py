@@ -16,6 +16,16 @@
     gives σ = κ ∫ ρ′² dy with κ = −(1/2d) ∫ r² U(r) dᵈr = −(π/2) ∫ r³ U(r) dr in 2D;
     ``square_gradient_sigma``.
 
+**Two immiscible fluids** (``sr_cross`` χ > 0, particles labelled by their fluid, the label
+switching at y_L): the pair density splits as Σ_ij a_ij ρ_i ρ_j, a_ij = 1 + χ[i ≠ j], and each
+route gains a cross term. In (b) it is χ times the Kirkwood–Buff integral over unlike pairs only
+(``y_label``); in (c) the label is a step, not a gradient, so its term is the excess energy of
+the unlike pairs across it, at the local density: χ ρ(y_L)² ∫_{r_y > 0} r_y U d²r =
+2 χ ρ(y_L)² ∫₀^{r_c} r² U dr (``cross_sigma``). For a density flat over the law's range the two
+are equal (the mechanical and the energy route of a sharp interface); they part as ρ varies
+across r_c. A purely repulsive law has κ < 0: its one-fluid term lowers σ (a smoothed pressure
+resists long waves more than short ones), and its cross term raises it.
+
 Why they disagree: (c) is (b)'s leading gradient term, exact only when the profile is much wider
 than the law's range (the tanh width 4 Δ against a cut-off 0.8 Δ: close; the small test scene's
 width 2: less so). (b) in mean field ignores the pair structure ρ⁽²⁾ ≠ ρρ: particles are on a
@@ -69,11 +79,12 @@ def square_gradient_sigma(law: str, p, rho_fn, ly: float, n: int = 4000) -> floa
     return kappa(law, p) * float(np.trapezoid(drho**2, y))
 
 
-def virial_sigma_mean_field(law: str, p, rho_fn, ly: float, *, n_y: int = 800, n_r: int = 100,
-                            n_theta: int = 64) -> float:
+def virial_sigma_mean_field(law: str, p, rho_fn, ly: float, *, y_label: float | None = None,
+                            n_y: int = 800, n_r: int = 100, n_theta: int = 64) -> float:
     """(b) with ρ⁽²⁾ = ρ(y₁) ρ(y₁ + r_y): σ = −½ ∫dy₁ ρ(y₁) ∫ r dr dθ ρ(y₁ + r sinθ) U′(r) r
     (sin²θ − cos²θ), y₁ over the walls' interval and ρ continued flat beyond them, so that the
-    fluid–wall edges (liquid–vacuum interfaces of their own) do not count (midpoint rules)."""
+    fluid–wall edges (liquid–vacuum interfaces of their own) do not count (midpoint rules).
+    With ``y_label`` (two fluids, labels switching there) unlike pairs count 1 + χ times."""
     rc = float(sr.cutoff(law, p))
     r = (np.arange(n_r) + 0.5) * rc / n_r
     th = (np.arange(n_theta) + 0.5) * 2.0 * math.pi / n_theta
@@ -81,15 +92,29 @@ def virial_sigma_mean_field(law: str, p, rho_fn, ly: float, *, n_y: int = 800, n
     y1 = (np.arange(n_y) + 0.5) * ly / n_y
     y2 = y1[:, None, None] + r[None, :, None] * np.sin(th)[None, None, :]
     rho2 = rho_fn(np.clip(y2, 0.0, ly))
+    if y_label is not None:  # a_ij: 1 + χ where y₁ and y₂ lie on opposite sides of the label
+        rho2 = rho2 * (1.0 + float(p.sr_cross) * ((y1[:, None, None] > y_label) != (y2 > y_label)))
     ang = (np.sin(th) ** 2 - np.cos(th) ** 2)[None, None, :]
     inner = np.sum(rho2 * ang * (du * r * r)[None, :, None], axis=(1, 2)) * (rc / n_r) * (2 * math.pi / n_theta)
     return -0.5 * float(np.sum(rho_fn(y1) * inner) * ly / n_y)
 
 
-def virial_sigma_particles(law: str, p, x, lx: float, ly: float, y_cut: float | None = None) -> float:
-    """(b) on particles: −(1/2 L_x) Σ_{p≠q} (U′(r)/r)(r_y² − r_x²), each pair by minimum image in
-    x (all pairs: for scenes of a few thousand particles). With ``y_cut``, only pairs whose
-    midpoint lies within ``y_cut`` of the interface at ly/2 count, so the bulk anisotropy of the
+def cross_sigma(law: str, p, rho_label: float, n: int = 4000) -> float:
+    """(c)'s two-fluid term: 2 χ ρ_L² ∫₀^{r_c} r² U(r) dr, the excess energy per unit length of
+    the unlike pairs across a sharp label step at local density ``rho_label`` (particles/cell)."""
+    rc = float(sr.cutoff(law, p))
+    r = (np.arange(n) + 0.5) * rc / n
+    u, _ = _u_and_du(law, p, jnp.asarray(r, p.r_eq.dtype))
+    return 2.0 * float(p.sr_cross) * rho_label**2 * float(np.sum(r**2 * u) * rc / n)
+
+
+def virial_sigma_particles(law: str, p, x, lx: float, ly: float, y_cut: float | None = None,
+                           species=None, y_mid: float | None = None) -> float:
+    """(b) on particles: −(1/2 L_x) Σ_{p≠q} a_pq (U′(r)/r)(r_y² − r_x²) (ordered pairs, each unordered
+    one twice, as in the ρ⁽²⁾ of the mean-field integral), each pair by minimum
+    image in x (all pairs: for scenes of a few thousand particles); a_pq = 1 + χ(c_p − c_q)² with
+    ``species`` c (two fluids), else 1. With ``y_cut``, only pairs whose midpoint lies within
+    ``y_cut`` of the interface at ``y_mid`` (default ly/2) count, so the bulk anisotropy of the
     lattice far from it is left out."""
     x = jnp.asarray(x)
     d = x[:, None, :] - x[None, :, :]
@@ -99,10 +124,13 @@ def virial_sigma_particles(law: str, p, x, lx: float, ly: float, y_cut: float | 
     r = jnp.sqrt(jnp.where(off, r2, 1.0))
     du = jax.vmap(jax.grad(lambda s: sr.pair_potential(law, s, p)))(r.reshape(-1)).reshape(r.shape)
     w = jnp.where(off, du / r * (d[..., 1] ** 2 - d[..., 0] ** 2), 0.0)
+    if species is not None:
+        c = jnp.asarray(species)
+        w = w * sr.pair_weight(p, c[:, None], c[None, :])
     if y_cut is not None:
         mid = 0.5 * (x[:, None, 1] + x[None, :, 1])
-        w = jnp.where(jnp.abs(mid - 0.5 * ly) <= y_cut, w, 0.0)
-    return float(-0.5 * jnp.sum(w) / 2.0 / lx)  # each pair twice in the double sum
+        w = jnp.where(jnp.abs(mid - (0.5 * ly if y_mid is None else y_mid)) <= y_cut, w, 0.0)
+    return float(-0.5 * jnp.sum(w) / lx)  # ordered pairs, as ρ⁽²⁾ counts them: KB's ½ is this 0.5
 
 
 def sigma_from_growth(scene, modes, measured, *, sigma_max: float | None = None) -> float:

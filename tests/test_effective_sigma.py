@@ -25,3 +25,38 @@ def test_mean_field_virial_route_reduces_to_square_gradient(law):
 def test_growth_route_recovers_the_sigma_of_its_own_theory(small_rt):
     gam = fit.target_growth_rates(small_rt, [1, 2], 0.05)
     assert surface_tension.sigma_from_growth(small_rt, [1, 2], gam) == pytest.approx(0.05, rel=1e-3)
+
+
+def test_two_fluid_routes_agree_and_the_cross_term_has_its_closed_form():
+    # Two immiscible fluids (labels switching at y = 8), soft law of range 1.5: (b) in mean field
+    # with unlike pairs weighted 1 + χ against (c) = κ∫ρ′² + 2χρ(y_L)²∫r²U dr. The profile varies
+    # over the range (width 2 against 1.5), so they part a little: measured 1-2 %; 4 % allowed.
+    # For soft, 2∫r²U dr = ε r_c³/15 exactly.
+    prof = theory.TanhProfile(2.0, 6.0, 8.0, 2.0)
+    rho = lambda y: np.asarray(prof(y))  # noqa: E731
+    for chi in (0.6, 1.2):
+        p = sr.make_short_range_params(jnp.float64, r_eq=1.5, sr_amplitude=0.05, sr_cross=chi)
+        cross = surface_tension.cross_sigma("soft", p, 4.0)
+        assert cross == pytest.approx(chi * 16.0 * float(sr.well_depth(p)) * 1.5**3 / 15.0, rel=1e-6)
+        c = surface_tension.square_gradient_sigma("soft", p, rho, 16.0) + cross
+        b = surface_tension.virial_sigma_mean_field("soft", p, rho, 16.0, y_label=8.0)
+        assert c > 0 and b == pytest.approx(c, rel=0.04)
+        one_fluid = surface_tension.virial_sigma_mean_field("soft", p, rho, 16.0)
+        assert one_fluid < 0  # a purely repulsive law alone lowers σ (κ < 0)
+
+
+def test_particle_virial_route_counts_a_sharp_label_step_like_its_mean_field():
+    # A fine square lattice (spacing 0.2, ρ = 25, r_c/a = 7.5) labelled heavy above y = 4: the
+    # bulk of a square lattice has no anisotropy, so the pairs near the label give its cross term
+    # alone; against the closed form 2χρ²∫r²U dr (lattice sums of a smooth kernel: measured
+    # 0.3 %; 3 % allowed).
+    a, lx, ly = 0.2, 8.0, 8.0
+    g = (np.arange(int(lx / a)) + 0.5) * a
+    x = np.stack(np.meshgrid(g, g, indexing="ij"), axis=-1).reshape(-1, 2)
+    c = (x[:, 1] > 4.0).astype(float)
+    p = sr.make_short_range_params(jnp.float64, r_eq=1.5, sr_amplitude=0.05, sr_cross=1.0)
+    kw = dict(y_cut=2.0, y_mid=4.0)
+    with_labels = surface_tension.virial_sigma_particles("soft", p, x, lx, ly, species=c, **kw)
+    without = surface_tension.virial_sigma_particles("soft", p, x, lx, ly, **kw)
+    assert abs(without) < 1e-3 * with_labels
+    assert with_labels == pytest.approx(surface_tension.cross_sigma("soft", p, 1.0 / a**2), rel=0.03)
