@@ -331,8 +331,12 @@ def _fit(args) -> int:
                 raise ValueError(f"--law {args.law}: scene {args.scene} has no short-range force "
                                  "in this build; --law none fits g as a stand-in.")
             base["short_range"] = args.law
-        names = _parse_list(args.fit, str, "--fit") if args.fit else (
-            ["g"] if args.law == "none" else ["sr_amplitude", "r_eq"])
+        if args.fit:
+            names = _parse_list(args.fit, str, "--fit")
+        elif args.law == "none":
+            names = ["g"]
+        else:  # two immiscible fluids: their tension is set by the unlike excess χ
+            names = ["sr_cross"] if float(base.get("sr_cross", 0.0)) > 0 else ["sr_amplitude", "r_eq"]
         modes = _parse_list(args.modes, int, "--modes")
         start = {}
         for item in args.start or []:
@@ -351,7 +355,7 @@ def _fit(args) -> int:
         t0 = time.perf_counter()
         result = fit.fit(fn, names, sigma_target=args.sigma_target, modes=modes, base=base, start=start,
                          n_steps=args.steps, save_every=args.save_every, seeds=seeds,
-                         n_iter=args.iterations, learning_rate=args.learning_rate,
+                         n_iter=args.iterations, method=args.method, learning_rate=args.learning_rate,
                          progress=lambda i, loss, v: print(
                              f"  {i:3d}  loss {loss:.3e}  " + "  ".join(f"{n} = {x:.5g}" for n, x in v.items()),
                              flush=True))
@@ -420,14 +424,18 @@ def main(argv=None) -> int:
     ft.add_argument("--law", default="none", help="short-range law (none: fit g as a stand-in)")
     ft.add_argument("--sigma-target", type=float, required=True, help="target surface tension")
     ft.add_argument("--modes", default="1,2,3", help="modes m to match (default 1,2,3)")
-    ft.add_argument("--fit", help="params to fit, comma-separated (default: the law's amplitude and r_eq; g)")
+    ft.add_argument("--fit", help="params to fit, comma-separated (default: sr_cross for two fluids, "
+                    "--set sr_cross=X > 0; else the law's amplitude and r_eq; g without a law)")
     ft.add_argument("--start", action="append", metavar="NAME=VALUE", help="starting value of a fitted param")
     ft.add_argument("--set", action="append", metavar="NAME=VALUE", help="scene parameter")
     ft.add_argument("--steps", type=int, default=400, help="steps per run (default 400)")
     ft.add_argument("--save-every", type=int, default=10, help="steps between samples")
     ft.add_argument("--seeds", type=int, default=2, help="loading seeds averaged per mode (default 2)")
-    ft.add_argument("--iterations", type=int, default=20, help="gradient steps (default 20)")
-    ft.add_argument("--learning-rate", type=float, default=1.5, help="step on log(param) per unit gradient")
+    ft.add_argument("--iterations", type=int, default=20, help="steps (default 20)")
+    ft.add_argument("--method", default="gauss-newton", choices=["gauss-newton", "sgd"],
+                    help="gauss-newton (default: Levenberg-Marquardt on the forward-mode Jacobian, a "
+                    "handful of params) or sgd (optax gradient steps, reverse mode, any number)")
+    ft.add_argument("--learning-rate", type=float, default=1.5, help="sgd: step on log(param) per unit gradient")
     ft.add_argument("--out", help="HDF5 file (default runs/SCENE-fit.h5)")
     ft.add_argument("--figure", help="PNG file (default: beside --out)")
     args = parser.parse_args(argv)

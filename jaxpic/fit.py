@@ -3,9 +3,20 @@
 The target: the growth rates γ_σ(k_m), m = 1…M, of ``jaxpic.theory.diffuse_compressible`` with
 surface tension σ_target for the scene's own profile, equilibrium and equation of state. The
 model: the simulated rate of each mode (``jaxpic.growth``), all modes and loading seeds in one
-``jax.vmap``. The loss: mean over modes of (⟨γ⟩_seeds / γ_σ − 1)². Optax gradient steps move
-the fitted params in log space (they are positive scales: amplitude, range, gravity), with the
-gradient clipped to a global norm.
+batch (``jax.vmap``; ``lax.map`` for a scene with a neighbour list). The residuals:
+r_m = ⟨γ_m⟩_seeds / γ_σ,m − 1; the loss: their mean square. The fitted params move in log space
+(they are positive scales: the unlike excess χ of two immiscible fluids, amplitude, range,
+gravity), by one of two optimisers:
+
+- ``"gauss-newton"`` (default): Levenberg–Marquardt on the Jacobian of the residuals, taken in
+  forward mode (one tangent per param, no backward pass): quadratic convergence, a few steps
+  for the handful of params a law has;
+- ``"sgd"``: optax gradient steps on the reverse-mode gradient of the loss (one backward pass
+  for any number of params), many more steps.
+
+The law whose tension a fit can set without making the fluids clump is the purely repulsive
+``"soft"`` with χ = ``sr_cross`` > 0 (``jaxpic.forces.short_range``); its start counts the pair
+force in the balance, and so does every derivative run (``growth.balanced_setup``).
 
 What keeps the gradient usable through particle dynamics:
 
@@ -15,7 +26,8 @@ What keeps the gradient usable through particle dynamics:
 - loading seeds: the whole loaded lattice shifted by a sub-cell offset in x (B_z rebuilt for
   it), which changes the grid aliasing and the noise seeded into other modes but not the
   physics; averaging γ over seeds averages that noise out of the loss;
-- ``jax.checkpoint`` per block, float64 (the scene's ``dtype``), clipping.
+- ``jax.checkpoint`` per block (reverse mode), float64 (the scene's ``dtype``), steps bounded in
+  log space, and a step that does not lower the loss undone.
 
 The fitted names are leaves of the scene's params (``"g"``, ``"sr_amplitude"``, …), found by
 attribute name anywhere in the params pytree.
@@ -87,10 +99,11 @@ class FitResult:
     """What ``fit`` returns.
 
     Attributes:
-        names: the fitted params' names.
+        names: the fitted params' names; ``method``: the optimiser used.
         start, fitted: ``{name: value}`` at the start and at the end.
-        loss: ``[n_iter + 1]`` loss history (the last entry at the fitted params).
-        history: ``{name: [n_iter + 1]}`` param values along the way.
+        loss: loss history of the accepted steps, at most ``n_iter + 1`` entries, falling (the
+            last entry at the fitted params; a step that raised the loss was undone).
+        history: ``{name: [len(loss)]}`` param values along the way.
         modes: ``[M]`` mode numbers; ``k``: ``[M]`` wavenumbers, 1/cells.
         gamma_target: ``[M]`` γ_σ of the theory; ``gamma_start``, ``gamma_fitted``: ``[M]``
             simulated (seed-averaged) rates at the start and at the fitted params;
@@ -100,6 +113,7 @@ class FitResult:
     """
 
     names: list
+    method: str
     start: dict
     fitted: dict
     loss: np.ndarray
@@ -115,32 +129,56 @@ class FitResult:
     sigma_target: float
 
 
+METHODS = ("gauss-newton", "sgd")
+
+
 @functools.lru_cache(maxsize=8)
-def _value_and_grad(config, pm_top: float, n_steps: int, save_every: int, window: tuple,
-                    names: tuple, n_modes: int):
-    """jit(value_and_grad(loss)) with ``loss(log_values, params, states, modes, target) ->
-    (loss, γ [M, S])`` for members stacked mode-major (seeds inner); cached on the static setup,
-    so a second start (or a new target) reuses the compiled gradient."""
+def _derivative(config, pm_top: float, sr_start: str, n_steps: int, save_every: int,
+                window: tuple, names: tuple, n_modes: int, method: str):
+    """The fit's compiled derivative, for members stacked mode-major (seeds inner), as a function
+    of ``(log_values, params, states, modes, target)``:
+
+    - ``"gauss-newton"``: the Jacobian of the residuals r_m = ⟨γ_m⟩_seeds/γ_σ,m − 1 by forward
+      mode, ``({name: [M]}, (r [M], γ [M, S]))``: one tangent per fitted param, each about twice
+      a forward run, no memory for a backward pass;
+    - ``"sgd"``: ``((loss, γ [M, S]), {name: dloss}})`` by reverse mode (checkpointed per block),
+      loss = mean r², one backward pass whatever the number of params.
+
+    Members with a neighbour list run one after another (``lax.map``): under ``vmap`` the list's
+    rebuild-or-not ``cond`` becomes a select that rebuilds every step. Cached on the static setup,
+    so a second start (or a new target) reuses the compiled derivative."""
     from .scenes import Scene
 
-    stub = Scene("fit", config, None, None, {"pm_top": pm_top}, {})
+    stub = Scene("fit", config, None, None, {"pm_top": pm_top, "sr_start": sr_start}, {})
     rate = growth.make_growth_rate(config, n_steps, save_every=save_every, window=window,
                                    setup=growth.balanced_setup(stub))
 
-    def loss(log_values, params, states, modes, target):
+    def residuals(log_values, params, states, modes, target):
         for name in names:
             params = eqx.tree_at(_where(params, name), params, jnp.exp(log_values[name]))
-        gam = jax.vmap(rate, in_axes=(None, 0, 0))(params, states, modes).reshape(n_modes, -1)
-        return jnp.mean((gam.mean(axis=1) / target - 1.0) ** 2), gam
+        if config.has_short_range:
+            gam = jax.lax.map(lambda member: rate(params, *member), (states, modes))
+        else:
+            gam = jax.vmap(rate, in_axes=(None, 0, 0))(params, states, modes)
+        gam = gam.reshape(n_modes, -1)
+        r = gam.mean(axis=1) / target - 1.0
+        return r, (r, gam)
+
+    if method == "gauss-newton":
+        return jax.jit(jax.jacfwd(residuals, has_aux=True))
+
+    def loss(*args):
+        r, (_, gam) = residuals(*args)
+        return jnp.mean(r**2), gam
 
     return jax.jit(jax.value_and_grad(loss, has_aux=True))
 
 
 def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes: Sequence[int] = (1, 2, 3),
         base: dict | None = None, start: dict | None = None, n_steps: int = 400, save_every: int = 10,
-        seeds: Sequence[float] = (0.0,), n_iter: int = 20, learning_rate: float = 1.5,
-        clip: float = 1.0, window: tuple | None = None, tol: float = 1e-8,
-        progress: Callable | None = None) -> FitResult:
+        seeds: Sequence[float] = (0.0,), n_iter: int = 20, method: str = "gauss-newton",
+        learning_rate: float = 1.5, clip: float = 1.0, window: tuple | None = None,
+        tol: float = 1e-8, progress: Callable | None = None) -> FitResult:
     """Fit ``names`` so that the simulated growth rates of ``modes`` match γ_σ_target.
 
     Args:
@@ -153,9 +191,14 @@ def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes:
         n_steps: steps of each run; the window ends inside it.
         save_every: steps between samples (and checkpointed blocks).
         seeds: sub-cell x offsets of the loaded lattice (loading seeds), cells.
-        n_iter: gradient steps.
-        learning_rate: step size on log(param) per unit gradient of the loss.
-        clip: global-norm clip of the log-space gradient (bounds each step).
+        n_iter: steps (each one derivative run; undone steps count).
+        method: ``"gauss-newton"`` (default; Levenberg–Marquardt on the forward-mode Jacobian
+            of the per-mode residuals: a few steps, for a handful of params) or ``"sgd"``
+            (optax gradient steps on the reverse-mode gradient of the loss: one backward pass for
+            any number of params, many more steps).
+        learning_rate: ``"sgd"``: the largest step on log(param) per unit gradient of the loss.
+        clip: the longest step in log(param) space (a factor e^clip at most per step; for
+            ``"sgd"`` the global-norm clip of the gradient).
         window: saved-sample window ``(i0, i1)``; default from a forward run of the scene at its
             own params (not the start values, so every start fits the same window).
         tol: stop when the loss falls below this.
@@ -164,9 +207,9 @@ def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes:
     Raises:
         ValueError: bad names, values or modes (before anything runs).
     """
-    import optax
-
     base = dict(base or {})
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}.")
     if not (np.isfinite(sigma_target) and sigma_target >= 0):
         raise ValueError(f"sigma_target must be a finite number >= 0; got {sigma_target!r}.")
     if not modes:
@@ -175,6 +218,9 @@ def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes:
     scenes0 = sweep.build_scenes(scene_fn, members, base)
     for name in names:
         _where(scenes0[0].params, name)
+    if "sr_cross" in names and getattr(scenes0[0].state, "species", None) is None:
+        raise ValueError("cannot fit 'sr_cross': the scene's particles carry no fluid labels; "
+                         "build it with sr_cross > 0 (base={'sr_cross': ...}).")
     start = {n: float(_where(scenes0[0].params, n)(scenes0[0].params)) for n in names} | (start or {})
     for name, value in start.items():
         if not (np.isfinite(value) and value > 0):
@@ -192,38 +238,94 @@ def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes:
         ends = [growth.linear_window({k: v[i] for k, v in series.items()})[1] for i in range(len(fwd))]
         window = (0, min(ends))
     scenes = [dataclasses.replace(s, params=with_values(s.params, start)) for s in scenes]
-    value_and_grad = _value_and_grad(scenes[0].config, float(scenes[0].settings["pm_top"]), n_steps,
-                                     save_every, tuple(window), tuple(names), len(modes))
+    derivative = _derivative(scenes[0].config, float(scenes[0].settings["pm_top"]),
+                             scenes[0].settings.get("sr_start", "paper"), n_steps, save_every,
+                             tuple(window), tuple(names), len(modes), method)
     dtype = scenes[0].params.dt.dtype
     data = (scenes[0].params, jax.tree.map(lambda *xs: jnp.stack(xs), *[s.state for s in scenes]),
             jnp.asarray([m for m in modes for _ in seeds], dtype), jnp.asarray(target, dtype))
-    # Plain gradient steps in log space: the loss is a dimensionless mean square, so a step of
-    # ~1 is close to Gauss-Newton's for a rate ∝ a power of the params; Adam's fixed-size steps
-    # circle the minimum of so smooth a problem instead of settling.
-    opt = optax.chain(optax.clip_by_global_norm(clip), optax.sgd(learning_rate))
     u = {n: jnp.asarray(math.log(v), dtype) for n, v in start.items() if n in names}
-    state = opt.init(u)
-    losses, history, gam_start = [], {n: [] for n in names}, None
-    for it in range(n_iter + 1):
-        (loss, gam), grads = value_and_grad(u, *data)
-        losses.append(float(loss))
-        for n in names:
-            history[n].append(math.exp(float(u[n])))
-        if gam_start is None:
-            gam_start = np.asarray(gam)
+    steps = _levenberg_marquardt if method == "gauss-newton" else _gradient_steps
+    losses, history, gam_start, gam = [], {n: [] for n in names}, None, None
+    for it, (loss, u, gam, accepted) in enumerate(steps(derivative, u, data, names, n_iter, tol,
+                                                        learning_rate, clip)):
+        if accepted:
+            losses.append(loss)
+            for n in names:
+                history[n].append(math.exp(float(u[n])))
+            if gam_start is None:
+                gam_start = np.asarray(gam)
         if progress is not None:
-            progress(it, float(loss), {n: history[n][-1] for n in names})
-        if it == n_iter or float(loss) < tol:
-            break
-        updates, state = opt.update(grads, state, u)
-        u = optax.apply_updates(u, updates)
+            progress(it, loss, {n: history[n][-1] for n in names})
     gam = np.asarray(gam)
     dt = float(scenes[0].params.dt)
     return FitResult(
-        names=list(names), start={n: start[n] for n in names},
+        names=list(names), method=method, start={n: start[n] for n in names},
         fitted={n: history[n][-1] for n in names}, loss=np.asarray(losses),
         history={n: np.asarray(v) for n, v in history.items()}, modes=np.asarray(modes),
         k=2.0 * math.pi * np.asarray(modes) / lx, gamma_target=target,
         gamma_start=gam_start.mean(axis=1), gamma_fitted=gam.mean(axis=1),
         gamma_seed_spread=gam.std(axis=1), window=tuple(window),
         t_window=(window[0] * save_every * dt, window[1] * save_every * dt), sigma_target=float(sigma_target))
+
+
+def _levenberg_marquardt(derivative, u, data, names, n_iter, tol, learning_rate, clip):
+    """Levenberg–Marquardt in log(param) space on the per-mode residuals: yields ``(loss, u, γ,
+    accepted)`` per derivative run, ``u`` the best point so far. A step that does not lower the
+    loss is undone and the damping λ raised 4×; an accepted one lowers it 3×."""
+    del learning_rate
+    lam = 1e-3
+
+    def at(u):
+        jac, (r, gam) = derivative(u, *data)
+        return np.stack([np.asarray(jac[n]) for n in names], axis=1), np.asarray(r), gam
+
+    J, r, gam = at(u)
+    best = (float(np.mean(r**2)), u, J, r, gam)
+    yield best[0], u, gam, True
+    for _ in range(n_iter):
+        loss, u, J, r, gam = best
+        if loss < tol:
+            return
+        a = J.T @ J
+        step = -np.linalg.solve(a + lam * np.diag(np.diag(a)) + 1e-12 * np.eye(len(names)), J.T @ r)
+        step *= min(1.0, clip / max(float(np.linalg.norm(step)), 1e-300))
+        trial = {n: jnp.asarray(u[n] + step[i], u[n].dtype) for i, n in enumerate(names)}
+        J_t, r_t, gam_t = at(trial)
+        loss_t = float(np.mean(r_t**2))
+        if loss_t < loss:  # NaN compares False: undone like an overshoot
+            best, lam = (loss_t, trial, J_t, r_t, gam_t), max(lam / 3.0, 1e-9)
+            yield loss_t, trial, gam_t, True
+        else:
+            lam *= 4.0
+            yield loss, u, gam, False
+
+
+def _gradient_steps(derivative, u, data, names, n_iter, tol, learning_rate, clip):
+    """Optax gradient steps in log space (clipped to a global norm), same yields as above.
+
+    Plain steps: the loss is a dimensionless mean square, so a step of ~1 is close to
+    Gauss–Newton's for a rate ∝ a power of the params; Adam's fixed-size steps circle the minimum
+    of so smooth a problem instead of settling. A rate can steepen several times over as a mode
+    nears its cut-off, where a fixed step overshoots: a step that does not lower the loss is
+    undone and the step size halved; each accepted step lets it grow back by 1.25, up to
+    ``learning_rate``."""
+    import optax
+
+    clipper, lr = optax.clip_by_global_norm(clip), learning_rate
+    (loss, gam), grads = derivative(u, *data)
+    best = (float(loss), u, gam, grads)
+    yield best[0], u, gam, True
+    for _ in range(n_iter):
+        loss, u, gam, grads = best
+        if loss < tol:
+            return
+        clipped, _ = clipper.update(grads, clipper.init(u))
+        trial = optax.apply_updates(u, jax.tree.map(lambda g: -lr * g, clipped))
+        (loss_t, gam_t), grads_t = derivative(trial, *data)
+        if float(loss_t) < loss:
+            best, lr = (float(loss_t), trial, gam_t, grads_t), min(1.25 * lr, learning_rate)
+            yield float(loss_t), trial, gam_t, True
+        else:
+            lr *= 0.5
+            yield loss, u, gam, False

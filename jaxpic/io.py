@@ -250,9 +250,9 @@ def write_fit(path, result, attrs: dict | None = None, curves: dict | None = Non
 
     Layout::
 
-        /                    attrs: kind = "fit", names (JSON), sigma_target, window, t_window, …
-        /fit/loss            [n_iter + 1] loss history
-        /fit/params/<name>   [n_iter + 1] each fitted param along the way (attrs start, fitted)
+        /                    attrs: kind = "fit", names (JSON), method, sigma_target, window, t_window, …
+        /fit/loss            [≤ n_iter + 1] loss of each accepted step
+        /fit/params/<name>   [len(loss)] each fitted param along the way (attrs start, fitted)
         /fit/modes, k, gamma_target, gamma_start, gamma_fitted, gamma_seed_spread    [M]
         /curves/<name>       optional dense curves (e.g. the target γ_σ(k)) for the figure
     """
@@ -262,6 +262,7 @@ def write_fit(path, result, attrs: dict | None = None, curves: dict | None = Non
         f.attrs["kind"] = "fit"
         f.attrs["jaxpic_version"] = __version__
         f.attrs["names"] = json.dumps(result.names)
+        f.attrs["method"] = result.method
         f.attrs["sigma_target"] = result.sigma_target
         f.attrs["window"], f.attrs["t_window"] = result.window, result.t_window
         for key, value in (attrs or {}).items():

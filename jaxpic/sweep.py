@@ -92,7 +92,7 @@ def member_diagnostics(config, params, state, mode):
     return out
 
 
-BATCHING = ("vmap", "map")
+BATCHING = ("auto", "vmap", "map")
 
 
 @functools.lru_cache(maxsize=16)
@@ -144,11 +144,14 @@ def _gather(tree):
     return jax.device_get(tree)
 
 
-def run_group(scenes, n_steps: int, *, save_every: int = 10, devices=None, batching: str = "vmap"):
+def run_group(scenes, n_steps: int, *, save_every: int = 10, devices=None, batching: str = "auto"):
     """Run scenes of one group (equal ``group_key``) as one batch sharded over ``devices``.
 
-    ``batching``: ``"vmap"`` (members side by side) or ``"map"`` (one after another on each
-    device; see ``_batched_run``).
+    ``batching``: ``"vmap"`` (members side by side), ``"map"`` (one after another on each
+    device; see ``_batched_run``) or ``"auto"`` (default): ``"map"`` for a scene with a
+    neighbour list, whose rebuild-or-not ``cond`` ``vmap`` turns into a select that rebuilds
+    the list at every step (measured in a fit: 4.5 s against 0.9 s per gradient), else
+    ``"vmap"``.
 
     Returns:
         (finite ``[B]`` bool, diagnostics ``{name: [B, n_steps // save_every + 1]}``) as NumPy.
@@ -160,6 +163,8 @@ def run_group(scenes, n_steps: int, *, save_every: int = 10, devices=None, batch
         raise ValueError(f"n_steps ({n_steps}) must be a positive multiple of save_every ({save_every}).")
     if batching not in BATCHING:
         raise ValueError(f"batching must be one of {', '.join(BATCHING)}; got {batching!r}.")
+    if batching == "auto":
+        batching = "map" if getattr(scenes[0].config, "has_short_range", False) else "vmap"
     sharding = batch_sharding(devices)
     n_dev = sharding.mesh.size
     b = len(scenes)
@@ -213,7 +218,7 @@ class SweepResult:
 
 def sweep(scene_fn: Callable, members: Sequence[dict], n_steps, *, base: dict | None = None,
           save_every: int = 10, devices=None, throw: bool = True, measure: bool = True,
-          batching: str = "vmap") -> SweepResult:
+          batching: str = "auto") -> SweepResult:
     """Run every member of a sweep, vmapped per group and sharded over the devices.
 
     Args:
@@ -227,7 +232,7 @@ def sweep(scene_fn: Callable, members: Sequence[dict], n_steps, *, base: dict | 
         devices: devices to shard the batch over (default ``jax.devices()``).
         throw: raise ``NonFiniteError`` after the run if any member went non-finite.
         measure: fit each seeded member's growth rate (``diagnostics.measure_growth``).
-        batching: ``"vmap"`` or ``"map"`` (see ``run_group``).
+        batching: ``"auto"``, ``"vmap"`` or ``"map"`` (see ``run_group``).
 
     Raises:
         ValueError: a member's scene refuses its values (before anything runs).

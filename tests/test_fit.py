@@ -1,6 +1,5 @@
-"""The force-law fit machinery, on the stand-in param g (the short-range laws are not yet in the
-scheme): the target is jaxpic.theory's σ curve, two starts reach the same answer, the CLI
-writes the file contract."""
+"""The force-law fit: the target is jaxpic.theory's σ curve; a two-fluid law's unlike excess χ
+fitted to it from two starts reaches one answer; the CLI writes the file contract."""
 
 import math
 
@@ -11,6 +10,9 @@ from jaxpic import cli, fit, io, theory
 from jaxpic.scenes import rayleigh_taylor
 
 SMALL = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, dtype="float64")
+# two immiscible fluids: soft law of range 1.5 through the grid, pair force in the balance
+LAW = dict(short_range="soft", sr_coupling="grid", sr_start="balanced", r_eq=1.5, sr_amplitude=0.05,
+           sr_cross=0.6)
 
 
 def test_target_is_the_theory_with_surface_tension(small_rt):
@@ -33,41 +35,56 @@ def test_bad_fit_requests_are_refused():
         fit.fit(rayleigh_taylor, ["g"], sigma_target=0.1, base=SMALL, start={"g": -0.1}, n_iter=0)
 
 
+def test_fitting_sr_cross_needs_labelled_fluids():
+    with pytest.raises(ValueError, match="carry no fluid labels"):
+        fit.fit(rayleigh_taylor, ["sr_cross"], sigma_target=0.1, modes=(2,),
+                base=SMALL | LAW | {"sr_cross": 0.0}, n_iter=0)
+
+
 @pytest.mark.slow
-def test_fit_converges_to_one_answer_from_two_starts(tmp_path):
-    # One param g, two modes of the small scene, t = 20 of the linear phase, σ = 0.1: with the
-    # gradient steps ~ Gauss–Newton's, 8 steps from g = 0.03 and from 0.07 land within 1 % of
-    # each other, and between the two modes' incompressible effective gravities g − σk²/[ρ]
-    # (σ acts as a k-dependent g_eff; one g is their compromise).
-    kw = dict(sigma_target=0.1, modes=(1, 2), base=SMALL, n_steps=400, n_iter=8)
-    lo = fit.fit(rayleigh_taylor, ["g"], start={"g": 0.03}, **kw)
-    hi = fit.fit(rayleigh_taylor, ["g"], start={"g": 0.07}, **kw)
+def test_law_fit_converges_to_one_answer_from_two_starts():
+    # χ of two immiscible fluids (the soft law, no attraction) fitted so that the m = 2 rate is
+    # theory's with σ = 0.2 over the small scene's linear phase (t = 0-13): from χ = 0.4 and 1.0,
+    # both growing, 4 Gauss-Newton steps land within 1 % of each other (measured 0.05 %) and
+    # the fitted rate within 1 % of the target. (From χ = 2 the mode does not grow at all, γ ≈ 0
+    # and the Jacobian vanishes: a start must lie where the mode grows.)
+    kw = dict(sigma_target=0.2, modes=(2,), base=SMALL | LAW, n_steps=300, n_iter=4)
+    lo = fit.fit(rayleigh_taylor, ["sr_cross"], start={"sr_cross": 0.4}, **kw)
+    hi = fit.fit(rayleigh_taylor, ["sr_cross"], start={"sr_cross": 1.0}, **kw)
     assert lo.window == hi.window
-    assert lo.fitted["g"] == pytest.approx(hi.fitted["g"], rel=0.01)
-    g_eff = [0.05 - 0.1 * (2 * math.pi * m / 16) ** 2 / 4.0 for m in (1, 2)]
-    assert g_eff[1] < lo.fitted["g"] < g_eff[0]
+    assert lo.fitted["sr_cross"] == pytest.approx(hi.fitted["sr_cross"], rel=0.01)
     for r in (lo, hi):
-        assert r.loss[-1] < 0.1 * r.loss[0]
-        np.testing.assert_allclose(r.gamma_fitted, r.gamma_target, rtol=0.1)
+        assert r.loss[-1] < 0.01 * r.loss[0] and np.all(np.diff(r.loss) < 0)
+        np.testing.assert_allclose(r.gamma_fitted, r.gamma_target, rtol=0.01)
+
+
+def test_sgd_steps_lower_the_loss():
+    # The optax path (reverse mode): two steps on g lower the loss of the σ = 0.1 target.
+    r = fit.fit(rayleigh_taylor, ["g"], sigma_target=0.1, modes=(1,), base=SMALL, n_steps=200,
+                start={"g": 0.07}, n_iter=2, method="sgd")
+    assert r.method == "sgd" and len(r.loss) >= 2 and r.loss[-1] < r.loss[0]
 
 
 def test_cli_fit_writes_the_file_contract(tmp_path, capsys):
-    # The same setup as the two-start test (its compiled gradient is reused), two steps only.
+    # The same setup as the two-start test (its compiled Jacobian is reused), two steps only.
     out = tmp_path / "fit.h5"
-    args = ["fit", "rayleigh-taylor", "--sigma-target", "0.1", "--modes", "1,2", "--seeds", "1",
-            "--iterations", "2", "--start", "g=0.04", "--out", str(out)]
-    for k, v in SMALL.items():
-        args += ["--set", f"{k}={v}"]
+    args = ["fit", "rayleigh-taylor", "--law", "soft", "--sigma-target", "0.2", "--modes", "2",
+            "--seeds", "1", "--steps", "300", "--iterations", "2", "--start", "sr_cross=0.4",
+            "--out", str(out)]
+    for k, v in (SMALL | LAW).items():
+        if k != "short_range":
+            args += ["--set", f"{k}={v}"]
     assert cli.main(args) == 0
     f = io.read_fit(out)
-    assert f["attrs"]["names"] == ["g"] and f["attrs"]["sigma_target"] == 0.1
-    assert f["fit"]["loss"].shape == (3,) and f["params"]["g"][0] == pytest.approx(0.04)
-    assert f["fit"]["gamma_target"].shape == f["fit"]["gamma_fitted"].shape == (2,)
+    assert f["attrs"]["names"] == ["sr_cross"] and f["attrs"]["sigma_target"] == 0.2
+    assert f["params"]["sr_cross"][0] == pytest.approx(0.4)
+    assert f["fit"]["loss"].shape[0] >= 2 and f["fit"]["loss"][-1] < f["fit"]["loss"][0]
+    assert f["fit"]["gamma_target"].shape == f["fit"]["gamma_fitted"].shape == (1,)
     np.testing.assert_allclose(f["fit"]["gamma_target"],
-                               fit.target_growth_rates(rayleigh_taylor(**SMALL), [1, 2], 0.1))
+                               fit.target_growth_rates(rayleigh_taylor(**SMALL), [2], 0.2))
     assert np.all(f["curves"]["gamma_sigma"] <= f["curves"]["gamma_0"])
     assert (tmp_path / "fit.png").stat().st_size > 10_000
-    assert "fitted: g = " in capsys.readouterr().out
+    assert "fitted: sr_cross = " in capsys.readouterr().out
 
 
 def test_cli_fit_refuses_an_unknown_law_before_running(capsys):
