@@ -136,7 +136,7 @@ def plot_fit(fit_file: dict, path) -> str:
     f, c, attrs = fit_file["fit"], fit_file["curves"], fit_file["attrs"]
     fig, (a0, a1) = plt.subplots(1, 2, figsize=(10.5, 4.2), constrained_layout=True)
     a0.semilogy(f["loss"], "k.-")
-    a0.set_xlabel("iteration")
+    a0.set_xlabel("accepted step")
     a0.set_ylabel(r"loss  mean$_m(\gamma/\gamma_\sigma - 1)^2$")
     fitted = ", ".join(f"{n} = {v:.4g}" for n, v in fit_file["fitted"].items())
     a0.set_title(f"fit: {fitted}")
