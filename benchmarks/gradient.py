@@ -7,7 +7,10 @@ Cases (float64, the paper's Rayleigh–Taylor scene, 64 × 64, ≈31,500 particl
 * ``grad, checkpoint``: ``jax.grad`` of it w.r.t. every param, ``jax.checkpoint`` per block of
   ``save_every = 10`` steps (``trajectory(checkpoint=True)``, what ``jaxpic.fit`` uses);
 * ``grad, no checkpoint``: the same without ``jax.checkpoint`` — compiled only, for its memory
-  (running it would store every step's residuals).
+  (running it would store every step's residuals);
+* ``jvp``: forward mode, the derivative along one param (g) with the value, what
+  ``jaxpic.fit``'s default Gauss–Newton takes per fitted param: no backward pass, so no
+  checkpoints and no stored residuals.
 
 Time: best of 2 warm calls. Memory: XLA's ``compiled.memory_analysis()`` (temporary buffers plus
 arguments and outputs), exact for the compiled program; and the process's peak RSS after the
@@ -29,7 +32,7 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-CASES = ("forward", "grad_checkpoint", "grad_no_checkpoint")
+CASES = ("forward", "grad_checkpoint", "grad_no_checkpoint", "jvp")
 
 
 def worker(case: str, n_steps: int, quick: bool) -> dict:
@@ -48,7 +51,14 @@ def worker(case: str, n_steps: int, quick: bool) -> dict:
                                    setup=growth.balanced_setup(scene))
     one = jnp.asarray(1.0)
     f = lambda p: rate(p, scene.state, one)  # noqa: E731
-    fn = jax.jit(f if case == "forward" else jax.grad(f))
+    if case == "jvp":
+        import equinox as eqx
+
+        tangent = eqx.tree_at(lambda q: q.g, jax.tree.map(jnp.zeros_like, scene.params),
+                              jnp.ones_like(scene.params.g))
+        fn = jax.jit(lambda p: jax.jvp(f, (p,), (tangent,)))
+    else:
+        fn = jax.jit(f if case == "forward" else jax.grad(f))
     t0 = time.perf_counter()
     compiled = fn.lower(scene.params).compile()
     compile_s = time.perf_counter() - t0
