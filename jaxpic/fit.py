@@ -141,7 +141,7 @@ def _derivative(config, pm_top: float, sr_start: str, n_steps: int, save_every: 
     - ``"gauss-newton"``: the Jacobian of the residuals r_m = ⟨γ_m⟩_seeds/γ_σ,m − 1 by forward
       mode, ``({name: [M]}, (r [M], γ [M, S]))``: one tangent per fitted param, each about twice
       a forward run, no memory for a backward pass;
-    - ``"sgd"``: ``((loss, γ [M, S]), {name: dloss}})`` by reverse mode (checkpointed per block),
+    - ``"sgd"``: ``((loss, γ [M, S]), {name: dloss})`` by reverse mode (checkpointed per block),
       loss = mean r², one backward pass whatever the number of params.
 
     Members with a neighbour list run one after another (``lax.map``): under ``vmap`` the list's
