@@ -46,7 +46,7 @@ def short_range_energy(config, params, state):
     nbrs = neighbors.update(spec, state.neighbors, state.x)
     u = sr.neighbor_energy(config.short_range, params.sr, state.x, nbrs.idx,
                            neighbors.periodic_x(spec.lx), **neighbors.pair_mask(spec, nbrs),
-                           species=getattr(state, "species", None))
+                           species=state.species)
     return u, nbrs
 
 

@@ -46,12 +46,13 @@ def test_two_fluid_routes_agree_and_the_cross_term_has_its_closed_form():
 
 
 def test_particle_virial_route_counts_a_sharp_label_step_like_its_mean_field():
-    # A fine square lattice (spacing 0.2, ρ = 25, r_c/a = 7.5) labelled heavy above y = 4: the
-    # bulk of a square lattice has no anisotropy, so the pairs near the label give its cross term
-    # alone; against the closed form 2χρ²∫r²U dr (lattice sums of a smooth kernel: measured
-    # 0.3 %; 3 % allowed).
-    a, lx, ly = 0.2, 8.0, 8.0
-    g = (np.arange(int(lx / a)) + 0.5) * a
+    # A fine square lattice (spacing 0.16, ρ = 39, r_c/a = 9.4) labelled heavy above y = 4: the
+    # bulk of a square lattice has no anisotropy (the one-fluid sum is 3e-5 of the two-fluid one,
+    # 1e-3 allowed), so the pairs near the label give its cross term alone; against the closed
+    # form 2χρ²∫r²U dr the lattice sum is 1.1 % off, a discreteness that shrinks with the
+    # spacing (14 % at a = 0.4, 2 % at 0.2-0.25): 3 % allowed.
+    a, lx, ly = 0.16, 8.0, 8.0
+    g = (np.arange(round(lx / a)) + 0.5) * a
     x = np.stack(np.meshgrid(g, g, indexing="ij"), axis=-1).reshape(-1, 2)
     c = (x[:, 1] > 4.0).astype(float)
     p = sr.make_short_range_params(jnp.float64, r_eq=1.5, sr_amplitude=0.05, sr_cross=1.0)

@@ -45,7 +45,7 @@ def test_fitting_sr_cross_needs_labelled_fluids():
 def test_law_fit_converges_to_one_answer_from_two_starts():
     # χ of two immiscible fluids (the soft law, no attraction) fitted so that the m = 2 rate is
     # theory's with σ = 0.2 over the small scene's linear phase (t = 0-13): from χ = 0.4 and 1.0,
-    # both growing, 4 Gauss-Newton steps land within 1 % of each other (measured 0.05 %) and
+    # both growing, 4 Gauss-Newton steps land within 1 % of each other (measured 1e-5) and
     # the fitted rate within 1 % of the target. (From χ = 2 the mode does not grow at all, γ ≈ 0
     # and the Jacobian vanishes: a start must lie where the mode grows.)
     kw = dict(sigma_target=0.2, modes=(2,), base=SMALL | LAW, n_steps=300, n_iter=4)
