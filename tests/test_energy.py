@@ -58,9 +58,14 @@ def test_forces_equal_a_finite_difference_gradient_of_the_energy():
     x = x.at[:, 1].set(jnp.clip(x[:, 1], 0.0, 4.0))
     flux = scene.state.flux * (1.0 + 0.2 * jax.random.normal(key, scene.state.flux.shape))
     params = eqx_replace(scene.params, g=0.05)  # gravity joins E too
-    a, _ = energy.acceleration(scene.config, params, x, flux)
+    x0 = jnp.asarray(0.37, jnp.float64)  # the grid's offset X at x; it follows the mean x
+    a, _ = energy.acceleration(scene.config, params, x, flux, x0)
 
-    e = jax.jit(lambda xx: sum(energy.energy_terms(scene.config, params, xx, flux).values()))
+    def e(xx):  # E(x) with X(x) = X_0 + mean(x − x_ref) along x, as the scheme defines it
+        shift = x0 + jnp.mean(xx[:, 0] - x[:, 0])
+        return sum(energy.energy_terms(scene.config, params, xx, flux, shift).values())
+
+    e = jax.jit(e)
 
     h = 1e-6
     for p, c in [(0, 0), (3, 1), (17, 0), (40, 1), (63, 1)]:
@@ -85,18 +90,14 @@ def test_noisy_gas_energy_error_is_small_and_falls_as_dt_squared(noisy_gas):
     assert r_paper > 0.3  # the paper's scheme: measured 47 %, independent of dt
 
 
-def test_energy_scheme_x_momentum_drift_is_small_but_not_round_off(noisy_gas):
-    # E is invariant under whole-cell shifts only, so Σ a_x = −Σ_v w h_v ∂_x ρ(x_v) is the
-    # grid's aliasing, not zero (module docstring). Bound it against the momentum scale N v_rms.
-    # Measured: 1.5 % (TSC), about √N v_rms / 1.4, the size of a random sum of the thermal
-    # momenta: at the grid scale there is no momentum law at all.
-    d = noisy_gas["energy", 0.1]
-    px = d["momentum_x"]
-    scale = np.sqrt(2 * d["kinetic_energy"].max() * 16 * 16 * 9)  # N v_rms of the noise
-    drift = np.max(np.abs(px - px[0])) / scale
-    assert 1e-4 < drift < 0.05
-    d = noisy_gas["brunel", 0.1]
-    assert np.max(np.abs(d["momentum_x"] - d["momentum_x"][0])) < 1e-10 * scale  # the paper's: exact
+def test_x_momentum_is_conserved_to_round_off_by_both_schemes(noisy_gas):
+    # The energy scheme's grid follows the centre of mass, so E is invariant under every x shift
+    # and Σ a_x = 0 (module docstring). Round-off: each of ~10⁴ particle kicks per step adds
+    # ~1e-16 relative; bounded at 1e-10 of the momentum scale N v_rms over 200 steps.
+    for run in (noisy_gas["energy", 0.1], noisy_gas["brunel", 0.1]):
+        px = run["momentum_x"]
+        scale = np.sqrt(2 * run["kinetic_energy"].max() * 16 * 16 * 9)  # N v_rms of the noise
+        assert np.max(np.abs(px - px[0])) < 1e-10 * scale
 
 
 def test_lattice_gas_stays_at_rest_and_relaxation_dissipation_closes_the_books():

@@ -77,11 +77,12 @@ def make_params(dtype, *, dt, g, gamma, p0, rho0, nu, sr=None) -> AdiabaticParam
     return AdiabaticParams(dt=a(dt), g=a(g), gamma=a(gamma), p0=a(p0), rho0=a(rho0), nu=a(nu), sr=sr)
 
 
-def make_config(grid, shape, field, nu, forces="brunel", **short_range) -> AdiabaticConfig:
+def make_config(grid, shape, field, nu, forces="brunel", nu_order=1, **short_range) -> AdiabaticConfig:
     """The scheme's static configuration; ``forces`` is ``"brunel"`` (the paper's) or
-    ``"energy"``; ``short_range`` holds the short-range force's fields (``ShortRangeSetup``)."""
+    ``"energy"``; ``nu_order`` the order of the ν-relaxation; ``short_range`` holds the
+    short-range force's fields (``ShortRangeSetup``)."""
     return AdiabaticConfig(grid=grid, shape=Shape.parse(shape), field=field, relax=nu != 0,
-                           forces=forces, **short_range)
+                           nu_order=nu_order, forces=forces, **short_range)
 
 
 def make_state(config, x, v, b, dtype, flux=None, species=None) -> PICState:
@@ -97,5 +98,5 @@ def make_state(config, x, v, b, dtype, flux=None, species=None) -> PICState:
         x, flux = a(x), a(flux) if config.field else None
         b = magnetic_field(config, x, flux) if config.field else None
         return PICState(x=x, v=a(v), b=b, t=zero, step=jnp.zeros((), jnp.int32), flux=flux,
-                        dissipated=zero if config.relax else None)
+                        dissipated=zero if config.relax else None, grid_shift=zero)
     return PICState(x=a(x), v=a(v), b=a(b), t=zero, step=jnp.zeros((), jnp.int32), species=a(species))

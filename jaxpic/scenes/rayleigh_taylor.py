@@ -161,6 +161,7 @@ def rayleigh_taylor(
     dt: float = 0.05,
     gamma: float = 5.0 / 3.0,
     nu: float = 0.0,
+    nu_order: int = 1,
     mode: int = 1,
     amplitude: float = 0.1,
     pm_top: float = theory.DEFAULT_PM_TOP,
@@ -200,6 +201,9 @@ def rayleigh_taylor(
         dt: time step, Δ/c_s.
         gamma: adiabatic index (the paper does not give it).
         nu: ν of eq. 6, in [0, 1].
+        nu_order: order n of that relaxation, v ← v − ν (1 − P)^n v with P v the fluid velocity
+            gathered back (1: eq. 6 as printed; ``jaxpic.schemes.adiabatic.relaxation``). Order
+            3 with ν = 0.5 is what the energy scheme's RT needs (README, energy-conserving forces).
         mode: seeded mode m, k = 2π m / nx.
         amplitude: velocity amplitude of eqs. 24–25 (the paper's 0.1), c_s.
         pm_top: magnetic pressure B_z²/8π at the top wall, units of ρ̄ c_s² (see module doc).
@@ -257,6 +261,9 @@ def rayleigh_taylor(
         raise ValueError(f"sr_start must be one of {', '.join(SR_STARTS)}; got {sr_start!r}.")
     if not (isinstance(sr_relax_steps, int) and sr_relax_steps >= 1):
         raise ValueError(f"sr_relax_steps must be an integer >= 1; got {sr_relax_steps!r}.")
+    if nu_order != 1 and scheme != "adiabatic":
+        raise ValueError(f"nu_order={nu_order!r} is a knob of the adiabatic scheme's ν-relaxation; "
+                         "the incompressible scheme relaxes as eq. 6 prints (nu_order=1).")
     if short_range != "none" and (scheme != "adiabatic" or forces != "brunel"):
         raise ValueError(f"short_range={short_range!r} runs in the paper's adiabatic scheme "
                          "(scheme='adiabatic', forces='brunel'); the incompressible and energy "
@@ -281,7 +288,7 @@ def rayleigh_taylor(
             tol=tol, max_iter=max_iter, omega=omega, grid_velocity=grid_velocity)
         return incompressible_with_csf(scene, sigma=sigma, epsilon=epsilon,
                                        csf_iteration=csf_iteration, csf_smoothing=csf_smoothing)
-    config = make_config(grid, shape, "z", nu, forces, **force.config_fields)
+    config = make_config(grid, shape, "z", nu, forces, nu_order, **force.config_fields)
     rho_mean = _cumulative_mass(grid.ly, rho1, rho2, y_int, y_size) / grid.ly
     params = make_params(dt_, dt=dt, g=g, gamma=gamma, p0=rho_mean / gamma, rho0=rho_mean, nu=nu,
                          sr=force.params)
@@ -338,7 +345,7 @@ def rayleigh_taylor(
     if residual is not None:  # |a_p|/g left at t = 0 by the energy scheme's relaxed start
         equilibrium["residual_acceleration"] = residual["row_rms"]
     settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt,
-                    gamma=gamma, nu=nu, mode=mode, amplitude=amplitude, pm_top=pm_top,
+                    gamma=gamma, nu=nu, nu_order=nu_order, mode=mode, amplitude=amplitude, pm_top=pm_top,
                     shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0),
                     forces=forces, **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing),
                     **force.settings, sr_start=sr_start, sr_relax_steps=sr_relax_steps)

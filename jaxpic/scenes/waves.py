@@ -41,19 +41,20 @@ def lattice(grid: Grid, ppc_side: int):
     return np.stack([x.reshape(-1), y.reshape(-1)], axis=1)
 
 
-def _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, field, forces, v_a=0.0):
+def _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, field, forces, v_a=0.0, nu_order=1):
     dtype_ = check_dtype(dtype)
     check_positive(gamma=gamma)
     check_time_step(dt, math.sqrt(1.0 + v_a**2))  # c_s = 1
     grid = Grid(nx, ny)
     rho0 = float(ppc_side**2)
     params = make_params(dtype_, dt=dt, g=0.0, gamma=gamma, p0=rho0 / gamma, rho0=rho0, nu=nu)
-    return grid, make_config(grid, shape, field, nu, forces), params, dtype_, rho0
+    return grid, make_config(grid, shape, field, nu, forces, nu_order), params, dtype_, rho0
 
 
 def uniform_gas(*, nx: int = 16, ny: int = 16, ppc_side: int = 3, load: str = "lattice",
                 seed: int = 0, dt: float = 0.05, gamma: float = 5.0 / 3.0, nu: float = 0.0,
-                shape: str = "cic", dtype: str = "float32", forces: str = "brunel") -> Scene:
+                nu_order: int = 1, shape: str = "cic", dtype: str = "float32",
+                forces: str = "brunel") -> Scene:
     """A uniform gas at rest (``load="lattice"``: exactly quiet; ``"random"``: Poisson noise).
 
     Args:
@@ -64,13 +65,15 @@ def uniform_gas(*, nx: int = 16, ny: int = 16, ppc_side: int = 3, load: str = "l
         dt: time step, Δ/c_s.
         gamma: adiabatic index of the gas.
         nu: ν of eq. 6 (relaxation toward the fluid velocity per step), in [0, 1].
+        nu_order: order n of that relaxation, v ← v − ν (1 − P)^n v (1: eq. 6 as printed;
+            ``jaxpic.schemes.adiabatic.relaxation``).
         shape: particle shape, ``"ngp"``, ``"cic"`` or ``"tsc"``.
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
         forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (every force −∂E/∂x_p,
             ``jaxpic.schemes.energy``).
     """
     grid, config, params, dtype_, rho0 = _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, "",
-                                                 forces)
+                                                 forces, nu_order=nu_order)
     if load == "lattice":
         x = lattice(grid, ppc_side)
     elif load == "random":
@@ -82,7 +85,8 @@ def uniform_gas(*, nx: int = 16, ny: int = 16, ppc_side: int = 3, load: str = "l
         raise ValueError(f"load must be 'lattice' or 'random'; got {load!r}.")
     state = make_state(config, x, np.zeros_like(x), None, dtype_)
     settings = dict(nx=nx, ny=ny, ppc_side=ppc_side, load=load, seed=seed, dt=dt, gamma=gamma,
-                    nu=nu, shape=config.shape.value, dtype=dtype, forces=forces, n_particles=len(x))
+                    nu=nu, nu_order=nu_order, shape=config.shape.value, dtype=dtype, forces=forces,
+                    n_particles=len(x))
     return Scene("uniform-gas", config, params, state, settings, {})
 
 
@@ -93,10 +97,10 @@ def _check_seed(amplitude, mode, nx):
 
 
 def _wave(name, *, nx, ny, ppc_side, mode, amplitude, dt, gamma, nu, shape, dtype, field, v_a,
-          forces):
+          forces, nu_order=1):
     _check_seed(amplitude, mode, nx)
     grid, config, params, dtype_, rho0 = _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype,
-                                                 field, forces, v_a)
+                                                 field, forces, v_a, nu_order)
     x = lattice(grid, ppc_side)
     k = 2.0 * math.pi * mode / grid.lx
     v = np.zeros_like(x)
@@ -119,14 +123,14 @@ def _wave(name, *, nx, ny, ppc_side, mode, amplitude, dt, gamma, nu, shape, dtyp
     else:
         theory = {"frequency": math.sqrt(c_s**2 + v_a**2) * k}
     settings = dict(nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude, dt=dt,
-                    gamma=gamma, nu=nu, shape=config.shape.value, dtype=dtype, v_a=v_a,
-                    forces=forces, n_particles=len(x))
+                    gamma=gamma, nu=nu, nu_order=nu_order, shape=config.shape.value, dtype=dtype,
+                    v_a=v_a, forces=forces, n_particles=len(x))
     return Scene(name, config, params, state, settings, theory, None, mode)
 
 
 def sound_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int = 1,
                amplitude: float = 0.01, dt: float = 0.05, gamma: float = 5.0 / 3.0,
-               nu: float = 0.0, shape: str = "cic", dtype: str = "float32",
+               nu: float = 0.0, nu_order: int = 1, shape: str = "cic", dtype: str = "float32",
                forces: str = "brunel") -> Scene:
     """Standing sound wave v_x = A sin(kx): ω = c_s k.
 
@@ -138,6 +142,8 @@ def sound_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int = 1,
         dt: time step, Δ/c_s.
         gamma: adiabatic index of the gas.
         nu: ν of eq. 6 (relaxation toward the fluid velocity per step), in [0, 1].
+        nu_order: order n of that relaxation, v ← v − ν (1 − P)^n v (1: eq. 6 as printed;
+            ``jaxpic.schemes.adiabatic.relaxation``).
         shape: particle shape, ``"ngp"``, ``"cic"`` or ``"tsc"``.
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
         forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (every force −∂E/∂x_p,
@@ -145,13 +151,13 @@ def sound_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int = 1,
     """
     return _wave("sound-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude,
                  dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype, field="", v_a=0.0,
-                 forces=forces)
+                 forces=forces, nu_order=nu_order)
 
 
 def magnetosonic_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int = 1,
                       amplitude: float = 0.01, v_a: float = 1.0, dt: float = 0.05,
-                      gamma: float = 5.0 / 3.0, nu: float = 0.0, shape: str = "cic",
-                      dtype: str = "float32", forces: str = "brunel") -> Scene:
+                      gamma: float = 5.0 / 3.0, nu: float = 0.0, nu_order: int = 1,
+                      shape: str = "cic", dtype: str = "float32", forces: str = "brunel") -> Scene:
     """Fast magnetosonic wave across a uniform B_z (Alfvén speed ``v_a``): ω = (c_s² + v_A²)^{1/2} k.
 
     Args:
@@ -163,6 +169,8 @@ def magnetosonic_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int
         dt: time step, Δ/c_s.
         gamma: adiabatic index of the gas.
         nu: ν of eq. 6 (relaxation toward the fluid velocity per step), in [0, 1].
+        nu_order: order n of that relaxation, v ← v − ν (1 − P)^n v (1: eq. 6 as printed;
+            ``jaxpic.schemes.adiabatic.relaxation``).
         shape: particle shape, ``"ngp"``, ``"cic"`` or ``"tsc"``.
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
         forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (every force −∂E/∂x_p,
@@ -172,7 +180,7 @@ def magnetosonic_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int
     check_positive(v_a=v_a)
     return _wave("magnetosonic-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode,
                  amplitude=amplitude, dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype,
-                 field="z", v_a=v_a, forces=forces)
+                 field="z", v_a=v_a, forces=forces, nu_order=nu_order)
 
 
 def alfven_wave(*, nx: int = 32, ny: int = 64, ppc_side: int = 2, mode: int = 1,

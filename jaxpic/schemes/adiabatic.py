@@ -57,6 +57,9 @@ class AdiabaticConfig(eqx.Module):
         field: which components of B the scene stores and advances: ``""`` (hydrodynamics),
             ``"z"``, ``"xy"`` or ``"xyz"``.
         relax: compile the ν-relaxation of eq. 6 (needed for ν ≠ 0; when off, ν is ignored).
+        nu_order: n ≥ 1, the order of that relaxation, v ← v − ν (1 − P)^n v with P v the fluid
+            velocity gathered back to the particles (``relaxation``): n = 1 is eq. 6 as printed;
+            larger n spares smooth flow (damping ∝ k^{2n}) and still removes the particle noise.
         forces: ``"brunel"`` (the paper's steps 1–12, below) or ``"energy"``: every force
             −∂E/∂x_p of one discrete energy (``jaxpic.schemes.energy``; CIC or TSC, no in-plane B).
         csf: CSF surface tension (``jaxpic.forces.csf.CSFConfig``), or ``None``: not compiled.
@@ -73,6 +76,7 @@ class AdiabaticConfig(eqx.Module):
     shape: Shape = eqx.field(static=True, default=Shape.CIC)
     field: str = eqx.field(static=True, default="")
     relax: bool = eqx.field(static=True, default=False)
+    nu_order: int = eqx.field(static=True, default=1)
     forces: str = eqx.field(static=True, default="brunel")
     csf: CSFConfig | None = eqx.field(static=True, default=None)
     short_range: str = eqx.field(static=True, default="none")
@@ -85,6 +89,9 @@ class AdiabaticConfig(eqx.Module):
             raise ValueError(f"field must be one of {FIELD_COMPONENTS}; got {self.field!r}.")
         if not isinstance(self.shape, Shape):
             raise ValueError(f"shape must be a jaxpic.Shape; got {self.shape!r} (use Shape.parse).")
+        if not (isinstance(self.nu_order, int) and not isinstance(self.nu_order, bool)
+                and self.nu_order >= 1):
+            raise ValueError(f"nu_order must be an integer >= 1; got {self.nu_order!r}.")
         if self.forces not in FORCES:
             raise ValueError(f"forces must be one of {', '.join(FORCES)}; got {self.forces!r}.")
         if self.forces == "energy" and self.field not in ("", "z"):
@@ -158,6 +165,8 @@ class PICState(eqx.Module):
             ``[n]`` (``b`` is then deposited from it); else ``None``.
         dissipated: ``forces="energy"`` with ν-relaxation: kinetic energy removed by eq. 6 since
             t = 0 (a scalar); else ``None``.
+        grid_shift: ``forces="energy"``: the grid's offset X along x, cells, which follows the
+            centre of mass (``jaxpic.schemes.energy``; a scalar); else ``None``.
         neighbors: the short-range force's neighbour list (``jaxpic.neighbors.Neighbors``), or
             ``None`` when the scene has no short-range force.
         species: each particle's fluid, 0 (light) or 1 (heavy) ``[n]``, for a two-fluid pair law
@@ -171,6 +180,7 @@ class PICState(eqx.Module):
     step: Int[Array, ""]
     flux: Float[Array, " n"] | None = None
     dissipated: Float[Array, ""] | None = None
+    grid_shift: Float[Array, ""] | None = None
     neighbors: neighbors.Neighbors | None = None
     species: Float[Array, " n"] | None = None
 
@@ -205,6 +215,28 @@ def fluid_velocity(config: AdiabaticConfig, st: Stencil, v, rho=None):
     else:
         mom = deposit(grid, st, v)
     return mom * inverse_density(rho)[None]
+
+
+def relaxation(config: AdiabaticConfig, st: Stencil, v, rho, vf=None):
+    """(1 − P)^n v ``[n, 2]``: the part of the particle velocities that ν-relaxation removes
+    (eq. 6: v ← v − ν (1 − P)^n v), n = ``config.nu_order``.
+
+    P v = v_f(x_p) is the fluid velocity (steps 6, 10) gathered back to the particles. P is the
+    mass-weighted projection Gᵀ ρ⁻¹ G: symmetric with eigenvalues in [0, 1] and Σ_p (P v)_p = Σ_p v_p,
+    so every order conserves momentum and never adds kinetic energy. On a smooth flow of wave
+    number k, 1 − P ≈ k²/4 (TSC; deposit and gather each smooth), so eq. 6 damps it at ν k²/4 per
+    step and order n at ν (k²/4)^n, while noise and grid-scale motion (1 − P ≈ 1) go at ν either way.
+
+    Args:
+        rho: the density deposited on ``st`` (``[nx, ny + 1]``); vf: the fluid velocity of ``v``
+            if already deposited (``[2, nx, ny + 1]``), else ``None``.
+    """
+    project = lambda u, f: gather(st, fluid_velocity(config, st, u, rho) if f is None else f,  # noqa: E731
+                                  VECTOR_PARITY)
+    d = v - project(v, vf)
+    for _ in range(config.nu_order - 1):
+        d = d - project(d, None)
+    return d
 
 
 def pair_accelerations(config: AdiabaticConfig, params: AdiabaticParams, x, nbrs, species=None):
@@ -261,7 +293,7 @@ def adiabatic(config: AdiabaticConfig):
         if config.needs_fluid_velocity:
             vf = fluid_velocity(config, st, v_n, rho)  # (6)
             if config.relax:
-                v_new = v_new + params.nu * (gather(st, vf, VECTOR_PARITY) - v_n)  # (8)
+                v_new = v_new - params.nu * relaxation(config, st, v_n, rho, vf)  # (8)
             if config.field:
                 b_half = induction.lax_half_step(b, vf, config.field, dt)  # (7)
         x_half, v_new = reflect_and_wrap(grid, state.x + 0.5 * dt * v_new, v_new)  # (9)
