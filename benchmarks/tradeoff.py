@@ -45,11 +45,17 @@ def _steps(dt: float, t_end: float):
     return save_every, n_blocks * save_every
 
 
+# --forces names: the scheme's forces, and the energy scheme with the order-3 ν-relaxation
+# that the README recommends for its Rayleigh–Taylor runs.
+VARIANTS = {"brunel": dict(forces="brunel"), "energy": dict(forces="energy"),
+            "energy-relaxed": dict(forces="energy", nu=0.5, nu_order=3)}
+
+
 def _scene(shape, dt, scale, forces="brunel"):
     from jaxpic.scenes import rayleigh_taylor
 
     return rayleigh_taylor(rho1=3.0 * scale, rho2=12.3 * scale, pm_top=24.0 * scale, dt=dt,
-                           shape=shape, forces=forces)
+                           shape=shape, **VARIANTS[forces])
 
 
 def step_cost(scene, n_steps: int, repeats: int) -> float:
@@ -261,14 +267,15 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="tiny smoke run (well under 30 s)")
     parser.add_argument("--out-dir", type=Path, default=None, help="where the .md and .png go")
-    parser.add_argument("--forces", nargs="+", default=["brunel"], choices=["brunel", "energy"],
+    parser.add_argument("--forces", nargs="+", default=["brunel"], choices=list(VARIANTS),
                         help="schemes to run (energy: cic and tsc at the paper's particles only; "
-                             "output tradeoff_energy.* unless brunel is among them)")
+                             "energy-relaxed: the same with nu = 0.5, nu_order = 3; output "
+                             "tradeoff_energy.* unless brunel is among them)")
     parser.add_argument("--replot", action="store_true",
                         help="redraw tradeoff.png from the tradeoff.json of an earlier run")
     args = parser.parse_args(argv)
     plan = QUICK if args.quick else FULL
-    stem = "tradeoff" if "brunel" in args.forces else "tradeoff_" + "_".join(args.forces)
+    stem = "tradeoff" if "brunel" in args.forces else "tradeoff_energy"
     out_dir = args.out_dir or HERE / "results" / ("quick" if args.quick else "")
     out_dir.mkdir(parents=True, exist_ok=True)
     if args.replot:

@@ -7,6 +7,8 @@ Tolerances, and why:
 * energy: leapfrog on a C¹ energy keeps |ΔE| bounded and O(Δt²): halving Δt must divide the
   largest |ΔE| by 4 (accepted 3–5.5); the bounds on |ΔE|/ΔKE are about twice the measured values.
 * waves: 2 %, as for the paper's scheme (the measured errors are −0.1 % CIC, −0.5 % TSC).
+* Rayleigh–Taylor: 5 % of the compressible theory, the issue's bound (measured −1.3 % for m = 1
+  and −1.6 % for m = 2 with ν = 0.5 of order 3, TSC, dt = 0.1, float32).
 """
 
 import dataclasses
@@ -17,8 +19,10 @@ import numpy as np
 import pytest
 
 import jaxpic
-from jaxpic.diagnostics import diagnose, fit_frequency, velocity_projection
+from jaxpic.diagnostics import diagnose, fit_frequency, measure_growth, mode_amplitude, velocity_projection
+from jaxpic.interp import deposit, stencil
 from jaxpic.schemes import energy
+from jaxpic.schemes.adiabatic import relaxation
 from jaxpic.scenes import alfven_wave, magnetosonic_wave, rayleigh_taylor, sound_wave, uniform_gas
 
 
@@ -113,6 +117,72 @@ def test_lattice_gas_stays_at_rest_and_relaxation_dissipation_closes_the_books()
     assert ratio < 3e-3
 
 
+def test_relaxation_of_every_order_keeps_momentum_never_adds_energy_and_spares_smooth_flow():
+    # v ← v − ν (1 − P)^n v: P is the mass-weighted projection Gᵀρ⁻¹G (docstring of
+    # jaxpic.schemes.adiabatic.relaxation), so Σ v_x is kept to round-off and ½Σv² never rises
+    # (random velocities on a random load, ν = 1, the strongest allowed).
+    gas = uniform_gas(load="random", dtype="float64", shape="tsc", nu=1.0)
+    st = stencil(gas.config.grid, gas.state.x, gas.config.shape)
+    rho = deposit(gas.config.grid, st)
+    v = jax.random.normal(jax.random.PRNGKey(3), gas.state.x.shape, jnp.float64)
+    for n in (1, 2, 3):
+        relaxed = v - relaxation(dataclasses.replace(gas.config, nu_order=n), st, v, rho)
+        assert abs(float(jnp.sum(relaxed[:, 0] - v[:, 0]))) < 1e-10 * float(jnp.sum(jnp.abs(v)))
+        assert float(jnp.sum(relaxed**2)) <= float(jnp.sum(v**2))
+    # A smooth flow v_x = sin(kx) on a lattice (m = 1 of 32 cells): eq. 6 removes 1 − P, the
+    # TSC deposit-and-gather transfer 1 − sinc⁶(k/2) ≈ k²/4 = 0.96 %; order 2 removes its square
+    # (measured 1.03e-4 against 0.92e-4) and order 3 less again (4.5e-5: a floor from the
+    # lattice next to the walls). Bounds: 1 % on the first, 1.25 (k²/4)² on the others.
+    lattice = uniform_gas(nx=32, ny=8, ppc_side=4, dtype="float64", shape="tsc", nu=1.0)
+    st = stencil(lattice.config.grid, lattice.state.x, lattice.config.shape)
+    rho = deposit(lattice.config.grid, st)
+    k = 2 * np.pi / lattice.config.grid.lx
+    smooth = jnp.zeros_like(lattice.state.x).at[:, 0].set(jnp.sin(k * lattice.state.x[:, 0]))
+    kept = [float(jnp.linalg.norm(relaxation(dataclasses.replace(lattice.config, nu_order=n), st,
+                                             smooth, rho)) / jnp.linalg.norm(smooth))
+            for n in (1, 2, 3)]
+    assert kept[0] == pytest.approx(1 - np.sinc(k / (2 * np.pi)) ** 6, rel=0.01)
+    assert kept[1] < 1.25 * (k**2 / 4) ** 2 and kept[2] < kept[1]
+
+
+@pytest.fixture(scope="module")
+def relaxed_rt():
+    """The paper's RT scene under forces=energy with ν = 0.5 of order 3 (TSC, dt = 0.1,
+    float32), seeded in m = 1 and in m = 2, to t = 70: one compiled rollout for both."""
+    out = {}
+    run = None
+    for m in (1, 2):
+        scene = rayleigh_taylor(forces="energy", shape="tsc", dt=0.1, nu=0.5, nu_order=3, mode=m)
+        lx = scene.config.grid.lx
+        if run is None:
+            probe = lambda s, p: (mode_amplitude(s, 1, lx), mode_amplitude(s, 2, lx),  # noqa: E731
+                                  0.5 * jnp.sum(s.v**2), jnp.sum(s.v[:, 0]), jnp.sum(jnp.abs(s.v)))
+            run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), 700, save_every=10,
+                                            post_process=probe))
+        _, series = run(scene.state, scene.params)
+        amp, ke, px, scale = (np.asarray(series[m - 1], float), np.asarray(series[2], float),
+                              np.asarray(series[3], float), np.asarray(series[4], float))
+        a0 = float(mode_amplitude(scene.state, m, lx))
+        out[m] = dict(scene=scene, t=np.arange(71.0), amp=np.concatenate([[a0], amp]),
+                      ke=np.concatenate([[float(0.5 * jnp.sum(scene.state.v**2))], ke]),
+                      px=px, scale=scale, px0=float(jnp.sum(scene.state.v[:, 0])))
+    return out
+
+
+@pytest.mark.parametrize("m", [1, 2])
+def test_rayleigh_taylor_growth_within_five_percent_with_order_three_relaxation(relaxed_rt, m):
+    r = relaxed_rt[m]
+    fit = measure_growth(r["t"], r["amp"], r["ke"])
+    assert fit["t_window"][1] >= 40  # a clean linear phase, not a short fit
+    assert fit["growth_rate"] == pytest.approx(r["scene"].theory["growth_rate"], rel=0.05)
+
+
+def test_rayleigh_taylor_x_momentum_stays_at_round_off(relaxed_rt):
+    # Walls, gravity and relaxation, and still Σ v_x = 0: float32 sums of 3e4 velocities.
+    for r in relaxed_rt.values():
+        assert np.max(np.abs(r["px"] - r["px0"])) < 1e-5 * np.max(r["scale"])
+
+
 @pytest.mark.parametrize("make", [sound_wave, magnetosonic_wave])
 @pytest.mark.parametrize("shape", ["cic", "tsc"])
 def test_wave_frequency_within_two_percent(make, shape):
@@ -148,6 +218,10 @@ def test_scenes_refuse_what_the_energy_scheme_cannot_do():
         sound_wave(shape="ngp", forces="energy")
     with pytest.raises(ValueError, match="forces must be one of brunel, energy"):
         sound_wave(forces="exact")
+    with pytest.raises(ValueError, match="nu_order must be an integer >= 1; got 0"):
+        sound_wave(nu=0.1, nu_order=0)
+    with pytest.raises(ValueError, match="nu_order=2 is a knob of the adiabatic scheme"):
+        rayleigh_taylor(nx=16, ny=16, y_int=8.0, scheme="incompressible", nu_order=2)
 
 
 def test_only_the_energy_terms_are_compiled():
