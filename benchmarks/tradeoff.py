@@ -12,7 +12,7 @@ every 0.5 time units, or as near as the step allows), and
   ``simulate`` call (compile and diagnostics included).
 
 A run that goes non-finite is "unstable"; one whose mode amplitude never fits an exponential is
-"no fit". The Pareto front (no other setting is both cheaper and closer to theory) is marked.
+"no fit", and one whose fitted rate is below a tenth of theory's is "no growth". The Pareto front (no other setting is both cheaper and closer to theory) is marked.
 
 Run: ``python benchmarks/tradeoff.py`` (≈4-5 minutes on 2 CPU cores), ``--quick`` for a smoke run.
 Writes ``benchmarks/results/tradeoff.md``, ``tradeoff.png`` and the raw rows ``tradeoff.json``
@@ -103,6 +103,8 @@ def run_one(shape, dt, scale, plan, step_costs: dict, forces="brunel") -> dict:
         except (ValueError, FloatingPointError) as err:
             row.update(status="no fit", note=str(err))
         else:
+            if not fit["growth_rate"] > 0.1 * theory:  # a flat or decaying "fit" is no growth
+                row.update(status="no growth", note=f"fitted rate {fit['growth_rate']:.2g}")
             row.update(growth=fit["growth_rate"], growth_ke=fit["growth_rate_kinetic"],
                        window=fit["t_window"], residual=fit["residual"],
                        error=fit["growth_rate"] / theory - 1.0,
