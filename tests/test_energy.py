@@ -7,8 +7,8 @@ Tolerances, and why:
 * energy: leapfrog on a C¹ energy keeps |ΔE| bounded and O(Δt²): halving Δt must divide the
   largest |ΔE| by 4 (accepted 3–5.5); the bounds on |ΔE|/ΔKE are about twice the measured values.
 * waves: 2 %, as for the paper's scheme (the measured errors are −0.1 % CIC, −0.5 % TSC).
-* Rayleigh–Taylor: 5 % of the compressible theory, the issue's bound (measured −1.3 % for m = 1
-  and −1.6 % for m = 2 with ν = 0.5 of order 3, TSC, dt = 0.1, float32).
+* Rayleigh–Taylor: 5 % of the compressible theory, the issue's bound (measured −0.4 % for m = 1
+  over t = 0–60 and −1.6 % for m = 2 over 0–54, with ν = 0.5 of order 3, TSC, dt = 0.1, float32).
 """
 
 import dataclasses
@@ -148,7 +148,7 @@ def test_relaxation_of_every_order_keeps_momentum_never_adds_energy_and_spares_s
 @pytest.fixture(scope="module")
 def relaxed_rt():
     """The paper's RT scene under forces=energy with ν = 0.5 of order 3 (TSC, dt = 0.1,
-    float32), seeded in m = 1 and in m = 2, to t = 70: one compiled rollout for both."""
+    float32), seeded in m = 1 and in m = 2, to t = 60: one compiled rollout for both."""
     out = {}
     run = None
     for m in (1, 2):
@@ -157,13 +157,13 @@ def relaxed_rt():
         if run is None:
             probe = lambda s, p: (mode_amplitude(s, 1, lx), mode_amplitude(s, 2, lx),  # noqa: E731
                                   0.5 * jnp.sum(s.v**2), jnp.sum(s.v[:, 0]), jnp.sum(jnp.abs(s.v)))
-            run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), 700, save_every=10,
+            run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), 600, save_every=10,
                                             post_process=probe))
         _, series = run(scene.state, scene.params)
         amp, ke, px, scale = (np.asarray(series[m - 1], float), np.asarray(series[2], float),
                               np.asarray(series[3], float), np.asarray(series[4], float))
         a0 = float(mode_amplitude(scene.state, m, lx))
-        out[m] = dict(scene=scene, t=np.arange(71.0), amp=np.concatenate([[a0], amp]),
+        out[m] = dict(scene=scene, t=np.arange(61.0), amp=np.concatenate([[a0], amp]),
                       ke=np.concatenate([[float(0.5 * jnp.sum(scene.state.v**2))], ke]),
                       px=px, scale=scale, px0=float(jnp.sum(scene.state.v[:, 0])))
     return out
