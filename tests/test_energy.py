@@ -211,6 +211,50 @@ def test_rayleigh_taylor_books_balance_and_error_falls_as_dt_squared():
     assert energy_error(paper)[1] > 0.5  # the paper's scheme on the same scene
 
 
+def test_short_range_energy_joins_e_as_the_exact_gradient_and_keeps_momentum():
+    # A two-fluid soft law (χ = 0.5) on the small RT scene, coupled directly: the pair forces are
+    # −∂E_sr/∂x_p, so the whole force must equal a central difference of E + E_sr (the same
+    # tolerance as above; E_sr by all pairs), Σ a_x = 0 must still hold, and the books, E_sr
+    # included, must balance: measured |ΔE|/ΔKE = 1.5e-4 to t = 10 (bound 1e-3; the paper's
+    # scheme with the same force gives 53, not run here). The Δt² law is not asked here:
+    # the pair energy has no mirror images at the walls, so a bounce of a particle that feels a
+    # pair force changes E by O(δ ∂E_sr/∂y) (README).
+    from jaxpic import neighbors
+    from jaxpic.forces import short_range as sr
+
+    kw = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, dtype="float64",
+              shape="tsc", amplitude=0.02, short_range="soft", sr_coupling="direct", r_eq=1.0,
+              sr_amplitude=0.05, sr_cross=0.5, sr_start="balanced", dt=0.1)
+    scene = rayleigh_taylor(forces="energy", **kw)
+    config, params, state = scene.config, scene.params, scene.state
+    x = state.x + 0.05 * jax.random.uniform(jax.random.PRNGKey(0), state.x.shape, jnp.float64)
+    x = x.at[:, 1].set(jnp.clip(x[:, 1], 0.0, 16.0))
+    x0 = jnp.asarray(0.2, jnp.float64)
+    a = energy.total_acceleration(config, params, x, state.flux, x0,
+                                  neighbors.allocate(config.sr_neighbors, x), state.species)
+    assert abs(float(jnp.sum(a[:, 0]))) < 1e-12 * float(jnp.sum(jnp.abs(a[:, 0])))
+
+    def e(xx):
+        shift = x0 + jnp.mean(xx[:, 0] - x[:, 0])
+        grid_terms = sum(energy.energy_terms(config, params, xx, state.flux, shift).values())
+        return grid_terms + sr.brute_force_energy(config.short_range, params.sr, xx,
+                                                  neighbors.periodic_x(16.0), state.species)
+
+    e = jax.jit(e)
+    h = 1e-6
+    for p, c in [(0, 0), (5, 1), (100, 0), (300, 1), (len(x) - 1, 0)]:
+        fd = (float(e(x.at[p, c].add(h))) - float(e(x.at[p, c].add(-h)))) / (2 * h)
+        assert float(-a[p, c]) == pytest.approx(fd, rel=1e-6, abs=1e-6)
+
+    d = books(scene, 10.0)
+    assert np.ptp(d["short_range_energy"]) > 0  # the pair energy moves, and is in the books
+    assert energy_error(d)[1] < 1e-3
+    scale = np.sqrt(2 * d["kinetic_energy"].max() * len(x))
+    assert np.max(np.abs(d["momentum_x"] - d["momentum_x"][0])) < 1e-10 * scale
+    with pytest.raises(ValueError, match="sr_coupling='direct' only"):
+        rayleigh_taylor(forces="energy", **{**kw, "sr_coupling": "grid"})
+
+
 def test_scenes_refuse_what_the_energy_scheme_cannot_do():
     with pytest.raises(ValueError, match="in-plane B needs the paper's induction step"):
         alfven_wave(forces="energy")

@@ -98,5 +98,6 @@ def make_state(config, x, v, b, dtype, flux=None, species=None) -> PICState:
         x, flux = a(x), a(flux) if config.field else None
         b = magnetic_field(config, x, flux) if config.field else None
         return PICState(x=x, v=a(v), b=b, t=zero, step=jnp.zeros((), jnp.int32), flux=flux,
-                        dissipated=zero if config.relax else None, grid_shift=zero)
+                        dissipated=zero if config.relax else None, grid_shift=zero,
+                        species=a(species))
     return PICState(x=a(x), v=a(v), b=a(b), t=zero, step=jnp.zeros((), jnp.int32), species=a(species))

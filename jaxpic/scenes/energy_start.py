@@ -26,42 +26,57 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .. import neighbors
 from ..schemes.adiabatic import reflect_and_wrap
-from ..schemes.energy import acceleration
+from ..schemes.energy import total_acceleration
 
 STEPS = 600
 DAMPING = 0.9
 COURANT = 0.5
 
 
-def relax(config, params, x, flux, c_max: float, steps: int = STEPS):
+def relax(config, params, x, flux, c_max: float, steps: int = STEPS, species=None):
     """Positions ``[n, 2]`` relaxed towards the discrete equilibrium −∂E/∂x_p = 0.
 
     Args:
         config, params: the scene's ``AdiabaticConfig`` (``forces="energy"``) and parameters.
         x: loaded positions ``[n, 2]``; flux: φ_p ``[n]`` or ``None``.
         c_max: the fastest wave speed (c_s), which sets the relaxation step Δt = COURANT / c_max.
+        species: the two-fluid labels of a short-range law, or ``None``. With a short-range force
+            its pair energy is part of E, on a neighbour list kept up to date as the particles
+            move (an overflow is refused: pairs would be missed).
     """
     dt = jnp.asarray(COURANT / c_max, x.dtype)
+    spec = config.sr_neighbors
+    nbrs0 = neighbors.allocate(spec, x) if config.has_short_range else None
 
     @jax.jit
-    def run(x):
+    def run(x, nbrs):
         def body(_, c):
-            x, v = c
-            a, _ = acceleration(config, params, x, flux)
+            x, v, nbrs = c
+            if config.has_short_range:
+                nbrs = neighbors.update(spec, nbrs, x)
+            a = total_acceleration(config, params, x, flux, None, nbrs, species)
             v = DAMPING * (v + dt * a)
-            return reflect_and_wrap(config.grid, x + dt * v, v)
+            x, v = reflect_and_wrap(config.grid, x + dt * v, v)
+            return x, v, nbrs
 
-        return jax.lax.fori_loop(0, steps, body, (x, jnp.zeros_like(x)))[0]
+        x, _, nbrs = jax.lax.fori_loop(0, steps, body, (x, jnp.zeros_like(x), nbrs))
+        return x, nbrs
 
-    return run(x)
+    x, nbrs = run(x, nbrs0)
+    if nbrs is not None and bool(neighbors.overflowed(nbrs)):
+        raise RuntimeError("the energy start's relaxation overflowed its neighbour list "
+                           f"(capacity {nbrs.idx.shape}); raise sr_skin or lower the density.")
+    return x
 
 
-def residual(config, params, x, flux) -> dict:
+def residual(config, params, x, flux, species=None) -> dict:
     """The acceleration left at rest, in units of g: ``max`` and ``rms`` of |a_p| over all
     particles, ``max_x`` of |a_x|, and ``row_rms`` ``[ny + 1]``: rms |a_p| of the particles whose
     nearest node row is j (NaN where none is)."""
-    a, _ = acceleration(config, params, x, flux)
+    nbrs = neighbors.allocate(config.sr_neighbors, x) if config.has_short_range else None
+    a = total_acceleration(config, params, x, flux, None, nbrs, species)
     a = np.asarray(a, np.float64) / float(params.g)
     mag = np.hypot(a[:, 0], a[:, 1])
     row = np.rint(np.asarray(x[:, 1])).astype(int)

@@ -212,8 +212,9 @@ def rayleigh_taylor(
             process).
         n_row: particles per row (even); default from the dense square packing.
         forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (every force −∂E/∂x_p,
-            ``jaxpic.schemes.energy``); the energy scheme's quiet start relaxes the loaded
-            positions to its own discrete balance (``jaxpic.scenes.energy_start``).
+            ``jaxpic.schemes.energy``; a short-range force joins E with ``sr_coupling="direct"``);
+            the energy scheme's quiet start relaxes the loaded positions to its own discrete
+            balance (``jaxpic.scenes.energy_start``).
         scheme: ``"adiabatic"`` (paper steps 1–12) or ``"incompressible"`` (the θ-scheme of
             eqs. 11–20; see ``jaxpic.scenes._incompressible`` for what changes).
         theta, solver, tol, max_iter, omega, grid_velocity: the incompressible scheme's knobs
@@ -264,10 +265,14 @@ def rayleigh_taylor(
     if nu_order != 1 and scheme != "adiabatic":
         raise ValueError(f"nu_order={nu_order!r} is a knob of the adiabatic scheme's ν-relaxation; "
                          "the incompressible scheme relaxes as eq. 6 prints (nu_order=1).")
-    if short_range != "none" and (scheme != "adiabatic" or forces != "brunel"):
-        raise ValueError(f"short_range={short_range!r} runs in the paper's adiabatic scheme "
-                         "(scheme='adiabatic', forces='brunel'); the incompressible and energy "
-                         "schemes have its slot but not the force yet.")
+    if forces == "energy" and short_range != "none" and sr_start == "relaxed":
+        raise ValueError("sr_start='relaxed' settles the particles under the paper's forces; "
+                         "forces='energy' relaxes its start under its own E already: use "
+                         "sr_start='paper' or 'balanced'.")
+    if short_range != "none" and scheme != "adiabatic":
+        raise ValueError(f"short_range={short_range!r} runs in the adiabatic scheme "
+                         "(scheme='adiabatic'); the incompressible scheme has its slot but not "
+                         "the force yet.")
     grid = Grid(nx, ny)
     force = short_range_setup(grid, dt_, short_range=short_range, sr_coupling=sr_coupling,
                               sr_amplitude=sr_amplitude, r_eq=r_eq, sr_cut=sr_cut, sr_skin=sr_skin,
@@ -317,8 +322,8 @@ def rayleigh_taylor(
     if config.forces == "energy":  # the particles carry φ = B_z/ρ; relax to −∂E/∂x = 0
         phi_rows = bz.mean(axis=0) / rho.mean(axis=0)
         flux = jnp.asarray(np.interp(x0[:, 1], np.arange(ny + 1.0), phi_rows), dt_)
-        x = energy_start.relax(config, params, x, flux, float(fast.max()))
-        residual = energy_start.residual(config, params, x, flux)
+        x = energy_start.relax(config, params, x, flux, float(fast.max()), species=species)
+        residual = energy_start.residual(config, params, x, flux, species)
         st = stencil(grid, x, config.shape)
         rho = np.asarray(deposit(grid, st), np.float64)
         p = (rho_mean / gamma) * (rho / rho_mean) ** gamma

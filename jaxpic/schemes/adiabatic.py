@@ -102,9 +102,13 @@ class AdiabaticConfig(eqx.Module):
         if self.forces == "energy" and self.shape is Shape.NGP:
             raise ValueError("forces='energy' needs shape 'cic' or 'tsc': NGP weights are piecewise "
                              "constant, so the gradient of the energy (the force) vanishes.")
-        if self.forces == "energy" and (self.csf is not None or self.short_range != "none"):
-            raise ValueError("forces='energy' takes neither CSF (sigma > 0) nor a short-range force "
-                             "yet: use forces='brunel' (their slot in E is marked in schemes/energy.py).")
+        if self.forces == "energy" and self.csf is not None:
+            raise ValueError("forces='energy' does not take CSF (sigma > 0): BKZ's force is not the "
+                             "gradient of an energy of the particles; use forces='brunel'.")
+        if self.forces == "energy" and self.short_range != "none" and self.sr_coupling != "direct":
+            raise ValueError("forces='energy' takes the short-range force with sr_coupling='direct' "
+                             "only: the paper's smoothing through the grid (step 4) is not the "
+                             "gradient of the pair energy; use forces='brunel' for it.")
         if self.csf is not None and self.csf.iteration != "explicit":
             raise ValueError("csf_iteration='implicit' (the inner iteration of eq. 23) belongs to "
                              "the incompressible scheme; the adiabatic scheme takes 'explicit'.")

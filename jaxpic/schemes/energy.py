@@ -7,9 +7,13 @@ one discrete energy of the positions is written down,
 
     E(x) = Σ_v w_v e(ρ_v) + Σ_v w_v B_v²/8π + g Σ_p y_p + E_sr(x),
     ρ_v = Σ_p S(x_v − x_p),   B_v = Σ_p φ_p S(x_v − x_p),   e(ρ) = p(ρ)/(γ − 1),
+    E_sr(x) = Σ_pairs U_pq(|x_p − x_q|)   (the short-range pair energy, when the scene has one),
 
 (w_v the trapezoid cell areas, S the particle shape, the deposits folded at the walls exactly as
-the paper's scheme does) and every acceleration is a_p = −∂E/∂x_p, taken by ``jax.grad``. In the
+the paper's scheme does) and every acceleration is a_p = −∂E/∂x_p, taken by ``jax.grad`` for
+the grid terms; the pair forces are −∂E_sr/∂x_p already (``forces.short_range``, on the
+neighbour list), so they join unsmoothed (``sr_coupling="direct"``): the paper's smoothing of
+step 4 through the grid is not the gradient of any energy. In the
 continuum this is −∇h − (φ_p/4π)∇B with h = e'(ρ) the enthalpy per particle, i.e.
 −∇(p + B²/8π)/ρ for φ = B/ρ: the same physics. With in-plane flow and B = B_z ẑ the field is
 frozen in, B_z/ρ is constant along each fluid element, so each particle carries its flux
@@ -56,8 +60,10 @@ import math
 import jax
 import jax.numpy as jnp
 
+from .. import neighbors
 from ..interp import deposit, stencil
-from .adiabatic import AdiabaticConfig, AdiabaticParams, PICState, reflect_and_wrap, relaxation
+from .adiabatic import (AdiabaticConfig, AdiabaticParams, PICState, pair_accelerations,
+                        reflect_and_wrap, relaxation)
 
 
 def internal_energy(rho, params: AdiabaticParams):
@@ -92,7 +98,6 @@ def energy_terms(config: AdiabaticConfig, params: AdiabaticParams, x, flux=None,
     }
     if config.field:
         terms["magnetic_energy"] = jnp.sum(w * deposit(grid, st, flux) ** 2) / (8.0 * math.pi)
-    # E_sr(x): the short-range pair energy joins E here, as terms["short_range_energy"].
     return terms
 
 
@@ -115,6 +120,18 @@ def acceleration(config: AdiabaticConfig, params: AdiabaticParams, x, flux=None,
     return -grad, terms
 
 
+def total_acceleration(config: AdiabaticConfig, params: AdiabaticParams, x, flux=None, shift=None,
+                       nbrs=None, species=None):
+    """−dE/dx_p ``[n, 2]`` of the whole E: the grid terms (``acceleration``) and, with a
+    short-range force, the pair forces −∂E_sr/∂x_p on the list ``nbrs`` (valid at ``x``;
+    ``species`` the two-fluid labels or ``None``). The pair forces sum to zero (Newton's third
+    law), so Σ_p a_x = 0 still holds."""
+    a, _ = acceleration(config, params, x, flux, shift)
+    if config.has_short_range:
+        a = a + pair_accelerations(config, params, x, nbrs, species)
+    return a
+
+
 def magnetic_field(config: AdiabaticConfig, x, flux, shift=None):
     """B_z on the nodes deposited from the particle fluxes: ``[1, nx, ny + 1]``."""
     return deposit(config.grid, stencil(config.grid, grid_positions(x, shift), config.shape), flux)[None]
@@ -132,7 +149,11 @@ def energy_conserving(config: AdiabaticConfig):
 
     def step_fn(state: PICState, params: AdiabaticParams) -> PICState:
         dt = params.dt
-        a, _ = acceleration(config, params, state.x, state.flux, state.grid_shift)
+        nbrs = state.neighbors
+        if config.has_short_range:
+            nbrs = neighbors.update(config.sr_neighbors, nbrs, state.x)
+        a = total_acceleration(config, params, state.x, state.flux, state.grid_shift, nbrs,
+                               state.species)
         v_n = state.v + 0.5 * dt * a  # synchronous v^n
         dissipated = state.dissipated
         if config.relax:  # eq. 6 (of order config.nu_order), at t^n, on the synchronous velocity
@@ -145,7 +166,8 @@ def energy_conserving(config: AdiabaticConfig):
         shift = state.grid_shift + dt * jnp.mean(v_new[:, 0])  # X follows the centre of mass
         b = magnetic_field(config, x_new, state.flux, shift) if config.field else None
         return PICState(x=x_new, v=v_new, b=b, t=state.t + dt, step=state.step + 1,
-                        flux=state.flux, dissipated=dissipated, grid_shift=shift)
+                        flux=state.flux, dissipated=dissipated, grid_shift=shift, neighbors=nbrs,
+                        species=state.species)
 
     return step_fn
 
@@ -155,10 +177,14 @@ def books(config: AdiabaticConfig, params: AdiabaticParams, state: PICState) -> 
 
     ``kinetic_energy`` is ½ Σ |v^n|² with the synchronous v^n = v^{n−1/2} + (Δt/2) a(x^n) (the
     leapfrog invariant; the half-step ½ Σ |v^{n−1/2}|² differs from it by O(Δt)); the other
-    ``*_energy`` terms are those of ``energy_terms``; with ν-relaxation compiled,
+    ``*_energy`` terms are those of ``energy_terms`` (``diagnose`` adds E_sr as
+    ``short_range_energy``, the same for both schemes); with ν-relaxation compiled,
     ``relaxation_dissipation`` is the kinetic energy it has removed since t = 0.
     """
-    a, terms = acceleration(config, params, state.x, state.flux, state.grid_shift)
+    _, terms = acceleration(config, params, state.x, state.flux, state.grid_shift)
+    nbrs = (neighbors.update(config.sr_neighbors, state.neighbors, state.x)
+            if config.has_short_range else None)
+    a = total_acceleration(config, params, state.x, state.flux, state.grid_shift, nbrs, state.species)
     out = {"kinetic_energy": 0.5 * jnp.sum((state.v + 0.5 * params.dt * a) ** 2), **terms}
     if not config.field:
         out["magnetic_energy"] = jnp.zeros((), state.x.dtype)
