@@ -7,8 +7,7 @@ Tolerances, and why:
 * energy: leapfrog on a C¹ energy keeps |ΔE| bounded and O(Δt²): halving Δt must divide the
   largest |ΔE| by 4 (accepted 3–5.5); the bounds on |ΔE|/ΔKE are about twice the measured values.
 * waves: 2 %, as for the paper's scheme (the measured errors are −0.1 % CIC, −0.5 % TSC).
-* Rayleigh–Taylor: 5 % of the compressible theory, the issue's bound (measured −0.4 % for m = 1
-  over t = 0–60 and −1.6 % for m = 2 over 0–54, with ν = 0.5 of order 3, TSC, dt = 0.1, float32).
+* Rayleigh–Taylor growth: ``test_energy_rayleigh_taylor.py``.
 """
 
 import dataclasses
@@ -19,7 +18,7 @@ import numpy as np
 import pytest
 
 import jaxpic
-from jaxpic.diagnostics import diagnose, fit_frequency, measure_growth, mode_amplitude, velocity_projection
+from jaxpic.diagnostics import diagnose, fit_frequency, velocity_projection
 from jaxpic.interp import deposit, stencil
 from jaxpic.schemes import energy
 from jaxpic.schemes.adiabatic import relaxation
@@ -145,44 +144,6 @@ def test_relaxation_of_every_order_keeps_momentum_never_adds_energy_and_spares_s
     assert kept[1] < 1.25 * (k**2 / 4) ** 2 and kept[2] < kept[1]
 
 
-@pytest.fixture(scope="module")
-def relaxed_rt():
-    """The paper's RT scene under forces=energy with ν = 0.5 of order 3 (TSC, dt = 0.1,
-    float32), seeded in m = 1 and in m = 2, to t = 60: one compiled rollout for both."""
-    out = {}
-    run = None
-    for m in (1, 2):
-        scene = rayleigh_taylor(forces="energy", shape="tsc", dt=0.1, nu=0.5, nu_order=3, mode=m)
-        lx = scene.config.grid.lx
-        if run is None:
-            probe = lambda s, p: (mode_amplitude(s, 1, lx), mode_amplitude(s, 2, lx),  # noqa: E731
-                                  0.5 * jnp.sum(s.v**2), jnp.sum(s.v[:, 0]), jnp.sum(jnp.abs(s.v)))
-            run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), 600, save_every=10,
-                                            post_process=probe))
-        _, series = run(scene.state, scene.params)
-        amp, ke, px, scale = (np.asarray(series[m - 1], float), np.asarray(series[2], float),
-                              np.asarray(series[3], float), np.asarray(series[4], float))
-        a0 = float(mode_amplitude(scene.state, m, lx))
-        out[m] = dict(scene=scene, t=np.arange(61.0), amp=np.concatenate([[a0], amp]),
-                      ke=np.concatenate([[float(0.5 * jnp.sum(scene.state.v**2))], ke]),
-                      px=px, scale=scale, px0=float(jnp.sum(scene.state.v[:, 0])))
-    return out
-
-
-@pytest.mark.parametrize("m", [1, 2])
-def test_rayleigh_taylor_growth_within_five_percent_with_order_three_relaxation(relaxed_rt, m):
-    r = relaxed_rt[m]
-    fit = measure_growth(r["t"], r["amp"], r["ke"])
-    assert fit["t_window"][1] >= 40  # a clean linear phase, not a short fit
-    assert fit["growth_rate"] == pytest.approx(r["scene"].theory["growth_rate"], rel=0.05)
-
-
-def test_rayleigh_taylor_x_momentum_stays_at_round_off(relaxed_rt):
-    # Walls, gravity and relaxation, and still Σ v_x = 0: float32 sums of 3e4 velocities.
-    for r in relaxed_rt.values():
-        assert np.max(np.abs(r["px"] - r["px0"])) < 1e-5 * np.max(r["scale"])
-
-
 @pytest.mark.parametrize("make", [sound_wave, magnetosonic_wave])
 @pytest.mark.parametrize("shape", ["cic", "tsc"])
 def test_wave_frequency_within_two_percent(make, shape):
@@ -212,7 +173,7 @@ def test_rayleigh_taylor_books_balance_and_error_falls_as_dt_squared():
 
 
 def test_short_range_energy_joins_e_as_the_exact_gradient_and_keeps_momentum():
-    # A two-fluid soft law (χ = 0.5) on the small RT scene, coupled directly: the pair forces are
+    # A two-fluid soft law (χ = 0.5) on a small RT scene (8 × 16), coupled directly: the pair forces are
     # −∂E_sr/∂x_p, so the whole force must equal a central difference of E + E_sr (the same
     # tolerance as above; E_sr by all pairs), Σ a_x = 0 must still hold, and the books, E_sr
     # included, must balance: measured |ΔE|/ΔKE = 1.5e-4 to t = 10 (bound 1e-3; the paper's
@@ -222,7 +183,7 @@ def test_short_range_energy_joins_e_as_the_exact_gradient_and_keeps_momentum():
     from jaxpic import neighbors
     from jaxpic.forces import short_range as sr
 
-    kw = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, dtype="float64",
+    kw = dict(nx=8, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, dtype="float64",
               shape="tsc", amplitude=0.02, short_range="soft", sr_coupling="direct", r_eq=1.0,
               sr_amplitude=0.05, sr_cross=0.5, sr_start="balanced", dt=0.1)
     scene = rayleigh_taylor(forces="energy", **kw)
@@ -230,15 +191,15 @@ def test_short_range_energy_joins_e_as_the_exact_gradient_and_keeps_momentum():
     x = state.x + 0.05 * jax.random.uniform(jax.random.PRNGKey(0), state.x.shape, jnp.float64)
     x = x.at[:, 1].set(jnp.clip(x[:, 1], 0.0, 16.0))
     x0 = jnp.asarray(0.2, jnp.float64)
-    a = energy.total_acceleration(config, params, x, state.flux, x0,
-                                  neighbors.allocate(config.sr_neighbors, x), state.species)
+    a, _ = energy.total_acceleration(config, params, x, state.flux, x0,
+                                     neighbors.allocate(config.sr_neighbors, x), state.species)
     assert abs(float(jnp.sum(a[:, 0]))) < 1e-12 * float(jnp.sum(jnp.abs(a[:, 0])))
 
     def e(xx):
         shift = x0 + jnp.mean(xx[:, 0] - x[:, 0])
         grid_terms = sum(energy.energy_terms(config, params, xx, state.flux, shift).values())
         return grid_terms + sr.brute_force_energy(config.short_range, params.sr, xx,
-                                                  neighbors.periodic_x(16.0), state.species)
+                                                  neighbors.periodic_x(8.0), state.species)
 
     e = jax.jit(e)
     h = 1e-6

@@ -56,7 +56,7 @@ def relax(config, params, x, flux, c_max: float, steps: int = STEPS, species=Non
             x, v, nbrs = c
             if config.has_short_range:
                 nbrs = neighbors.update(spec, nbrs, x)
-            a = total_acceleration(config, params, x, flux, None, nbrs, species)
+            a, _ = total_acceleration(config, params, x, flux, None, nbrs, species)
             v = DAMPING * (v + dt * a)
             x, v = reflect_and_wrap(config.grid, x + dt * v, v)
             return x, v, nbrs
@@ -76,7 +76,7 @@ def residual(config, params, x, flux, species=None) -> dict:
     particles, ``max_x`` of |a_x|, and ``row_rms`` ``[ny + 1]``: rms |a_p| of the particles whose
     nearest node row is j (NaN where none is)."""
     nbrs = neighbors.allocate(config.sr_neighbors, x) if config.has_short_range else None
-    a = total_acceleration(config, params, x, flux, None, nbrs, species)
+    a, _ = jax.jit(total_acceleration, static_argnums=0)(config, params, x, flux, None, nbrs, species)
     a = np.asarray(a, np.float64) / float(params.g)
     mag = np.hypot(a[:, 0], a[:, 1])
     row = np.rint(np.asarray(x[:, 1])).astype(int)

@@ -225,11 +225,13 @@ def relaxation(config: AdiabaticConfig, st: Stencil, v, rho, vf=None):
     """(1 − P)^n v ``[n, 2]``: the part of the particle velocities that ν-relaxation removes
     (eq. 6: v ← v − ν (1 − P)^n v), n = ``config.nu_order``.
 
-    P v = v_f(x_p) is the fluid velocity (steps 6, 10) gathered back to the particles. P is the
-    mass-weighted projection Gᵀ ρ⁻¹ G: symmetric with eigenvalues in [0, 1] and Σ_p (P v)_p = Σ_p v_p,
-    so every order conserves momentum and never adds kinetic energy. On a smooth flow of wave
-    number k, 1 − P ≈ k²/4 (TSC; deposit and gather each smooth), so eq. 6 damps it at ν k²/4 per
-    step and order n at ν (k²/4)^n, while noise and grid-scale motion (1 − P ≈ 1) go at ν either way.
+    P v = v_f(x_p) is the fluid velocity (steps 6, 10) gathered back to the particles:
+    P = G ρ⁻¹ Gᵀ with G the gather and Gᵀ the deposit, a symmetric mass-weighted smoother whose
+    rows sum to 1, so its eigenvalues lie in [0, 1] and Σ_p (P v)_p = Σ_p v_p along x: every order
+    conserves momentum and never adds kinetic energy. On a smooth flow of wave number k,
+    1 − P ≈ k²/4 (TSC: deposit and gather each smooth by k²/8; CIC k²/6), so eq. 6 damps it at
+    ν k²/4 per step and order n at ν (k²/4)^n, while noise and grid-scale motion (1 − P ≈ 1) go
+    at ν either way.
 
     Args:
         rho: the density deposited on ``st`` (``[nx, ny + 1]``); vf: the fluid velocity of ``v``

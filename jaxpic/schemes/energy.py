@@ -122,14 +122,14 @@ def acceleration(config: AdiabaticConfig, params: AdiabaticParams, x, flux=None,
 
 def total_acceleration(config: AdiabaticConfig, params: AdiabaticParams, x, flux=None, shift=None,
                        nbrs=None, species=None):
-    """−dE/dx_p ``[n, 2]`` of the whole E: the grid terms (``acceleration``) and, with a
-    short-range force, the pair forces −∂E_sr/∂x_p on the list ``nbrs`` (valid at ``x``;
-    ``species`` the two-fluid labels or ``None``). The pair forces sum to zero (Newton's third
-    law), so Σ_p a_x = 0 still holds."""
-    a, _ = acceleration(config, params, x, flux, shift)
+    """−dE/dx_p ``[n, 2]`` of the whole E, and the grid terms of E: the grid part as in
+    ``acceleration`` and, with a short-range force, the pair forces −∂E_sr/∂x_p on the list
+    ``nbrs`` (valid at ``x``; ``species`` the two-fluid labels or ``None``). The pair forces sum
+    to zero (Newton's third law), so Σ_p a_x = 0 still holds."""
+    a, terms = acceleration(config, params, x, flux, shift)
     if config.has_short_range:
         a = a + pair_accelerations(config, params, x, nbrs, species)
-    return a
+    return a, terms
 
 
 def magnetic_field(config: AdiabaticConfig, x, flux, shift=None):
@@ -152,8 +152,8 @@ def energy_conserving(config: AdiabaticConfig):
         nbrs = state.neighbors
         if config.has_short_range:
             nbrs = neighbors.update(config.sr_neighbors, nbrs, state.x)
-        a = total_acceleration(config, params, state.x, state.flux, state.grid_shift, nbrs,
-                               state.species)
+        a, _ = total_acceleration(config, params, state.x, state.flux, state.grid_shift, nbrs,
+                                  state.species)
         v_n = state.v + 0.5 * dt * a  # synchronous v^n
         dissipated = state.dissipated
         if config.relax:  # eq. 6 (of order config.nu_order), at t^n, on the synchronous velocity
@@ -181,10 +181,10 @@ def books(config: AdiabaticConfig, params: AdiabaticParams, state: PICState) -> 
     ``short_range_energy``, the same for both schemes); with ν-relaxation compiled,
     ``relaxation_dissipation`` is the kinetic energy it has removed since t = 0.
     """
-    _, terms = acceleration(config, params, state.x, state.flux, state.grid_shift)
     nbrs = (neighbors.update(config.sr_neighbors, state.neighbors, state.x)
             if config.has_short_range else None)
-    a = total_acceleration(config, params, state.x, state.flux, state.grid_shift, nbrs, state.species)
+    a, terms = total_acceleration(config, params, state.x, state.flux, state.grid_shift, nbrs,
+                                  state.species)
     out = {"kinetic_energy": 0.5 * jnp.sum((state.v + 0.5 * params.dt * a) ** 2), **terms}
     if not config.field:
         out["magnetic_energy"] = jnp.zeros((), state.x.dtype)
