@@ -1,5 +1,5 @@
-"""forces="energy" on the paper's Rayleigh–Taylor scene: growth and momentum (its own file, so
-that the suite's two workers, which take whole files, share the load).
+"""forces="energy" on the paper's Rayleigh–Taylor scene (64², the issue's case): growth and
+momentum with the order-3 ν-relaxation.
 
 Tolerances, and why:
 * growth: 5 % of the compressible theory, the issue's bound (measured −0.4 % for m = 1 over
