@@ -96,7 +96,7 @@ def test_noisy_gas_energy_error_is_small_and_falls_as_dt_squared(noisy_gas):
 def test_x_momentum_is_conserved_to_round_off_by_both_schemes(noisy_gas):
     # The energy scheme's grid follows the centre of mass, so E is invariant under every x shift
     # and Σ a_x = 0 (module docstring). Round-off: each of ~10⁴ particle kicks per step adds
-    # ~1e-16 relative; bounded at 1e-10 of the momentum scale N v_rms over 200 steps.
+    # ~1e-16 relative; bounded at 1e-10 of the momentum scale N v_rms over 100 steps.
     for run in (noisy_gas["energy", 0.1], noisy_gas["brunel", 0.1]):
         px = run["momentum_x"]
         scale = np.sqrt(2 * run["kinetic_energy"].max() * 16 * 16 * 9)  # N v_rms of the noise

@@ -44,7 +44,7 @@ def relax(config, params, x, flux, c_max: float, steps: int = STEPS, species=Non
         c_max: the fastest wave speed (c_s), which sets the relaxation step Δt = COURANT / c_max.
         species: the two-fluid labels of a short-range law, or ``None``. With a short-range force
             its pair energy is part of E, on a neighbour list kept up to date as the particles
-            move (an overflow is refused: pairs would be missed).
+            move (after an overflow the relaxation is redone on a larger list: no pair is missed).
     """
     dt = jnp.asarray(COURANT / c_max, x.dtype)
     spec = config.sr_neighbors
@@ -64,11 +64,11 @@ def relax(config, params, x, flux, c_max: float, steps: int = STEPS, species=Non
         x, _, nbrs = jax.lax.fori_loop(0, steps, body, (x, jnp.zeros_like(x), nbrs))
         return x, nbrs
 
-    x, nbrs = run(x, nbrs0)
-    if nbrs is not None and bool(neighbors.overflowed(nbrs)):
-        raise RuntimeError("the energy start's relaxation overflowed its neighbour list "
-                           f"(capacity {nbrs.idx.shape}); raise sr_skin or lower the density.")
-    return x
+    while True:
+        out, nbrs = run(x, nbrs0)
+        if nbrs is None or not bool(neighbors.overflowed(nbrs)):
+            return out
+        nbrs0 = neighbors.reallocate(spec, nbrs0, x)
 
 
 def residual(config, params, x, flux, species=None) -> dict:
