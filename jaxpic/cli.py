@@ -195,11 +195,13 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
         try:
             fit = measure_growth(d["t"], d["mode_amplitude"], d["kinetic_energy"])
         except ValueError as err:
-            print(f"warning: no growth rate measured: {err}", file=sys.stderr)
+            attrs["growth_status"] = str(err)
         else:
             attrs.update(growth_rate=fit["growth_rate"], growth_rate_kinetic=fit["growth_rate_kinetic"],
+                         growth_rate_local=fit["growth_rate_local"], growth_efolds=fit["efolds"],
                          growth_rate_spread=fit["growth_rate_spread"], t_window=fit["t_window"],
-                         growth_fit_residual=fit["residual"])
+                         growth_fit_residual=fit["residual"],
+                         growth_status="; ".join(fit["warnings"]) or "clean")
     path = io.write_run(out, scene, result, attrs)
     plot_run(io.read_run(path), figure)
     print(f"  wall time {wall:.1f} s ({wall / max(1, n_steps - step0) * 1e3:.2f} ms/step); "
@@ -207,13 +209,20 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
     if "growth_rate" in attrs:
         th = attrs["growth_rate_theory"]
         print(f"  growth rate, mode amplitude : {attrs['growth_rate']:.4f} ± "
-              f"{attrs['growth_rate_spread']:.4f}  (window t = {attrs['t_window'][0]:.0f}–"
-              f"{attrs['t_window'][1]:.0f}; ± = change when the window ends 10–40 % earlier)")
+              f"{attrs['growth_rate_spread']:.4f}  (exponential phase t = {attrs['t_window'][0]:.0f}–"
+              f"{attrs['t_window'][1]:.0f}, {attrs['growth_efolds']:.1f} e-folds; ± = change as it "
+              "ends earlier or starts later)")
+        print(f"  local rate at its end       : {attrs['growth_rate_local']:.4f}")
         print(f"  growth rate, sqrt(KE)       : {attrs['growth_rate_kinetic']:.4f}")
         print(f"  linear theory of this scene : {th:.4f}  (measured/theory - 1 = "
               f"{attrs['growth_rate'] / th - 1:+.1%})")
         print(f"  classical sqrt(A g k)       : {attrs['growth_rate_classical']:.4f}; "
               f"the paper measured 0.033")
+        if attrs["growth_status"] != "clean":
+            print(f"  caution: {attrs['growth_status']}")
+    elif "growth_status" in attrs:
+        print(f"  growth rate: not measured, {attrs['growth_status']}")
+        print(f"  linear theory of this scene : {attrs['growth_rate_theory']:.4f}")
     return 0
 
 
@@ -300,6 +309,8 @@ def _sweep(args) -> int:
         line = "  " + ", ".join(f"{k} = {v}" for k, v in m.items())
         if not result.finite[i]:
             line += ": went non-finite"
+        elif rates is not None and not math.isfinite(rates["growth_rate"][i]):
+            line += f": no exponential phase (theory {rates['growth_rate_theory'][i]:.4f})"
         elif rates is not None:
             line += (f": growth rate {rates['growth_rate'][i]:.4f} ± {rates['growth_rate_spread'][i]:.4f}"
                      f", theory {rates['growth_rate_theory'][i]:.4f}")
@@ -344,14 +355,16 @@ def _fit(args) -> int:
             start[name.strip()] = _parse_list(text, float, "--start")[0]
         if args.seeds < 1:
             raise ValueError(f"--seeds must be >= 1; got {args.seeds}.")
-        if args.steps <= 0 or args.steps % args.save_every:
+        if args.steps is not None and (args.steps <= 0 or args.steps % args.save_every):
             raise ValueError(f"--steps must be a positive multiple of --save-every ({args.save_every}).")
         seeds = [i / args.seeds for i in range(args.seeds)]  # sub-cell offsets of the loaded lattice
         out = args.out or os.path.join("runs", f"{args.scene}-fit.h5")
         figure = args.figure or os.path.splitext(out)[0] + ".png"
         print(f"{args.scene}: fitting {', '.join(names)} to the growth rates of modes "
               f"{', '.join(map(str, modes))} with sigma = {args.sigma_target:g} "
-              f"({len(modes) * len(seeds)} runs of {args.steps} steps per iteration)")
+              f"({len(modes) * len(seeds)} runs of "
+              + (f"{args.steps} steps" if args.steps else "5 e-folds of the slowest mode without tension")
+              + " per iteration)")
         t0 = time.perf_counter()
         result = fit.fit(fn, names, sigma_target=args.sigma_target, modes=modes, base=base, start=start,
                          n_steps=args.steps, save_every=args.save_every, seeds=seeds,
@@ -428,7 +441,9 @@ def main(argv=None) -> int:
                     "--set sr_cross=X > 0; else the law's amplitude and r_eq; g without a law)")
     ft.add_argument("--start", action="append", metavar="NAME=VALUE", help="starting value of a fitted param")
     ft.add_argument("--set", action="append", metavar="NAME=VALUE", help="scene parameter")
-    ft.add_argument("--steps", type=int, default=400, help="steps per run (default 400)")
+    ft.add_argument("--steps", type=int, help="steps per run (default: 5 e-folds of the slowest mode "
+                    "without tension, so that each run passes its start's transient and reaches the "
+                    "exponential phase)")
     ft.add_argument("--save-every", type=int, default=10, help="steps between samples")
     ft.add_argument("--seeds", type=int, default=2, help="loading seeds averaged per mode (default 2)")
     ft.add_argument("--iterations", type=int, default=20, help="steps (default 20)")

@@ -133,10 +133,17 @@ def fit_exponential(t, y, t_min=None, t_max=None):
         raise ValueError("fit_exponential needs >= 4 finite, positive samples in the window.")
     t0 = t[0]
 
-    def residual(gam):
-        basis = np.stack([np.exp(gam * (t - t0)), np.exp(-gam * (t - t0))], axis=1) / y[:, None]
-        coef, *_ = np.linalg.lstsq(basis, np.ones_like(y), rcond=None)
-        return float(np.sqrt(np.mean((basis @ coef - 1.0) ** 2)))
+    tau = t - t0
+
+    def residual(gam):  # (a, b) by the 2 x 2 normal equations of the relative misfit
+        u, w = np.exp(gam * tau) / y, np.exp(-gam * tau) / y
+        uu, uw, ww, u1, w1 = u @ u, u @ w, w @ w, u.sum(), w.sum()
+        det = uu * ww - uw * uw
+        if not det > 1e-300 * uu * ww:  # γ → 0: the two columns coincide, fit one
+            a, b = u1 / uu, 0.0
+        else:
+            a, b = (ww * u1 - uw * w1) / det, (uu * w1 - uw * u1) / det
+        return float(np.sqrt(np.mean((a * u + b * w - 1.0) ** 2)))
 
     span = max(t[-1] - t0, 1e-12)
     res = minimize_scalar(residual, bounds=(1e-6, 20.0 / span), method="bounded",
@@ -172,41 +179,145 @@ def fit_damped_cosine(t, y, omega):
             "residual": float(np.std(y - f(t, *p)) / abs(p[0]))}
 
 
-def measure_growth(t, mode_amp, kinetic_energy, *, max_residual: float = 0.01, t_min: float = 0.0):
-    """Growth rate of a seeded mode, with the linear window found from the data.
+class NoLinearPhase(ValueError):
+    """A series has no exponential phase to measure: it never grows (a stable or unbalanced
+    start), or it is nonlinear from the start; the message says which."""
 
-    The window is ``[t_min, T]`` with T the latest saved time at which the two-exponential fit
-    (``fit_exponential``) of the mode amplitude still has a relative rms residual ≤
-    ``max_residual``: past it, nonlinear saturation bends the curve away. The rate of √KE over
-    the same window is reported beside it (√KE mixes every mode; the paper used it).
+
+# The starts tried for the exponential phase, as fractions of the series after ``t_min``.
+_START_FRACTIONS = tuple(i / 16 for i in range(11))
+
+
+def _latest_fit(t, a, start, max_residual):
+    """``(end, γ, residual)`` of the latest end sample whose two-exponential fit of ``a`` from
+    sample ``start`` stays within ``max_residual``, or None. Ends are scanned on ~16 coarse
+    points, stopping once saturation has bent the curve far off (residual > 5× the bound after a
+    pass), then sample by sample (at most ~8) up to the next coarse point."""
+    def fit(end):
+        if not np.all(np.isfinite(a[start : end + 1])) or np.any(a[start : end + 1] <= 0):
+            return None
+        return fit_exponential(t[start : end + 1], a[start : end + 1])
+
+    ends = np.arange(start + 8, len(t))
+    if len(ends) == 0:
+        return None
+    stride = max(1, len(ends) // 16)
+    coarse = list(ends[::stride]) + ([ends[-1]] if (len(ends) - 1) % stride else [])
+    best, nxt = None, None
+    for end in coarse:
+        got = fit(end)
+        if got is None:
+            nxt = end
+            break
+        if got[1] <= max_residual:
+            best = (int(end), *got)
+        elif best is not None:
+            nxt = end
+            if got[1] > 5 * max_residual:
+                break
+    if best is None:
+        return None
+    if nxt is not None:
+        fine = np.arange(best[0] + 1, nxt)
+        for end in fine[:: max(1, len(fine) // 8)]:
+            got = fit(end)
+            if got is None:
+                break
+            if got[1] <= max_residual:
+                best = (int(end), *got)
+    return best
+
+
+def _local_rate(t, a, i0, i1):
+    """Least-squares slope of ln a over samples ``[i0, i1]``: the local growth rate there."""
+    return float(np.polyfit(t[i0 : i1 + 1], np.log(a[i0 : i1 + 1]), 1)[0])
+
+
+def measure_growth(t, mode_amp, kinetic_energy, *, max_residual: float = 0.01, t_min: float = 0.0,
+                   min_growth: float = 0.5, settle: float = 0.75):
+    """Growth rate of a seeded mode in its exponential phase, the window found from the data.
+
+    The model over a window is ``a e^{γt} + b e^{−γt}`` (``fit_exponential``): it covers the
+    cosh-like start of a mode seeded by its velocity (the paper's Fig. 1) and the pure
+    exponential after it. Saturation ends a window: from each trial start the window runs to the
+    latest saved time at which the fit still has a relative rms residual ≤ ``max_residual``.
+    A start that is not the eigenmode (a pair law's balanced start, a label step, a seed of
+    other modes) stalls or rings before the mode grows, and no fit from t = 0 reaches far; so
+    starts from ``t_min`` to 5/8 of the series are tried, and the window is the one from the
+    earliest start over which the amplitude grows by at least ``settle`` times the most that any
+    window grows (ln a_end/a_start, in e-folds). An eigenmode-seeded run keeps the window from
+    ``t_min``; a stalled one moves past its stall.
+
+    Besides the fitted rate, the local rate (slope of ln a over the window's last 40 %) is
+    reported as a second reading, and √KE's rate over the same window (√KE mixes every mode;
+    the paper used it).
 
     Returns:
-        dict with ``growth_rate`` (from the mode amplitude), ``growth_rate_kinetic`` (from √KE),
-        ``t_window`` ``(t_min, T)``, ``residual``, and ``growth_rate_spread``: the largest change
-        of the mode rate when the window ends at 60–90 % of T instead, a rough uncertainty.
+        dict with ``growth_rate`` (from the mode amplitude, 1/time), ``growth_rate_kinetic``
+        (from √KE), ``growth_rate_local``, ``t_window`` ``(t_start, t_end)``, ``residual``,
+        ``efolds`` (ln a growth over the window), ``growth_rate_spread`` (the largest change of
+        the rate when the window ends 10–40 % earlier or starts 10–40 % of its length later: a
+        rough uncertainty), and ``warnings``: a list of plain sentences (a short window, a large
+        spread, local and fitted rates apart), empty when the measurement is clean.
+
+    Raises:
+        NoLinearPhase: no window grows by ``min_growth`` e-folds (no growth, or nonlinear from
+            the start); the message says which.
+        ValueError: fewer than 9 samples after ``t_min``.
     """
     t = np.asarray(t, float)
     a = np.asarray(mode_amp, float)
     ke = np.sqrt(np.asarray(kinetic_energy, float))
-    start = np.searchsorted(t, t_min)
-    ends = np.arange(start + 8, len(t))
-    if len(ends) == 0:
+    first = int(np.searchsorted(t, t_min))
+    n = len(t) - first
+    if n < 9:
         raise ValueError("measure_growth needs at least 9 saved samples after t_min; run longer.")
-    best = None
-    for end in ends[:: max(1, len(ends) // 60)]:
-        if not np.all(np.isfinite(a[start : end + 1])) or np.any(a[start : end + 1] <= 0):
-            break
-        gam, res = fit_exponential(t[start : end + 1], a[start : end + 1])
-        if res <= max_residual:
-            best = (end, gam, res)
-    if best is None:
-        raise ValueError(f"no window from t = {t_min} fits an exponential within {max_residual:.0%}.")
-    end, gam, res = best
+    found = []  # (start, end, γ, residual, growth in e-folds)
+    for start in sorted({first + round(f * n) for f in _START_FRACTIONS if round(f * n) <= n - 9}):
+        fit = _latest_fit(t, a, start, max_residual)
+        if fit is None:
+            continue
+        end, gam, _ = fit
+        growth = float(np.log(a[end] / a[start]))
+        # the growth must be the e^{γt} term's: a cosh-like window grows at most at γ on average
+        if gam >= 0.9 * growth / (t[end] - t[start]):
+            found.append((start, *fit, growth))
+    best_growth = max((f[4] for f in found), default=-np.inf)
+    if best_growth < min_growth:
+        finite = a[np.isfinite(a) & (a > 0)]
+        grew = np.log(finite.max() / finite[0]) if finite.size else 0.0
+        # when the amplitude first comes within 10 % of its largest value
+        near = np.flatnonzero(np.isfinite(a[first:]) & (a[first:] >= 0.9 * np.nanmax(a[first:])))
+        peak = t[first + int(near[0])] if near.size else t[-1]
+        if grew < min_growth:
+            why = (f"the mode never grows by e^{min_growth:g} (largest growth {grew:.2f} e-folds): "
+                   "no growth in this run: a stable mode, a seed already past the linear range (nonlinear "
+                   "from the start), a start that does not settle, or too short a run")
+        elif peak - t[first] < 0.25 * (t[-1] - t[first]):
+            why = (f"the mode is within 10 % of its peak by t = {peak:.3g}, early in the run, and no "
+                   "window grows exponentially: nonlinear from the start (seed amplitude too large?)")
+        else:
+            why = ("the mode grows, but no window of it is exponential within "
+                   f"{max_residual:.0%} rms for {min_growth:g} e-folds (noise or a mixture of modes)")
+        raise NoLinearPhase(f"no exponential phase: {why}.")
+    start, end, gam, res, growth = next(f for f in found if f[4] >= settle * best_growth)
     gam_ke, _ = fit_exponential(t[start : end + 1], ke[start : end + 1])
-    shorter = {max(start + 4, start + round(f * (end - start))) for f in (0.6, 0.7, 0.8, 0.9)}
-    spread = max(abs(fit_exponential(t[start : e + 1], a[start : e + 1])[0] - gam) for e in shorter)
-    return {"growth_rate": gam, "growth_rate_kinetic": gam_ke, "growth_rate_spread": spread,
-            "t_window": (float(t[start]), float(t[end])), "residual": res}
+    span = end - start
+    variants = {(start, max(start + 4, start + round(f * span))) for f in (0.6, 0.7, 0.8, 0.9)}
+    variants |= {(min(end - 4, start + round(f * span)), end) for f in (0.1, 0.2, 0.3, 0.4)}
+    spread = max(abs(fit_exponential(t[i : j + 1], a[i : j + 1])[0] - gam) for i, j in variants)
+    local = _local_rate(t, a, end - max(3, round(0.4 * span)), end)
+    warnings = []
+    if growth < 1.5:
+        warnings.append(f"short linear phase: the mode grows by only {growth:.2f} e-folds in the window")
+    if spread > 0.05 * gam:
+        warnings.append(f"the rate moves by {spread / gam:.0%} with the window")
+    if abs(local / gam - 1.0) > 0.05:
+        warnings.append(f"the local rate at the window's end ({local:.4g}) is {local / gam - 1:+.0%} "
+                        "off the fitted one: the phase has not settled")
+    return {"growth_rate": gam, "growth_rate_kinetic": gam_ke, "growth_rate_local": local,
+            "growth_rate_spread": spread, "t_window": (float(t[start]), float(t[end])),
+            "residual": res, "efolds": growth, "warnings": warnings}
 
 
 def velocity_projection(state, mode: int, lx: float, component: int = 0):

@@ -20,9 +20,11 @@ force in the balance, and so does every derivative run (``growth.balanced_setup`
 
 What keeps the gradient usable through particle dynamics:
 
-- a fixed window inside the linear phase, found once from a forward run of the scene at its own
-  params (``growth.linear_window`` for every mode; the shortest is kept), so the fit never sees
-  saturation, where the dynamics are chaotic and gradients explode;
+- a fixed window inside the exponential phase, found once from a forward run of the scene at
+  its own params (``growth.linear_window`` for every mode; their overlap is kept): it starts past
+  the stall of a start that is not the eigenmode (a pair law's balanced start does stall), so the
+  fit matches the growth rate and not how the start settles, and it ends before saturation,
+  where the dynamics are chaotic and gradients explode; runs must be long enough to reach it;
 - loading seeds: the whole loaded lattice shifted by a sub-cell offset in x (B_z rebuilt for
   it), which changes the grid aliasing and the noise seeded into other modes but not the
   physics; averaging γ over seeds averages that noise out of the loss;
@@ -46,6 +48,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import growth, sweep, theory
+from .diagnostics import NoLinearPhase
 
 
 def target_growth_rates(scene, modes: Sequence[int], sigma: float) -> np.ndarray:
@@ -61,6 +64,17 @@ def target_growth_rates(scene, modes: Sequence[int], sigma: float) -> np.ndarray
                                              rho0=float(p.rho0), p0=float(p.p0), sigma=sigma)
         out.append(modes_.interface_gamma)
     return np.asarray(out)
+
+
+def default_n_steps(scene, modes: Sequence[int], save_every: int = 10, efolds: float = 5.0) -> int:
+    """Steps for ``efolds`` e-folds of the slowest of ``modes`` in the scene's theory without
+    tension (a multiple of ``save_every``): time for a stalled start to settle and for the
+    exponential phase to run into saturation."""
+    slowest = float(np.min(target_growth_rates(scene, modes, 0.0)))
+    if not slowest > 0:
+        raise ValueError(f"modes {list(modes)} do not grow in this scene's theory; nothing to fit.")
+    blocks = math.ceil(efolds / slowest / float(scene.params.dt) / save_every)
+    return save_every * blocks
 
 
 def _where(params, name: str):
@@ -175,7 +189,7 @@ def _derivative(config, pm_top: float, sr_start: str, n_steps: int, save_every: 
 
 
 def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes: Sequence[int] = (1, 2, 3),
-        base: dict | None = None, start: dict | None = None, n_steps: int = 400, save_every: int = 10,
+        base: dict | None = None, start: dict | None = None, n_steps: int | None = None, save_every: int = 10,
         seeds: Sequence[float] = (0.0,), n_iter: int = 20, method: str = "gauss-newton",
         learning_rate: float = 1.5, clip: float = 1.0, window: tuple | None = None,
         tol: float = 1e-8, progress: Callable | None = None) -> FitResult:
@@ -188,7 +202,9 @@ def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes:
         modes: mode numbers m (k = 2π m / nx).
         base: scene keyword arguments (``dtype="float64"`` advised).
         start: starting values ``{name: value}``; default the scene's.
-        n_steps: steps of each run; the window ends inside it.
+        n_steps: steps of each run, long enough to pass the start's transient and reach the
+            exponential phase; default ``default_n_steps`` (5 e-folds of the slowest mode
+            without tension).
         save_every: steps between samples (and checkpointed blocks).
         seeds: sub-cell x offsets of the loaded lattice (loading seeds), cells.
         n_iter: steps (each one derivative run; undone steps count).
@@ -199,8 +215,9 @@ def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes:
         learning_rate: ``"sgd"``: the largest step on log(param) per unit gradient of the loss.
         clip: the longest step in log(param) space (a factor e^clip at most per step; for
             ``"sgd"`` the global-norm clip of the gradient).
-        window: saved-sample window ``(i0, i1)``; default from a forward run of the scene at its
-            own params (not the start values, so every start fits the same window).
+        window: saved-sample window ``(i0, i1)``; default the exponential phase of a forward run
+            of the scene at its own params (not the start values, so every start fits the same
+            window), shared by the modes.
         tol: stop when the loss falls below this.
         progress: ``f(iteration, loss, values)`` called each iteration, or None.
 
@@ -226,6 +243,8 @@ def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes:
         if not (np.isfinite(value) and value > 0):
             raise ValueError(f"start value of {name} must be a finite number > 0; got {value!r}.")
     lx = scenes0[0].config.grid.lx
+    if n_steps is None:
+        n_steps = default_n_steps(scenes0[0], modes, save_every)
     scenes = [dataclasses.replace(s, state=shifted_state(s.state, d, lx)) for s in scenes0 for d in seeds]
     target = target_growth_rates(scenes0[0], modes, sigma_target)
     if window is None:  # the linear phase of the scene's own params, the shortest over the modes
@@ -235,8 +254,17 @@ def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes:
         if not ok.all():
             raise ValueError("the forward run at the scene's params went non-finite or overflowed its "
                              "neighbour list; the gradient runs would drop pairs silently.")
-        ends = [growth.linear_window({k: v[i] for k, v in series.items()})[1] for i in range(len(fwd))]
-        window = (0, min(ends))
+        windows = []
+        for i, s in enumerate(fwd):
+            try:
+                windows.append(growth.linear_window({k: v[i] for k, v in series.items()}))
+            except NoLinearPhase as err:
+                raise ValueError(f"mode {s.mode}: {err} The fit needs runs that reach the exponential "
+                                 f"phase: raise n_steps (now {n_steps}, t = {n_steps * float(s.params.dt):g}).") from None
+        window = (max(w[0] for w in windows), min(w[1] for w in windows))
+        if window[1] - window[0] < 3:
+            raise ValueError(f"the modes' exponential phases {windows} (saved samples) share fewer than 4 "
+                             f"samples; fit the modes separately or raise n_steps (now {n_steps}).")
     scenes = [dataclasses.replace(s, params=with_values(s.params, start)) for s in scenes]
     derivative = _derivative(scenes[0].config, float(scenes[0].settings["pm_top"]),
                              scenes[0].settings.get("sr_start", "paper"), n_steps, save_every,

@@ -10,10 +10,10 @@ the fit and the simulation:
   R′(γ) = 0 polish it; the derivative of γ* follows from the implicit function theorem
   (``jax.lax.custom_root``: dγ*/dθ = −∂_θR′ / ∂_γR′), not from unrolling the iterations.
 
-The window is static (saved-sample indices): choose it inside the linear phase once, from a
-forward run (``linear_window`` uses ``measure_growth``'s residual criterion), and keep it while
-params move. ``jax.checkpoint`` per block of ``save_every`` steps (``trajectory(checkpoint=True)``)
-keeps the backward pass at one saved state per block plus one block's residuals.
+The window is static (saved-sample indices): choose it inside the exponential phase once, from
+a forward run (``linear_window``: ``measure_growth``'s window, which starts past a stalled or
+ringing start and ends before saturation), and keep it while params move. ``jax.checkpoint``
+per block of ``save_every`` steps (``trajectory(checkpoint=True)``) keeps the backward pass at one saved state per block plus one block's residuals.
 
 The RT scene's start is in magnetohydrostatic balance for its own g, p0, ρ0, γ: a gradient with
 respect to those must move the balance too. ``balanced_setup`` rebuilds B_z from params in JAX
@@ -122,8 +122,12 @@ def balanced_setup(scene):
 
 
 def linear_window(result_diagnostics, **kwargs):
-    """Saved-sample indices ``(i0, i1)`` (inclusive) of the linear phase of a forward run, from
-    ``measure_growth`` (its residual criterion; ``kwargs`` pass through)."""
+    """Saved-sample indices ``(i0, i1)`` (inclusive) of the exponential phase of a forward run,
+    from ``measure_growth`` (past a stalled start, up to saturation; ``kwargs`` pass through).
+
+    Raises:
+        diagnostics.NoLinearPhase: the run has none (too short to pass the start's transient,
+            or no growth)."""
     d = result_diagnostics
     fit = measure_growth(d["t"], d["mode_amplitude"], d["kinetic_energy"], **kwargs)
     t = np.asarray(d["t"])

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 
 
@@ -51,6 +53,10 @@ def plot_run(run: dict, path, n_maps: int = 4) -> str:
     ax.set_ylabel(r"$\sqrt{KE}$")
     ax.set_title(f"{attrs.get('scene', '')}: growth (paper Fig. 1)")
     ax.legend(fontsize=8, loc="lower right")
+    status = attrs.get("growth_status", "clean")
+    if status != "clean":  # a rate to distrust, or none: say so on the figure
+        ax.text(0.02, 0.98, "\n".join(textwrap.wrap(f"caution: {status}", 48)), transform=ax.transAxes,
+                va="top", ha="left", fontsize=7, color="C3")
     if sr_panel:
         a3 = fig.add_subplot(gs[0, 1])
         e = d["kinetic_energy"] + d["short_range_energy"] - d["short_range_energy"][0]

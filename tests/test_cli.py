@@ -26,10 +26,11 @@ def test_bad_values_name_the_parameter(capsys, item, words):
 
 def test_run_writes_the_file_contract(tmp_path, capsys):
     out = tmp_path / "rt.h5"
-    args = ["run", "rayleigh-taylor", "--out", str(out), "--steps", "200", "--no-progress",
+    # to t = 30 (dt = 0.1): the seeded mode grows by e^1.6, a measurable exponential phase
+    args = ["run", "rayleigh-taylor", "--out", str(out), "--steps", "300", "--no-progress",
             "--snapshot-every", "100"]
     for item in ("nx=16", "ny=16", "y_int=8", "y_size=2", "rho1=2", "rho2=6", "pm_top=6", "mode=1",
-                 "dtype=float64", "amplitude=0.02"):
+                 "dtype=float64", "amplitude=0.02", "dt=0.1"):
         args += ["--set", item]
     assert cli.main(args) == 0
     assert (tmp_path / "rt.png").stat().st_size > 10_000
@@ -37,14 +38,15 @@ def test_run_writes_the_file_contract(tmp_path, capsys):
     d, a = run["diagnostics"], run["attrs"]
     for name in ("t", "kinetic_energy", "thermal_energy", "magnetic_energy", "potential_energy",
                  "total_energy", "momentum_x", "momentum_y", "mass", "mode_amplitude"):
-        assert d[name].shape == (21,)
+        assert d[name].shape == (31,)
     np.testing.assert_allclose(d["mass"], d["n_particles"], rtol=1e-12)
     assert a["growth_rate_theory"] == a["theory"]["growth_rate"] and a["settings"]["nx"] == 16
     assert a["growth_rate_theory"] < a["growth_rate_classical"]  # the diffuse profile is slower
-    assert 0 <= a["growth_rate_spread"] < a["growth_rate"]
+    assert 0 <= a["growth_rate_spread"] < a["growth_rate"] and a["growth_efolds"] > 1.0
+    assert a["growth_rate"] == pytest.approx(a["growth_rate_theory"], rel=0.1)
     assert a["params"]["g"] == pytest.approx(0.05) and a["config"]["shape"] == "cic"
     assert set(run["equilibrium"]) >= {"y", "density", "pressure", "bz"}
-    assert [s["step"] for s in run["snapshots"]] == [0, 100, 200]
+    assert [s["step"] for s in run["snapshots"]] == [0, 100, 200, 300]
     assert run["snapshots"][-1]["positions"].shape == (int(a["settings"]["n_particles"]), 2)
     assert "growth rate" in capsys.readouterr().out
 
@@ -152,3 +154,19 @@ def test_restart_after_a_list_reallocation_continues_to_the_bit(tmp_path):
     assert stored["neighbors/idx"].shape[1] > 55  # reallocated before the snapshot
     assert cli.main(["run", "rayleigh-taylor", "--restart", str(part), "--steps", "40", "--no-progress"]) == 0
     _same_run(io.read_run(whole), io.read_run(part))
+
+
+def test_a_run_without_exponential_phase_says_so(tmp_path, capsys):
+    # A seed of 4 c_s on the small scene is past the linear range from the start: the mode never
+    # grows. The CLI reports no rate (not a "-100 %"), says why, and the file records it.
+    out = tmp_path / "nl.h5"
+    args = ["run", "rayleigh-taylor", "--out", str(out), "--steps", "200", "--no-progress"]
+    for item in ("nx=16", "ny=16", "y_int=8", "y_size=2", "rho1=2", "rho2=6", "pm_top=6", "mode=1",
+                 "dtype=float64", "amplitude=4"):
+        args += ["--set", item]
+    assert cli.main(args) == 0
+    text = capsys.readouterr().out
+    assert "growth rate: not measured, no exponential phase" in text and "nonlinear" in text
+    assert "measured/theory" not in text
+    a = io.read_run(out)["attrs"]
+    assert "growth_rate" not in a and a["growth_status"].startswith("no exponential phase")

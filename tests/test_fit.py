@@ -13,6 +13,8 @@ SMALL = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0
 # two immiscible fluids: soft law of range 1.5 through the grid, pair force in the balance
 LAW = dict(short_range="soft", sr_coupling="grid", sr_start="balanced", r_eq=1.5, sr_amplitude=0.05,
            sr_cross=0.6)
+# The fit's runs reach the exponential phase and its end: m = 2 to t = 40 at dt = 0.1.
+FIT_RUN, FIT_STEPS = dict(dt=0.1), 400
 
 
 def test_target_is_the_theory_with_surface_tension(small_rt):
@@ -42,17 +44,18 @@ def test_fitting_sr_cross_needs_labelled_fluids():
 
 
 @pytest.mark.slow
-def test_law_fit_converges_to_one_answer_from_two_starts():
-    # χ of two immiscible fluids (the soft law, no attraction) fitted so that the m = 2 rate is
-    # theory's with σ = 0.2 over the small scene's linear phase (t = 0-13): from χ = 0.4 and 1.0,
-    # both growing, 4 Gauss-Newton steps land within 1 % of each other (measured 1e-5) and
-    # the fitted rate within 1 % of the target. (From χ = 2 the mode does not grow at all, γ ≈ 0
-    # and the Jacobian vanishes: a start must lie where the mode grows.)
-    kw = dict(sigma_target=0.2, modes=(2,), base=SMALL | LAW, n_steps=300, n_iter=4)
-    lo = fit.fit(rayleigh_taylor, ["sr_cross"], start={"sr_cross": 0.4}, **kw)
-    hi = fit.fit(rayleigh_taylor, ["sr_cross"], start={"sr_cross": 1.0}, **kw)
-    assert lo.window == hi.window
-    assert lo.fitted["sr_cross"] == pytest.approx(hi.fitted["sr_cross"], rel=0.01)
+def test_fit_converges_to_one_answer_from_two_starts():
+    # g fitted so that the m = 2 rate of the small scene's exponential phase (window from a
+    # forward run at the scene's own g, cosh start: t = 0 to saturation) is theory's with
+    # σ = 0.1: from g = 0.03 and 0.045, 4 Gauss-Newton steps land within 1 % of each other and
+    # the fitted rate within 1 % of the target. (The two-fluid soft law's χ, the old example here,
+    # does not converge once the window is the exponential phase: its tension does not show
+    # there; see the short-range guide.)
+    kw = dict(sigma_target=0.1, modes=(2,), base=SMALL | FIT_RUN, n_steps=FIT_STEPS, n_iter=4)
+    lo = fit.fit(rayleigh_taylor, ["g"], start={"g": 0.03}, **kw)
+    hi = fit.fit(rayleigh_taylor, ["g"], start={"g": 0.045}, **kw)
+    assert lo.window == hi.window and lo.t_window[1] >= 25.0  # the exponential phase, not a stall
+    assert lo.fitted["g"] == pytest.approx(hi.fitted["g"], rel=0.01)
     for r in (lo, hi):
         assert r.loss[-1] < 0.01 * r.loss[0] and np.all(np.diff(r.loss) < 0)
         np.testing.assert_allclose(r.gamma_fitted, r.gamma_target, rtol=0.01)
@@ -60,31 +63,39 @@ def test_law_fit_converges_to_one_answer_from_two_starts():
 
 def test_sgd_steps_lower_the_loss():
     # The optax path (reverse mode): two steps on g lower the loss of the σ = 0.1 target.
-    r = fit.fit(rayleigh_taylor, ["g"], sigma_target=0.1, modes=(1,), base=SMALL, n_steps=200,
-                start={"g": 0.07}, n_iter=2, method="sgd")
+    r = fit.fit(rayleigh_taylor, ["g"], sigma_target=0.1, modes=(2,), base=SMALL | FIT_RUN,
+                n_steps=FIT_STEPS, start={"g": 0.07}, n_iter=2, method="sgd")
     assert r.method == "sgd" and len(r.loss) >= 2 and r.loss[-1] < r.loss[0]
 
 
 def test_cli_fit_writes_the_file_contract(tmp_path, capsys):
     # The same setup as the two-start test (its compiled Jacobian is reused), two steps only.
     out = tmp_path / "fit.h5"
-    args = ["fit", "rayleigh-taylor", "--law", "soft", "--sigma-target", "0.2", "--modes", "2",
-            "--seeds", "1", "--steps", "300", "--iterations", "2", "--start", "sr_cross=0.4",
+    args = ["fit", "rayleigh-taylor", "--fit", "g", "--sigma-target", "0.1", "--modes", "2",
+            "--seeds", "1", "--steps", str(FIT_STEPS), "--iterations", "2", "--start", "g=0.03",
             "--out", str(out)]
-    for k, v in (SMALL | LAW).items():
-        if k != "short_range":
-            args += ["--set", f"{k}={v}"]
+    for k, v in (SMALL | FIT_RUN).items():
+        args += ["--set", f"{k}={v}"]
     assert cli.main(args) == 0
     f = io.read_fit(out)
-    assert f["attrs"]["names"] == ["sr_cross"] and f["attrs"]["sigma_target"] == 0.2
-    assert f["params"]["sr_cross"][0] == pytest.approx(0.4)
+    assert f["attrs"]["names"] == ["g"] and f["attrs"]["sigma_target"] == 0.1
+    assert f["params"]["g"][0] == pytest.approx(0.03)
     assert f["fit"]["loss"].shape[0] >= 2 and f["fit"]["loss"][-1] < f["fit"]["loss"][0]
     assert f["fit"]["gamma_target"].shape == f["fit"]["gamma_fitted"].shape == (1,)
     np.testing.assert_allclose(f["fit"]["gamma_target"],
-                               fit.target_growth_rates(rayleigh_taylor(**SMALL), [2], 0.2))
+                               fit.target_growth_rates(rayleigh_taylor(**SMALL), [2], 0.1))
     assert np.all(f["curves"]["gamma_sigma"] <= f["curves"]["gamma_0"])
     assert (tmp_path / "fit.png").stat().st_size > 10_000
-    assert "fitted: sr_cross = " in capsys.readouterr().out
+    assert "fitted: g = " in capsys.readouterr().out
+
+
+def test_fit_refuses_runs_too_short_for_the_exponential_phase():
+    # The balanced two-fluid start stalls for t ≈ 0-20 (m = 2): runs to t = 15 never reach the
+    # exponential phase, and the fit says so before any derivative run (the old fit matched the
+    # stall).
+    with pytest.raises(ValueError, match="no exponential phase.*raise n_steps"):
+        fit.fit(rayleigh_taylor, ["sr_cross"], sigma_target=0.2, modes=(2,), base=SMALL | LAW,
+                n_steps=300, n_iter=0)
 
 
 def test_cli_fit_refuses_an_unknown_law_before_running(capsys):
