@@ -95,7 +95,8 @@ def local_rates(t, a, window=10.0):
 
 
 def plateau(t, a, t_min=10.0, window=10.0, band=0.03):
-    """The exponential phase's rate: the slopes after ``t_min`` (the start's transient) that lie
+    """The exponential phase's rate: the slopes after ``t_min`` (the start's transient; running
+    median over 5 time units) that lie
     within ``band`` (relative) of their largest, averaged, with the span they cover. A span
     under one window means the slope never settled (``settled`` False). A mode grows when ln|a|
     rises by more than 1 after ``t_min`` with three quarters of its slopes positive; one that
@@ -106,6 +107,9 @@ def plateau(t, a, t_min=10.0, window=10.0, band=0.03):
     la = np.log(np.abs(np.asarray(a)))[np.asarray(t) >= t_min]
     if not (la[-1] - la[0] > 1.0 and np.mean(s > 0) >= 0.75):
         return dict(rate=None, span=(float(c[0]), float(c[-1])), settled=False, grows=False)
+    from scipy.ndimage import median_filter
+
+    s = median_filter(s, size=11, mode="nearest")  # 5 time units: a noise spike is no plateau
     top = float(np.max(s))
     near = s >= (1.0 - band) * top
     return dict(rate=float(np.mean(s[near])), span=(float(c[near].min()), float(c[near].max())),
