@@ -59,7 +59,7 @@ def run(kw, n_steps):
         return s.t, jnp.mean(s.v[:, 1] * jnp.cos(K * s.x[:, 0]) * w)
 
     t0 = time.perf_counter()
-    _, (t, y) = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), n_steps, save_every=10,
+    _, (t, y) = jax.jit(jaxpic.trajectory(jaxpic.make_step(scene.config), n_steps, save_every=10,
                                           post_process=signal))(scene.state, scene.params)
     t, y = np.asarray(t), np.asarray(y)
     om_c = scene.theory["frequency_compressible"]

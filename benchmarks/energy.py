@@ -44,7 +44,7 @@ def series(scene, t_end, save_dt=0.5):
     dt = float(scene.params.dt)
     se = max(1, round(save_dt / dt))
     n = se * round(t_end / dt / se)
-    run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), n, save_every=se,
+    run = jax.jit(jaxpic.trajectory(jaxpic.make_step(scene.config), n, save_every=se,
                                     post_process=lambda s, p: diagnose(scene.config, p, s, scene.mode)))
     _, d = run(scene.state, scene.params)
     d0 = diagnose(scene.config, scene.params, scene.state, scene.mode)
@@ -67,7 +67,7 @@ def step_costs(cases, rounds=3, repeats=3, n_steps=40):
     runs = {}
     for key in cases:
         scene = rayleigh_taylor(forces=key[0], shape=key[1], nu=key[2], nu_order=key[3])
-        run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), n_steps))
+        run = jax.jit(jaxpic.trajectory(jaxpic.make_step(scene.config), n_steps))
         jax.block_until_ready(run(scene.state, scene.params))
         runs[key] = (run, scene)
     best = dict.fromkeys(cases, float("inf"))

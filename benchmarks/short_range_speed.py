@@ -92,7 +92,7 @@ def case(scale, fmt, steps, law, dt):
         moved = s.x.at[0, 0].add(spec.skin)  # one particle past skin/2: a forced rebuild
         row["rebuild_ms"] = 1e3 * timed(jax.jit(lambda nbrs, x: nb.update(spec, nbrs, x)), s.neighbors, moved)
         row["force_ms"] = 1e3 * timed(jax.jit(lambda x, nbrs: pair_accelerations(cfg, p, x, nbrs)), s.x, s.neighbors)
-        step = jax.jit(jaxpic.adiabatic(cfg))
+        step = jax.jit(jaxpic.make_step(cfg))
         mem = step.lower(dataclasses.replace(s, neighbors=s.neighbors), p).compile().memory_analysis()
         row["xla_temp_mib"] = getattr(mem, "temp_size_in_bytes", 0) / 2**20
     print(row, flush=True)

@@ -4,7 +4,7 @@ For the default scene (≈31,500 particles) and for 4× and 16× the particles, 
 float64, this measures
 
 * steps per second and nanoseconds per particle per step of a jitted
-  ``trajectory(adiabatic(config), n_steps)`` (best of several warm repeats; median beside it);
+  ``trajectory(make_step(scheme), n_steps)`` (best of several warm repeats; median beside it);
 * compile time: the first call minus a warm call;
 * peak memory: JAX device memory stats where the backend has them, else the peak resident set
   size of the process (``resource.getrusage``); plus XLA's own estimate of the step's temporary
@@ -103,7 +103,7 @@ def worker(scale: int, dtype: str, n_steps: int, repeats: int) -> dict:
     import jax
 
     from jaxpic.scenes import rayleigh_taylor
-    from jaxpic.schemes.adiabatic import adiabatic
+    from jaxpic.schemes import make_step
     from jaxpic.simulate import trajectory
 
     rss_import = _rss_now_mib()
@@ -113,7 +113,7 @@ def worker(scale: int, dtype: str, n_steps: int, repeats: int) -> dict:
     assert scene.state.x.dtype == jax.numpy.dtype(dtype), (scene.state.x.dtype, dtype)
     rss_ready = _rss_now_mib()
 
-    run = jax.jit(trajectory(adiabatic(scene.config), n_steps))
+    run = jax.jit(trajectory(make_step(scene.config), n_steps))
     first = _timed(run, scene.state, scene.params)
     warm = [_timed(run, scene.state, scene.params) for _ in range(repeats)]
 
@@ -128,7 +128,7 @@ def worker(scale: int, dtype: str, n_steps: int, repeats: int) -> dict:
     else:
         mem_kind, mem_mib = "process peak RSS (getrusage)", _rss_peak_mib()
     t0 = time.perf_counter()  # ahead-of-time lower + compile: a second view of compile time
-    fresh = jax.jit(trajectory(adiabatic(scene.config), n_steps))  # a new function: no cache hit
+    fresh = jax.jit(trajectory(make_step(scene.config), n_steps))  # a new function: no cache hit
     compiled = fresh.lower(scene.state, scene.params).compile()
     aot_s = time.perf_counter() - t0
     try:  # XLA's estimate of the step loop's scratch buffers

@@ -79,7 +79,7 @@ def parasitic(radii, passes, t_end):
             scene = laplace_drop(nx=n, ny=n, radius=float(R), width=1.0, sigma=1.0, nu=0.1,
                                  csf_smoothing=s, dtype="float64")
             chunk = 100
-            run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), chunk, save_every=chunk,
+            run = jax.jit(jaxpic.trajectory(jaxpic.make_step(scene.config), chunk, save_every=chunk,
                                             post_process=lambda st, p: jnp.sqrt(2 * jnp.mean(st.v**2))))
             state, speeds, jumps = scene.state, [], []
             t0 = time.perf_counter()

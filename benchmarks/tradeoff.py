@@ -62,10 +62,10 @@ def step_cost(scene, n_steps: int, repeats: int) -> float:
     """Seconds per step of the compiled step (best warm repeat of an ``n_steps`` rollout)."""
     import jax
 
-    from jaxpic.schemes.adiabatic import adiabatic
+    from jaxpic.schemes import make_step
     from jaxpic.simulate import trajectory
 
-    run = jax.jit(trajectory(adiabatic(scene.config), n_steps))
+    run = jax.jit(trajectory(make_step(scene.config), n_steps))
     jax.block_until_ready(run(scene.state, scene.params))
     best = float("inf")
     for _ in range(repeats):

@@ -22,7 +22,8 @@ DEFAULT_T_END = {"rayleigh-taylor": 100.0, "uniform-gas": 20.0, "sound-wave": 70
 
 
 def _annotation(fn, name) -> str:
-    return str(inspect.signature(fn).parameters[name].annotation)
+    param = inspect.signature(fn).parameters.get(name)  # a scheme knob is not in the signature
+    return "" if param is None else str(param.annotation)
 
 
 def parse_sets(scene_name: str, fn, items) -> dict:
@@ -113,7 +114,7 @@ def _run(args) -> int:
     start, restarts = None, []
     try:
         if args.restart is not None:
-            from .restart import resume
+            from .record import resume
 
             if args.set:
                 raise ValueError("--restart continues a run with the physics of its file; "

@@ -13,10 +13,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import neighbors
-from .forces import adiabatic_pressure, magnetic_pressure
 from .forces import short_range as sr
 from .interp import deposit, stencil
-from .schemes.energy import books as energy_books
 
 
 def kinetic_energy(state):
@@ -53,50 +51,31 @@ def short_range_energy(config, params, state):
 def diagnose(config, params, state, mode: int | None = None) -> dict:
     """All scalar diagnostics of one state (pure; jit- and scan-friendly).
 
-    Returns a dict of scalars: ``t``, ``kinetic_energy``, ``thermal_energy`` (∫ p/(γ−1); only
-    for a scheme with an equation of state, i.e. params with ``gamma``),
-    ``magnetic_energy`` (∫ B²/8π), ``potential_energy`` (Σ g y_p), ``total_energy``,
-    ``momentum_x``, ``momentum_y``, ``mass`` (Σ trapezoid-weighted deposited density),
-    (``total_energy`` is the sum of every ``*_energy`` term, see ``total_energy``)
-    ``n_particles``, ``mode_amplitude`` if ``mode`` is given, and for a projection scheme
-    (a state with ``residual``) ``solver_residual`` (max|∇·U| after the last projection) and
-    ``solver_iterations``. With a short-range force: ``short_range_energy`` (Σ_pairs U, part of
-    ``total_energy``), ``neighbor_rebuilds`` (builds of the list so far) and ``neighbor_overflow``
-    (1 if the list is full: pairs were dropped). Without grid forces (``config.grid_forces=False``)
-    the thermal energy is 0: no gas pressure acts.
-
-    With ``config.forces == "energy"`` the energies are the terms of the scheme's own E
-    (``jaxpic.schemes.energy.books``): the kinetic energy is then that of the synchronous
-    velocity v^n, and ν-relaxation adds ``relaxation_dissipation``.
+    ``config`` is the scheme: its ``energies`` give ``kinetic_energy`` and its other energy
+    terms (the adiabatic schemes: ``thermal_energy`` ∫ p/(γ−1), ``magnetic_energy`` ∫ B²/8π,
+    ``potential_energy`` Σ g y_p; the energy-conserving one the terms of its own E, with the
+    synchronous v^n and ``relaxation_dissipation``; the θ-scheme no thermal energy but
+    ``solver_residual`` max|∇·U| and ``solver_iterations``). Every scheme then gets ``t``,
+    ``mass`` (Σ trapezoid-weighted deposited density), ``n_particles``, ``total_energy`` (the sum
+    of every ``*_energy`` term, see ``total_energy``), ``momentum_x``, ``momentum_y``, and
+    ``mode_amplitude`` if ``mode`` is given. With a short-range force: ``short_range_energy``
+    (Σ_pairs U, part of ``total_energy``), ``neighbor_rebuilds`` (builds of the list so far) and
+    ``neighbor_overflow`` (1 if the list is full: pairs were dropped).
     """
     grid = config.grid
     w = grid.trapezoid_weights(state.x.dtype)
     rho = deposit(grid, stencil(grid, state.x, config.shape))
     out = {"t": state.t}
-    if getattr(config, "forces", "brunel") == "energy":
-        out.update(energy_books(config, params, state))
-    else:
-        out["kinetic_energy"] = kinetic_energy(state)
-        if hasattr(params, "gamma"):  # an adiabatic gas; the incompressible scheme has none
-            p = adiabatic_pressure(rho, params.p0, params.rho0, params.gamma)
-            out["thermal_energy"] = (jnp.sum(w * p) / (params.gamma - 1.0)
-                                     if getattr(config, "grid_forces", True)
-                                     else jnp.zeros((), state.x.dtype))
-        out.update({
-            "magnetic_energy": jnp.sum(w * magnetic_pressure(state.b, config.field)) if config.field
-            else jnp.zeros((), state.x.dtype),
-            "potential_energy": params.g * jnp.sum(state.x[:, 1]),
-        })
+    terms = config.energies(params, state)
+    out.update({k: v for k, v in terms.items() if k.endswith("_energy")})
     out["mass"] = jnp.sum(w * rho)
     out["n_particles"] = jnp.asarray(state.x.shape[0], state.x.dtype)
-    if getattr(config, "has_short_range", False):
+    if config.has_short_range:
         out["short_range_energy"], nbrs = short_range_energy(config, params, state)
         out["neighbor_rebuilds"] = nbrs.rebuilds.astype(state.x.dtype)
         out["neighbor_overflow"] = neighbors.overflowed(nbrs).astype(state.x.dtype)
     out["total_energy"] = total_energy(out)
-    if hasattr(state, "residual"):
-        out["solver_residual"] = state.residual
-        out["solver_iterations"] = state.iterations.astype(state.x.dtype)
+    out.update({k: v for k, v in terms.items() if not k.endswith("_energy")})
     px, py = momentum(state)
     out["momentum_x"], out["momentum_y"] = px, py
     if mode is not None:

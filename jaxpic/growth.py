@@ -30,6 +30,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import neighbors
+from .balance import total_pressure_rows
 from .diagnostics import measure_growth, mode_amplitude
 from .interp import deposit, stencil
 from .simulate import trajectory
@@ -105,16 +106,7 @@ def balanced_setup(scene):
             nbrs = neighbors.update(config.sr_neighbors, state.neighbors, state.x)
             load = load - row_force_density(config, params, state.x, state.species, nbrs)
         ny = rho.shape[1] - 1
-        top = p[:, ny].mean() + pm_top
-        below = top + 0.5 * (load[ny] + load[ny - 1])  # trapezoid first step
-
-        def down(carry, j):  # P_{j−1} = P_{j+1} + 2 (g ρ̄_j − f̄_j)
-            p_above, p_here = carry
-            p_below = p_above + 2.0 * load[j]
-            return (p_here, p_below), p_below
-
-        _, rest = jax.lax.scan(down, (top, below), jnp.arange(ny - 1, 0, -1))
-        P = jnp.concatenate([rest[::-1], jnp.stack([below, top])])
+        P = total_pressure_rows(p[:, ny].mean() + pm_top, load)  # the scene's own balance
         bz = jnp.sqrt(8.0 * math.pi * jnp.maximum(P[None, :] - p, 0.0))
         return eqx.tree_at(lambda s: s.b, state, bz[None].astype(state.b.dtype))
 
@@ -150,13 +142,11 @@ def make_growth_rate(config, n_steps: int, *, save_every: int = 10, window: tupl
 
     ``mode`` may be a traced scalar, so ``jax.vmap`` runs several modes (and their states) at once.
     """
-    from .schemes import make_step
-
     n_saved = n_steps // save_every + 1
     i0, i1 = (0, n_saved - 1) if window is None else window
     if not 0 <= i0 < i1 - 2 < n_saved - 2:
         raise ValueError(f"window {window} must hold >= 4 of the {n_saved} saved samples.")
-    step, lx = make_step(config), config.grid.lx
+    step, lx = config.step, config.grid.lx
 
     def rate(params, state, mode):
         if setup is not None:

@@ -63,7 +63,7 @@ def config_dict(config) -> dict:
     """The static configuration as JSON-able values: grid size, shape, and every other field."""
     import dataclasses
 
-    out = {"scheme": type(config).__name__}
+    out = {"scheme_class": type(config).__name__, **config.describe()}
     for f in dataclasses.fields(config):
         value = getattr(config, f.name)
         if f.name == "grid":

@@ -185,6 +185,31 @@ def reallocate(spec: NeighborSpec, nbrs: Neighbors, x: Float[Array, "n 2"]) -> N
     return bigger
 
 
+def run_reallocating(spec: NeighborSpec, run, x, nbrs: Neighbors, did_overflow, on_reallocate=None):
+    """``run(nbrs)`` redone on a larger list until ``did_overflow(out)`` is False: the one
+    overflow–reallocate loop (a full buffer silently drops pairs, so a run that overflowed is
+    data loss and is redone from its start, jax-md's ``did_buffer_overflow`` pattern).
+
+    Args:
+        run: ``run(nbrs) -> out``, a computation from one start on the list ``nbrs``.
+        x: the start's positions ``[n, 2]`` (a reallocated list is built there).
+        nbrs: the list to try first.
+        did_overflow: ``did_overflow(out) -> bool`` (host side).
+        on_reallocate: called as ``on_reallocate(old, new)`` before each rerun (a log, a record).
+
+    Returns:
+        ``(out, nbrs)``: the result of the first run that did not overflow and its list.
+    """
+    while True:
+        out = run(nbrs)
+        if not did_overflow(out):
+            return out, nbrs
+        bigger = reallocate(spec, nbrs, x)
+        if on_reallocate is not None:
+            on_reallocate(nbrs, bigger)
+        nbrs = bigger
+
+
 def pair_mask(spec: NeighborSpec, nbrs: Neighbors):
     """Kwargs for ``jaxpic.forces.short_range.neighbor_*`` matching the list's format."""
     return {"dense": spec.format is Format.DENSE, "ordered": spec.format is Format.ORDERED}

@@ -4,7 +4,11 @@ NaN guard.
 ``trajectory`` is what gradients and ``vmap`` go through: it is a pure function of
 ``(state, params)``. ``simulate`` runs a scene for a user: the same scan, compiled once per
 chunk length, run chunk by chunk so that a progress bar can move and a state that went
-non-finite stops the run with the step and the quantity (``NonFiniteError``).
+non-finite stops the run with the step and the quantity (``NonFiniteError``). It steps
+``scene.scheme.step`` and diagnoses with ``diagnostics.diagnose`` (the scheme's own
+``energies`` and what every scheme shares); a neighbour list that overflows in a chunk is
+reallocated and the chunk redone (``neighbors.run_reallocating``). What it returns, the run
+record (``Result``, snapshots, restarts), is ``jaxpic.record``.
 """
 
 from __future__ import annotations
@@ -20,7 +24,8 @@ import numpy as np
 
 from . import neighbors
 from .diagnostics import diagnose
-from .interp import deposit, stencil
+from .record import Result as Result
+from .record import snapshot as snapshot
 
 log = logging.getLogger("jaxpic")
 
@@ -61,11 +66,6 @@ def trajectory(step_fn: Callable, n_steps: int, *, save_every: int = 1,
     return run
 
 
-_QUANTITY_NAMES = {"x": "particle positions", "v": "particle velocities", "b": "magnetic field",
-                   "flux": "particle fluxes", "dissipated": "relaxation dissipation",
-                   "u": "grid velocity", "pressure": "pressure", "residual": "solver residual"}
-
-
 def _float_fields(state):
     """``(name, array)`` of the state's top-level floating-point array fields, in field order."""
     out = []
@@ -76,9 +76,10 @@ def _float_fields(state):
     return out
 
 
-def quantity_names(state) -> list[str]:
-    """Readable names of the fields the NaN guard watches (bit i of its code is field i)."""
-    return [_QUANTITY_NAMES.get(name, name) for name, _ in _float_fields(state)]
+def quantity_names(scheme, state) -> list[str]:
+    """Readable names of the fields the NaN guard watches (bit i of its code is field i), from
+    the scheme's ``QUANTITIES``."""
+    return [scheme.QUANTITIES.get(name, name) for name, _ in _float_fields(state)]
 
 
 def _first_nonfinite(step_fn, save_every):
@@ -104,9 +105,7 @@ def _compiled_blocks(config, mode, save_every):
 
     Cached on the static configuration, so repeated ``simulate`` calls of one scene compile once.
     """
-    from .schemes import make_step
-
-    block = _first_nonfinite(make_step(config), save_every)
+    block = _first_nonfinite(config.step, save_every)
 
     @functools.partial(jax.jit, static_argnums=2)
     def run_blocks(carry, params, n_blocks):
@@ -126,42 +125,6 @@ def _compiled_diagnose(config, mode):
     return jax.jit(lambda params, state: diagnose(config, params, state, mode))
 
 
-@dataclasses.dataclass
-class Result:
-    """What ``simulate`` returns: host-side NumPy arrays.
-
-    Attributes:
-        diagnostics: name → ``[n_saved]`` series (the initial state first).
-        snapshots: list of dicts (``step``, ``t``, ``positions``, ``velocities``, ``density``,
-            ``b``, and ``state``: every leaf of the state by name, for restarts) at the snapshot
-            cadence.
-        state: the final state (device arrays).
-        reallocations: ``(step, old capacity, new capacity)`` of every neighbour-list
-            reallocation (a chunk that overflowed the list was rerun from its start).
-    """
-
-    diagnostics: dict
-    snapshots: list
-    state: object
-    reallocations: list = dataclasses.field(default_factory=list)
-
-
-def snapshot(config, state) -> dict:
-    """Host copy of one state: every leaf (``state``), particles, gridded density, B, and the
-    pressure where the scheme has one (cell centres ``[nx, ny]``, the incompressible scheme's
-    p^{n−1+θ})."""
-    from .restart import state_arrays
-
-    grid = config.grid
-    rho = deposit(grid, stencil(grid, state.x, config.shape))
-    leaves = state_arrays(state)
-    return {
-        "step": int(state.step), "t": float(state.t), "state": leaves,
-        "positions": leaves["x"], "velocities": leaves["v"], "density": np.asarray(rho),
-        "b": leaves.get("b"), "pressure": leaves.get("pressure"),
-    }
-
-
 def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int | None = None,
              chunk: int = 500, progress: bool = True, params=None, start: Result | None = None,
              on_snapshot: Callable[[Result], None] | None = None) -> Result:
@@ -179,7 +142,7 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
         progress: show a tqdm progress bar.
         params: override ``scene.params``.
         start: continue a run: its ``state`` is the start, and its diagnostics and snapshots
-            come first in the result (``jaxpic.restart`` reads one back from a file). The
+            come first in the result (``jaxpic.record.resume`` reads one back from a file). The
             continuation is bit-for-bit the uninterrupted run when ``start`` ends on a snapshot
             of the same ``save_every`` and ``snapshot_every``.
         on_snapshot: called with the ``Result`` so far after each snapshot (a checkpoint hook).
@@ -220,23 +183,29 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
             n = min(chunk, n_steps - done)
             every = save_every if n >= save_every else n  # the exact remainder, last
             run_blocks = _compiled_blocks(config, mode, every)
-            start = carry
-            carry, out = run_blocks(carry, params, n // every)
-            while _overflowed(carry[0], out):  # pairs were dropped: more room, redo the chunk
-                start_state = start[0]
-                bigger = neighbors.reallocate(config.sr_neighbors, start_state.neighbors, start_state.x)
-                reallocations.append((int(start_state.step), start_state.neighbors.capacity, bigger.capacity))
-                msg = (f"{scene.name}: the neighbour list overflowed in steps {int(start_state.step)}–"
-                       f"{int(start_state.step) + n}; reallocated (capacity "
-                       f"{start_state.neighbors.capacity} -> {bigger.capacity}, cell capacity "
-                       f"{start_state.neighbors.cell_capacity} -> {bigger.cell_capacity}) and reran "
-                       "the chunk from its start.")
-                log.warning(msg)
-                start = (dataclasses.replace(start_state, neighbors=bigger),) + start[1:]
-                carry, out = run_blocks(start, params, n // every)
+            if not config.has_short_range:
+                carry, out = run_blocks(carry, params, n // every)
+            else:  # pairs dropped in a chunk: more room, and the chunk redone from its start
+                start_carry = carry
+
+                def chunk_on(nbrs, start_carry=start_carry, every=every, n=n):
+                    begin = (dataclasses.replace(start_carry[0], neighbors=nbrs),) + start_carry[1:]
+                    return run_blocks(begin, params, n // every)
+
+                def note(old, new, s0=int(start_carry[0].step), n=n):
+                    reallocations.append((s0, old.capacity, new.capacity))
+                    log.warning(f"{scene.name}: the neighbour list overflowed in steps {s0}–{s0 + n}; "
+                                f"reallocated (capacity {old.capacity} -> {new.capacity}, cell "
+                                f"capacity {old.cell_capacity} -> {new.cell_capacity}) and reran "
+                                "the chunk from its start.")
+
+                (carry, out), _ = neighbors.run_reallocating(
+                    config.sr_neighbors, chunk_on, start_carry[0].x, start_carry[0].neighbors,
+                    lambda result: _overflowed(*result), note)
             bad_step, bad_what = int(carry[1]), int(carry[2])
             if bad_step >= 0:
-                what = ", ".join(q for i, q in enumerate(quantity_names(carry[0])) if bad_what & (1 << i))
+                what = ", ".join(q for i, q in enumerate(quantity_names(config, carry[0]))
+                                 if bad_what & (1 << i))
                 raise NonFiniteError(
                     f"{scene.name}: the state went non-finite at step {bad_step} "
                     f"(t = {bad_step * float(params.dt):.4g}) in: {what}. Try a smaller dt "
@@ -257,8 +226,6 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
     return Result(diagnostics=diagnostics, snapshots=snaps, state=carry[0], reallocations=reallocations)
 
 
-def _overflowed(state, out) -> bool:
+def _overflowed(carry, out) -> bool:
     """Did the chunk's neighbour list (in the state, or as the diagnostics saw it) overflow?"""
-    if getattr(state, "neighbors", None) is None:
-        return False
-    return bool(neighbors.overflowed(state.neighbors)) or bool(np.any(out.get("neighbor_overflow", 0)))
+    return bool(neighbors.overflowed(carry[0].neighbors)) or bool(np.any(out.get("neighbor_overflow", 0)))

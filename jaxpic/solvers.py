@@ -37,6 +37,9 @@ the derivative of ψ solves the same system again, it never backpropagates throu
 
 from __future__ import annotations
 
+import abc
+
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import lineax as lx
@@ -44,7 +47,6 @@ from jaxtyping import Array, Float
 
 from .forces.pressure import inverse_density
 
-SOLVERS = ("sor", "cg")
 
 
 def divergence(u: Float[Array, "2 nx ny1"]) -> Float[Array, "nx ny"]:
@@ -133,11 +135,61 @@ def _sor(k, b, psi0, omega, tol, max_iter):
     return psi - psi.mean(), it
 
 
+class AbstractProjectionSolver(eqx.Module):
+    """A solver of A ψ = b (``A = D K Dᵀ``): a new one is a subclass with ``solve`` and one
+    ``register_solver`` line; ``solver=NAME`` then reaches it."""
+
+    @abc.abstractmethod
+    def solve(self, k, b, psi0, *, tol: float, max_iter: int, omega):
+        """``(ψ with zero mean, iterations)``, differentiated implicitly."""
+
+
+class SOR(AbstractProjectionSolver):
+    """The paper's four-colour SOR (needs an even nx), differentiated by
+    ``lax.custom_linear_solve``."""
+
+    def solve(self, k, b, psi0, *, tol, max_iter, omega):
+        matvec = lambda p: apply(k, p)  # noqa: E731
+
+        def sor_solve(_, rhs):
+            return _sor(k, rhs, psi0, omega, tol, max_iter)
+
+        return jax.lax.custom_linear_solve(matvec, b, sor_solve, symmetric=True, has_aux=True)
+
+
+class CG(AbstractProjectionSolver):
+    """lineax conjugate gradients, preconditioned by the row-mean inverse (module docstring)."""
+
+    def solve(self, k, b, psi0, *, tol, max_iter, omega):
+        matvec = lambda p: apply(k, p)  # noqa: E731
+        structure = jax.ShapeDtypeStruct(b.shape, b.dtype)
+        op = lx.FunctionLinearOperator(matvec, structure, tags=lx.positive_semidefinite_tag)
+        pre = lx.FunctionLinearOperator(_mean_density_inverse(jax.lax.stop_gradient(k)),
+                                        structure, tags=lx.positive_semidefinite_tag)
+        sol = lx.linear_solve(op, b, lx.CG(rtol=0.0, atol=tol, max_steps=max_iter),
+                              options={"preconditioner": pre, "y0": jax.lax.stop_gradient(psi0)},
+                              throw=False)
+        return sol.value - sol.value.mean(), sol.stats["num_steps"].astype(jnp.int32)
+
+
+SOLVERS: dict[str, AbstractProjectionSolver] = {}
+
+
+def register_solver(name: str, solver: AbstractProjectionSolver) -> AbstractProjectionSolver:
+    """Make ``solver`` reachable by ``name`` (``solver=NAME``)."""
+    SOLVERS[name] = solver
+    return solver
+
+
+register_solver("sor", SOR())
+register_solver("cg", CG())
+
+
 def solve(method: str, k, b, psi0, *, tol: float, max_iter: int, omega=1.0):
     """ψ with A ψ = b (``A = D K Dᵀ``), warm-started from ``psi0``.
 
     Args:
-        method: ``"sor"`` or ``"cg"``.
+        method: a registered solver's name (``"sor"`` or ``"cg"``).
         k: coefficients ``[2, nx, ny + 1]`` (``coefficients(rho)``).
         b: right-hand side ``[nx, ny]`` (zero mean).
         psi0: initial guess ``[nx, ny]``.
@@ -148,21 +200,7 @@ def solve(method: str, k, b, psi0, *, tol: float, max_iter: int, omega=1.0):
     Returns:
         (ψ ``[nx, ny]`` with zero mean, max|b − Aψ|, iterations).
     """
-    matvec = lambda p: apply(k, p)  # noqa: E731
-    if method == "sor":
-        def sor_solve(_, rhs):
-            return _sor(k, rhs, psi0, omega, tol, max_iter)
-
-        psi, it = jax.lax.custom_linear_solve(matvec, b, sor_solve, symmetric=True, has_aux=True)
-    elif method == "cg":
-        structure = jax.ShapeDtypeStruct(b.shape, b.dtype)
-        op = lx.FunctionLinearOperator(matvec, structure, tags=lx.positive_semidefinite_tag)
-        pre = lx.FunctionLinearOperator(_mean_density_inverse(jax.lax.stop_gradient(k)),
-                                        structure, tags=lx.positive_semidefinite_tag)
-        sol = lx.linear_solve(op, b, lx.CG(rtol=0.0, atol=tol, max_steps=max_iter),
-                              options={"preconditioner": pre, "y0": jax.lax.stop_gradient(psi0)},
-                              throw=False)
-        psi, it = sol.value - sol.value.mean(), sol.stats["num_steps"].astype(jnp.int32)
-    else:
+    if method not in SOLVERS:
         raise ValueError(f"solver must be one of {', '.join(SOLVERS)}; got {method!r}.")
+    psi, it = SOLVERS[method].solve(k, b, psi0, tol=tol, max_iter=max_iter, omega=omega)
     return psi, jnp.max(jnp.abs(b - apply(k, psi))), it

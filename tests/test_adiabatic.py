@@ -13,7 +13,7 @@ from jaxpic.scenes import magnetosonic_wave, sound_wave, uniform_gas
 
 def run_diagnostics(scene, n_steps, save_every=10, params=None):
     params = scene.params if params is None else params
-    run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), n_steps, save_every=save_every,
+    run = jax.jit(jaxpic.trajectory(jaxpic.make_step(scene.config), n_steps, save_every=save_every,
                                     post_process=lambda s, p: diagnose(scene.config, p, s)))
     return run(scene.state, params)
 
@@ -50,7 +50,7 @@ def test_x_momentum_is_conserved_to_round_off(small_rt):
     kick = 0.05 * jax.random.normal(key, small_rt.state.v.shape, dtype=jnp.float64)
     state = jaxpic.PICState(x=small_rt.state.x, v=small_rt.state.v + kick, b=small_rt.state.b,
                             t=small_rt.state.t, step=small_rt.state.step)
-    scene = jaxpic.scenes.Scene(small_rt.name, jaxpic.AdiabaticConfig(
+    scene = jaxpic.scenes.Scene(small_rt.name, jaxpic.Adiabatic(
         grid=small_rt.config.grid, shape=small_rt.config.shape, field="z", relax=True),
         small_rt.params, state, small_rt.settings, small_rt.theory)
     params = eqx_replace(small_rt.params, nu=0.3)
@@ -73,7 +73,7 @@ def test_step_is_pure_grad_matches_finite_differences(small_rt):
     # jax.grad of a scalar of a short scanned run with respect to g, against central
     # differences in float64. CIC weights are only piecewise smooth (kinks where a particle
     # crosses a cell edge), so the difference step is small, 1e-7, and rtol 1e-5.
-    step = jaxpic.adiabatic(small_rt.config)
+    step = jaxpic.make_step(small_rt.config)
     run = jaxpic.trajectory(step, 20, save_every=20)
 
     def loss(g):
@@ -89,7 +89,7 @@ def test_step_is_pure_grad_matches_finite_differences(small_rt):
 
 
 def test_vmap_over_g_matches_separate_runs(small_rt):
-    step = jaxpic.adiabatic(small_rt.config)
+    step = jaxpic.make_step(small_rt.config)
     run = jaxpic.trajectory(step, 10, save_every=10)
     gs = jnp.array([0.0, 0.05, 0.1])
 
@@ -120,7 +120,7 @@ def test_only_required_physics_is_compiled():
     assert hydro.state.b is None and mhd.state.b.shape == (1, 8, 5)
 
     def n_scatters(scene):
-        jaxpr = jax.make_jaxpr(jaxpic.adiabatic(scene.config))(scene.state, scene.params)
+        jaxpr = jax.make_jaxpr(jaxpic.make_step(scene.config))(scene.state, scene.params)
         return str(jaxpr).count("scatter-add") + str(jaxpr).count("scatter_add")
 
     assert n_scatters(hydro) == 1
@@ -132,11 +132,11 @@ def test_full_field_with_zero_in_plane_part_matches_bz_only():
     # scheme step for step (the in-plane terms vanish identically).
     scene = magnetosonic_wave(nx=8, ny=4, ppc_side=2, dtype="float64")
     full_b = jnp.concatenate([jnp.zeros((2,) + scene.state.b.shape[1:]), scene.state.b])
-    full = jaxpic.AdiabaticConfig(grid=scene.config.grid, shape=scene.config.shape, field="xyz")
+    full = jaxpic.Adiabatic(grid=scene.config.grid, shape=scene.config.shape, field="xyz")
     state_full = jaxpic.PICState(x=scene.state.x, v=scene.state.v, b=full_b, t=scene.state.t,
                                  step=scene.state.step)
-    a, _ = jaxpic.trajectory(jaxpic.adiabatic(scene.config), 50)(scene.state, scene.params)
-    b, _ = jaxpic.trajectory(jaxpic.adiabatic(full), 50)(state_full, scene.params)
+    a, _ = jaxpic.trajectory(jaxpic.make_step(scene.config), 50)(scene.state, scene.params)
+    b, _ = jaxpic.trajectory(jaxpic.make_step(full), 50)(state_full, scene.params)
     np.testing.assert_allclose(b.x, a.x, rtol=0, atol=1e-13)
     np.testing.assert_allclose(b.b[2], a.b[0], rtol=1e-13)
     assert float(jnp.max(jnp.abs(b.b[:2]))) == 0.0

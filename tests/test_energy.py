@@ -30,7 +30,7 @@ def books(scene, t_end, save_dt=0.5):
     dt = float(scene.params.dt)
     se = max(1, round(save_dt / dt))
     n = se * round(t_end / dt / se)
-    run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), n, save_every=se,
+    run = jax.jit(jaxpic.trajectory(jaxpic.make_step(scene.config), n, save_every=se,
                                     post_process=lambda s, p: diagnose(scene.config, p, s, scene.mode)))
     _, d = run(scene.state, scene.params)
     d0 = diagnose(scene.config, scene.params, scene.state, scene.mode)
@@ -150,7 +150,7 @@ def test_wave_frequency_within_two_percent(make, shape):
     scene = make(dtype="float64", shape=shape, forces="energy")
     probe = lambda s, p: velocity_projection(s, scene.mode, scene.config.grid.lx, 0)  # noqa: E731
     n = 1400 if make is sound_wave else 1000
-    run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), n, save_every=2,
+    run = jax.jit(jaxpic.trajectory(jaxpic.make_step(scene.config), n, save_every=2,
                                     post_process=probe))
     _, y = run(scene.state, scene.params)
     dt = float(scene.params.dt)
@@ -238,7 +238,7 @@ def test_only_the_energy_terms_are_compiled():
     assert hydro.state.dissipated is None
 
     def n_scatters(scene):
-        jaxpr = jax.make_jaxpr(jaxpic.adiabatic(scene.config))(scene.state, scene.params)
+        jaxpr = jax.make_jaxpr(jaxpic.make_step(scene.config))(scene.state, scene.params)
         return str(jaxpr).count("scatter-add") + str(jaxpr).count("scatter_add")
 
     assert n_scatters(hydro) == 1 and n_scatters(mhd) == 3

@@ -29,7 +29,7 @@ def relaxed_rt():
         if run is None:
             probe = lambda s, p: (mode_amplitude(s, 1, lx), mode_amplitude(s, 2, lx),  # noqa: E731
                                   0.5 * jnp.sum(s.v**2), jnp.sum(s.v[:, 0]), jnp.sum(jnp.abs(s.v)))
-            run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), 600, save_every=10,
+            run = jax.jit(jaxpic.trajectory(jaxpic.make_step(scene.config), 600, save_every=10,
                                             post_process=probe))
         _, series = run(scene.state, scene.params)
         amp, ke, px, scale = (np.asarray(series[m - 1], float), np.asarray(series[2], float),

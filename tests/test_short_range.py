@@ -106,7 +106,7 @@ def test_no_pair_is_missed_over_many_steps_with_the_skin(warm_drop):
     # step the list's forces must equal all pairs'.
     scene = warm_drop
     cfg, p = scene.config, scene.params
-    step = jaxpic.adiabatic(cfg)
+    step = jaxpic.make_step(cfg)
     disp = nb.periodic_x(cfg.grid.lx)
 
     def body(s, _):
@@ -226,7 +226,7 @@ def _energy_error(scene, dt, n_steps):
     """max |E − E0| over the run, E = ½Σ v^n² + Σ U with the synchronous v^n of the leapfrog."""
     cfg = scene.config
     p = dataclasses.replace(scene.params, dt=jnp.asarray(dt))
-    step = jaxpic.adiabatic(cfg)
+    step = jaxpic.make_step(cfg)
 
     def energy(s):
         nbrs = nb.update(cfg.sr_neighbors, s.neighbors, s.x)
@@ -268,7 +268,7 @@ def test_crystal_small_oscillation_matches_its_harmonic_frequency(small_crystal)
     omega = float(np.sqrt(lam[-1]))
     mode = jnp.asarray(vec[:, -1].reshape(n, 2))
     start = dataclasses.replace(s, x=s.x + 1e-5 * mode)
-    step = jaxpic.adiabatic(cfg)
+    step = jaxpic.make_step(cfg)
 
     def body(st, _):
         st = step(st, p)
@@ -305,7 +305,7 @@ def test_gradients_of_the_law_match_finite_differences(warm_drop):
     spec = scene.config.sr_neighbors
     cfg = dataclasses.replace(scene.config, sr_neighbors=dataclasses.replace(spec, r_cut=spec.r_cut * 1.01))
     state = dataclasses.replace(scene.state, neighbors=nb.allocate(cfg.sr_neighbors, scene.state.x))
-    run = jaxpic.trajectory(jaxpic.adiabatic(cfg), 40, save_every=40)
+    run = jaxpic.trajectory(jaxpic.make_step(cfg), 40, save_every=40)
 
     def ke(amplitude, r_eq):
         p = dataclasses.replace(scene.params, sr=dataclasses.replace(scene.params.sr, sr_amplitude=amplitude, r_eq=r_eq))

@@ -46,7 +46,7 @@ def test_zero_sigma_compiles_away(small_rt):
     assert off.config.csf is None and off.params.csf is None
 
     def jaxpr(scene):
-        return str(jax.make_jaxpr(jaxpic.adiabatic(scene.config))(scene.state, scene.params))
+        return str(jax.make_jaxpr(jaxpic.make_step(scene.config))(scene.state, scene.params))
 
     assert jaxpr(off) == jaxpr(small_rt)
     assert len(jaxpr(on)) > 1.2 * len(jaxpr(off))
@@ -141,7 +141,7 @@ def test_grad_of_growth_wrt_sigma_matches_finite_differences(small_rt):
     # weights are piecewise smooth, so the differences must stay inside one smooth piece).
     scene = rayleigh_taylor(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0,
                             dtype="float64", sigma=0.3)
-    run = jaxpic.trajectory(jaxpic.adiabatic(scene.config), 20, save_every=10,
+    run = jaxpic.trajectory(jaxpic.make_step(scene.config), 20, save_every=10,
                             post_process=lambda s, p: jaxpic.diagnostics.mode_amplitude(s, 1, 16.0))
 
     def rate(sigma):
@@ -175,7 +175,7 @@ def test_laplace_drop_pressure_jump_and_parasitic_currents():
     # speed (the parasitic currents) stays below 1 % of the capillary velocity (σ/⟨ρ⟩R)^{1/2}
     # (measured 0.3–0.45 %, not growing).
     scene = laplace_drop(nx=56, ny=56, radius=10.0, width=1.0, sigma=1.0, nu=0.1, dtype="float64")
-    run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), 100, save_every=100,
+    run = jax.jit(jaxpic.trajectory(jaxpic.make_step(scene.config), 100, save_every=100,
                                     post_process=lambda s, p: jnp.sqrt(jnp.mean(s.v**2) * 2)))
     state, jumps, speeds = scene.state, [], []
     for _ in range(20):
@@ -200,7 +200,7 @@ def capillary_run():
         w = jnp.exp(-(((s.x[:, 1] - yi) / (2 * ys)) ** 2))
         return s.t, jnp.mean(s.v[:, 1] * jnp.cos(k * s.x[:, 0]) * w)
 
-    _, (t, y) = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), 2900, save_every=10,
+    _, (t, y) = jax.jit(jaxpic.trajectory(jaxpic.make_step(scene.config), 2900, save_every=10,
                                           post_process=signal))(scene.state, scene.params)
     return scene, np.asarray(t), np.asarray(y)
 

@@ -140,7 +140,7 @@ _TWO_DEVICES = textwrap.dedent("""
     # particle axis of one run (grid-only scheme: pressure, Lorentz, gravity, B advanced)
     s = rayleigh_taylor(**small)
     fs, ds = shard.run_sharded(s, 100)
-    run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(s.config), 100, save_every=10,
+    run = jax.jit(jaxpic.trajectory(jaxpic.make_step(s.config), 100, save_every=10,
                                     post_process=lambda st, p: diagnose(s.config, p, st, s.mode)))
     fu, du = run(s.state, s.params)
     out["particle_devices"] = len(fs.x.sharding.device_set)

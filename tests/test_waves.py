@@ -16,7 +16,7 @@ from jaxpic.scenes import alfven_wave, magnetosonic_wave, sound_wave
 
 def measured_frequency(scene, component, n_steps, save_every=2):
     probe = lambda s, p: velocity_projection(s, scene.mode, scene.config.grid.lx, component)  # noqa: E731
-    run = jax.jit(jaxpic.trajectory(jaxpic.adiabatic(scene.config), n_steps, save_every=save_every,
+    run = jax.jit(jaxpic.trajectory(jaxpic.make_step(scene.config), n_steps, save_every=save_every,
                                     post_process=probe))
     _, y = run(scene.state, scene.params)
     dt = float(scene.params.dt)

@@ -35,6 +35,7 @@ Units: lengths in Δ, U in c_s² (per unit particle mass), accelerations in c_s�
 
 from __future__ import annotations
 
+import abc
 import math
 from collections.abc import Callable
 
@@ -42,10 +43,6 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float, Int
-
-LAWS = ("paper", "lj", "poly", "soft")
-DEFAULT_SR_CUT = {"paper": 2.0, "lj": 2.0, "poly": 2.0, "soft": 2.0}  # cut-off / r_eq: "paper" fixes 2, "soft" 1
-
 
 class ShortRangeParams(eqx.Module):
     """Differentiable parameters of a pair law (scalars).
@@ -85,17 +82,111 @@ def pair_weight(p: ShortRangeParams, c_i, c_j):
     return 1.0 + p.sr_cross * (c_i - c_j) ** 2
 
 
-def check_law(law: str) -> str:
-    if law not in LAWS:
-        raise ValueError(f"short_range must be 'none' or one of {', '.join(LAWS)}; got {law!r}.")
+class AbstractPairLaw(eqx.Module):
+    """A pair law: its potential U(r) inside its cut-off, zero beyond (forces by ``jax.grad``).
+
+    A new law is a subclass with ``cutoff`` and ``inside`` and one ``register_law`` line; every
+    layer below (pair, all pairs, neighbour list), the schemes and ``--set short_range=NAME``
+    then take it by name.
+    """
+
+    @abc.abstractmethod
+    def cutoff(self, p: ShortRangeParams):
+        """The cut-off radius r_c, Δ."""
+
+    @abc.abstractmethod
+    def inside(self, r, p: ShortRangeParams, rc, inside):
+        """U(r) where ``inside`` (r < r_c); its value elsewhere is discarded (keep it finite)."""
+
+    def potential(self, r, p: ShortRangeParams):
+        """U(r) of one pair at distance ``r`` (scalar or array), zero beyond the cut-off."""
+        rc = self.cutoff(p)
+        inside = r < rc
+        return jnp.where(inside, self.inside(r, p, rc, inside), 0.0)
+
+
+class Paper(AbstractPairLaw):
+    """Eq. 26: F = A sin(π r/r_eq) r̂, U = A (r_eq/π)(cos(π r/r_eq) − 1) for r < 2 r_eq."""
+
+    def cutoff(self, p):
+        return 2.0 * p.r_eq
+
+    def inside(self, r, p, rc, inside):
+        return p.sr_amplitude * (p.r_eq / math.pi) * (jnp.cos(math.pi * r / p.r_eq) - 1.0)  # eq. 26
+
+
+class LennardJones(AbstractPairLaw):
+    """Lennard-Jones with its minimum at r_eq, force-shifted to vanish at r_c = sr_cut r_eq."""
+
+    def cutoff(self, p):
+        return p.sr_cut * p.r_eq
+
+    def inside(self, r, p, rc, inside):
+        rs = jnp.where(inside, r, rc)  # keep the singular core out of masked lanes
+        eps = well_depth(p)
+        u_c = _lj(rc, p.r_eq)
+        du_c = 12.0 * ((p.r_eq / rc) ** 6 - (p.r_eq / rc) ** 12) / rc  # dU_LJ/dr at r_c
+        return eps * (_lj(rs, p.r_eq) - u_c - (rs - rc) * du_c)
+
+
+class Polynomial(AbstractPairLaw):
+    """U = ε' (a s⁴ − b s³), s = 1 − r/r_c, r_c = sr_cut r_eq: minimum exactly at r_eq."""
+
+    def cutoff(self, p):
+        return p.sr_cut * p.r_eq
+
+    def inside(self, r, p, rc, inside):
+        s = 1.0 - r / rc
+        s_eq = 1.0 - 1.0 / p.sr_cut  # minimum at r = r_eq: 4a s³ − 3b s² = 0 there
+        b_over_a = 4.0 * s_eq / 3.0
+        depth_per_a = b_over_a * s_eq**3 / 4.0  # −U(s_eq)/a
+        return well_depth(p) * (s**4 - b_over_a * s**3) / depth_per_a
+
+
+class Soft(AbstractPairLaw):
+    """Purely repulsive, U = ε (1 − r/r_eq)² for r < r_eq (DPD-like)."""
+
+    def cutoff(self, p):
+        return p.r_eq
+
+    def inside(self, r, p, rc, inside):
+        return well_depth(p) * (1.0 - r / rc) ** 2
+
+
+PAIR_LAWS: dict[str, AbstractPairLaw] = {}
+
+
+def register_law(name: str, law: AbstractPairLaw) -> AbstractPairLaw:
+    """Make ``law`` reachable by ``name`` (``short_range=NAME``)."""
+    PAIR_LAWS[name] = law
     return law
 
 
-def cutoff(law: str, p: ShortRangeParams):
+for _name, _law in (("paper", Paper()), ("lj", LennardJones()), ("poly", Polynomial()),
+                    ("soft", Soft())):
+    register_law(_name, _law)
+LAWS = tuple(PAIR_LAWS)
+
+
+def pair_law(law) -> AbstractPairLaw:
+    """The law object of ``law`` (a registered name, or a law already)."""
+    if isinstance(law, AbstractPairLaw):
+        return law
+    try:
+        return PAIR_LAWS[law]
+    except (KeyError, TypeError):
+        raise ValueError(f"short_range must be 'none' or one of {', '.join(PAIR_LAWS)}; "
+                         f"got {law!r}.") from None
+
+
+def check_law(law: str) -> str:
+    pair_law(law)
+    return law
+
+
+def cutoff(law, p: ShortRangeParams):
     """The law's cut-off radius r_c, Δ (2 r_eq for eq. 26, r_eq for ``"soft"``)."""
-    if law == "paper":
-        return 2.0 * p.r_eq
-    return p.r_eq if law == "soft" else p.sr_cut * p.r_eq
+    return pair_law(law).cutoff(p)
 
 
 def well_depth(p: ShortRangeParams):
@@ -108,27 +199,9 @@ def _lj(r, r_eq):
     return s6 * s6 - 2.0 * s6
 
 
-def pair_potential(law: str, r, p: ShortRangeParams):
+def pair_potential(law, r, p: ShortRangeParams):
     """U(r) of one pair at distance ``r`` (scalar or array), zero beyond the cut-off."""
-    rc = cutoff(law, p)
-    inside = r < rc
-    if law == "paper":
-        u = p.sr_amplitude * (p.r_eq / math.pi) * (jnp.cos(math.pi * r / p.r_eq) - 1.0)  # eq. 26
-    elif law == "lj":
-        rs = jnp.where(inside, r, rc)  # keep the singular core out of masked lanes
-        eps = well_depth(p)
-        u_c = _lj(rc, p.r_eq)
-        du_c = 12.0 * ((p.r_eq / rc) ** 6 - (p.r_eq / rc) ** 12) / rc  # dU_LJ/dr at r_c
-        u = eps * (_lj(rs, p.r_eq) - u_c - (rs - rc) * du_c)
-    elif law == "soft":
-        u = well_depth(p) * (1.0 - r / rc) ** 2
-    else:
-        s = 1.0 - r / rc
-        s_eq = 1.0 - 1.0 / p.sr_cut  # minimum at r = r_eq: 4a s³ − 3b s² = 0 there
-        b_over_a = 4.0 * s_eq / 3.0
-        depth_per_a = b_over_a * s_eq**3 / 4.0  # −U(s_eq)/a
-        u = well_depth(p) * (s**4 - b_over_a * s**3) / depth_per_a
-    return jnp.where(inside, u, 0.0)
+    return pair_law(law).potential(r, p)
 
 
 def _safe_norm(dr):
@@ -138,12 +211,12 @@ def _safe_norm(dr):
     return jnp.where(zero, 0.0, jnp.sqrt(jnp.where(zero, 1.0, r2)))
 
 
-def pair_energy(law: str, dr: Float[Array, "2"], p: ShortRangeParams):
+def pair_energy(law, dr: Float[Array, "2"], p: ShortRangeParams):
     """U(|dr|) for one displacement dr = x_i − x_j ``[2]``."""
     return pair_potential(law, _safe_norm(dr), p)
 
 
-def pair_force(law: str, dr: Float[Array, "2"], p: ShortRangeParams):
+def pair_force(law, dr: Float[Array, "2"], p: ShortRangeParams):
     """F on i from j, −∂U/∂dr ``[2]`` (by ``jax.grad``); dr = x_i − x_j (minimum image)."""
     return -jax.grad(pair_energy, argnums=1)(law, dr, p)
 
@@ -151,7 +224,7 @@ def pair_force(law: str, dr: Float[Array, "2"], p: ShortRangeParams):
 DisplacementFn = Callable[[Array, Array], Array]
 
 
-def brute_force_accelerations(law: str, p: ShortRangeParams, x: Float[Array, "n 2"],
+def brute_force_accelerations(law, p: ShortRangeParams, x: Float[Array, "n 2"],
                               displacement_fn: DisplacementFn, species=None) -> Float[Array, "n 2"]:
     """Σ_q F(x_p − x_q) over all pairs (eq. 3), the O(N²) reference: ``[n, 2]``.
     ``species``: fluid labels ``[n]`` (0 or 1) for a two-fluid law, or ``None``."""
@@ -163,7 +236,7 @@ def brute_force_accelerations(law: str, p: ShortRangeParams, x: Float[Array, "n 
     return jnp.sum(jnp.where(self_pair, 0.0, f), axis=1)
 
 
-def brute_force_energy(law: str, p: ShortRangeParams, x: Float[Array, "n 2"],
+def brute_force_energy(law, p: ShortRangeParams, x: Float[Array, "n 2"],
                        displacement_fn: DisplacementFn, species=None):
     """Σ_{p<q} U_pq(|x_p − x_q|) over all pairs: the reference potential energy."""
     dr = jax.vmap(jax.vmap(displacement_fn, (None, 0)), (0, None))(x, x)
@@ -183,7 +256,7 @@ def _pairs(idx: Int[Array, "..."], dense: bool, n: int):
     return i, j, j < n
 
 
-def neighbor_accelerations(law: str, p: ShortRangeParams, x: Float[Array, "n 2"], idx,
+def neighbor_accelerations(law, p: ShortRangeParams, x: Float[Array, "n 2"], idx,
                            displacement_fn: DisplacementFn, *, dense: bool,
                            ordered: bool = False, species=None) -> Float[Array, "n 2"]:
     """Σ_q F(x_p − x_q) over a neighbour list's pairs: ``[n, 2]``.
@@ -211,7 +284,7 @@ def neighbor_accelerations(law: str, p: ShortRangeParams, x: Float[Array, "n 2"]
     return out
 
 
-def neighbor_energy(law: str, p: ShortRangeParams, x: Float[Array, "n 2"], idx,
+def neighbor_energy(law, p: ShortRangeParams, x: Float[Array, "n 2"], idx,
                     displacement_fn: DisplacementFn, *, dense: bool, ordered: bool = False,
                     species=None):
     """Σ_{pairs} U_pq over a neighbour list (each pair once); ``species`` as above."""
@@ -225,17 +298,17 @@ def neighbor_energy(law: str, p: ShortRangeParams, x: Float[Array, "n 2"], idx,
     return jnp.sum(u) if ordered else 0.5 * jnp.sum(u)
 
 
-def pair_virial(law: str, r, p: ShortRangeParams):
+def pair_virial(law, r, p: ShortRangeParams):
     """r F(r) = −r U'(r) of one pair (positive when repulsive), for the virial pressure."""
     return -r * jax.vmap(jax.grad(lambda s: pair_potential(law, s, p)))(jnp.ravel(r)).reshape(jnp.shape(r))
 
 
-def equilibrium_distance(law: str, p: ShortRangeParams) -> float:
+def equilibrium_distance(law, p: ShortRangeParams) -> float:
     """The pair distance where F = 0 inside the cut-off (r_eq, or just below it for "lj")."""
     from scipy.optimize import brentq
 
     force = jax.jit(jax.grad(lambda s: pair_potential(law, s, p)))
     f = lambda r: float(force(jnp.asarray(r, p.r_eq.dtype)))  # noqa: E731
     r_eq = float(p.r_eq)
-    hi = 1.5 * r_eq if law == "paper" else 0.9999 * float(cutoff(law, p))
+    hi = 1.5 * r_eq if isinstance(pair_law(law), Paper) else 0.9999 * float(cutoff(law, p))
     return brentq(f, 0.8 * r_eq, hi, xtol=1e-14)

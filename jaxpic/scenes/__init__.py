@@ -1,13 +1,18 @@
 """Initial conditions. Each scene is a function of keyword arguments returning a ``Scene``.
 
-``SCENES`` maps the command-line names to the functions; every keyword of a scene function is a
-parameter the command line reaches with ``--set NAME=VALUE``.
+A scene describes physics only (particles, fields, equilibrium, labels, theory); the scheme the
+user picks (``scheme=…``, ``forces=…``) turns it into a state (``_scene.build``). ``SCENES`` maps
+the command-line names to the functions; every keyword of a scene function is a parameter the
+command line reaches with ``--set NAME=VALUE``, and a scene that takes ``**knobs`` also takes
+every registered scheme's knobs (``scene_parameters``).
 """
 
 import inspect
 import re
 
 from ._scene import Scene as Scene
+from ._scene import all_knobs, knob_docs
+from ._short_range import ShortRangeSetup as ShortRangeSetup
 from .condensed import crystal as crystal
 from .condensed import liquid_drop as liquid_drop
 from .rayleigh_taylor import rayleigh_taylor as rayleigh_taylor
@@ -32,9 +37,14 @@ SCENES = {
 
 
 def scene_parameters(fn) -> dict:
-    """Keyword name → default of a scene function."""
-    return {n: p.default for n, p in inspect.signature(fn).parameters.items()
-            if p.kind is inspect.Parameter.KEYWORD_ONLY}
+    """Keyword name → default of a scene function; a scene that takes ``**knobs`` adds every
+    registered scheme's knobs (``jaxpic.schemes.SCHEMES``), so a new scheme's knobs reach the
+    command line with no change here."""
+    params = inspect.signature(fn).parameters
+    out = {n: p.default for n, p in params.items() if p.kind is inspect.Parameter.KEYWORD_ONLY}
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
+        out |= {k: v for k, v in all_knobs().items() if k not in out}
+    return out
 
 
 def describe_parameters(fn) -> dict:
@@ -44,10 +54,12 @@ def describe_parameters(fn) -> dict:
     joined. Keywords the docstring does not describe are absent.
     """
     doc = inspect.getdoc(fn) or ""
+    knobs = knob_docs() if any(p.kind is inspect.Parameter.VAR_KEYWORD
+                               for p in inspect.signature(fn).parameters.values()) else {}
     m = re.search(r"^Args:\n(.*?)(?:\n\S|\Z)", doc, flags=re.S | re.M)
     if not m:
-        return {}
-    out, names = {}, []
+        return dict(knobs)
+    out, names = dict(knobs), []
     for line in m.group(1).splitlines():
         entry = re.match(r"^ {4}([a-z_0-9, ]+):\s*(.*)$", line)
         if entry:

@@ -1,20 +1,22 @@
 """The surface-tension knobs every scene shares: ``sigma``, ``epsilon``, ``csf_iteration``,
 ``csf_smoothing``, checked before anything runs, and the capillary time-step limit.
 
-σ = 0 (the default) compiles no CSF at all: the configuration's ``csf`` stays ``None`` and the
-step is the one without surface tension, operation for operation (a test reads the jaxpr). A
-user who wants d/dσ at σ = 0 builds the configuration with ``with_csf`` and passes σ = 0.
+σ = 0 (the default) compiles no CSF at all: the scheme's ``csf`` stays ``None`` and the step is
+the one without surface tension, operation for operation (a test reads the jaxpr). A user who
+wants d/dσ at σ = 0 builds the scheme with a ``CSFConfig`` and passes σ = 0 in its params.
+
+``csf_physics`` returns the force as the scene's ``Physics.csf``; the scheme turns it into its
+config and params (and refuses a variant it does not have: the implicit inner iteration of
+eq. 23 is the incompressible scheme's).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import warnings
 
-import jax.numpy as jnp
 import numpy as np
 
-from ..forces.csf import ITERATIONS, CSFConfig, CSFParams, capillary_time_step
+from ..forces.csf import ITERATIONS, CSFConfig, capillary_time_step
 
 # Measured limits, as multiples of BKZ's explicit Δt_σ = (⟨ρ⟩Δ³/2πσ)^{1/2}, past which a
 # variant is refused (see README "surface tension"): the explicit force is refused past BKZ's own
@@ -22,11 +24,9 @@ from ..forces.csf import ITERATIONS, CSFConfig, CSFParams, capillary_time_step
 REFUSE_FACTOR = {"explicit": 1.0, "implicit": 4.0}
 # The filter before n̂ and κ: s 1-2-1 passes, optionally compensated (``jaxpic.forces.csf``).
 CSF_FILTERS = ("binomial", "compensated")
-DEFAULT_CSF_RELAX = 0.7
 
 
-def check_csf(*, sigma: float, epsilon: float, csf_iteration: str, csf_smoothing: int,
-              scheme: str = "adiabatic"):
+def check_csf(*, sigma: float, epsilon: float, csf_iteration: str, csf_smoothing: int):
     """Refuse bad surface-tension settings with the parameter's name and what is allowed."""
     if not (np.isfinite(sigma) and sigma >= 0):
         raise ValueError(f"sigma must be a finite number >= 0; got {sigma!r}.")
@@ -36,9 +36,6 @@ def check_csf(*, sigma: float, epsilon: float, csf_iteration: str, csf_smoothing
     if csf_iteration not in ITERATIONS:
         raise ValueError(f"csf_iteration must be one of {', '.join(ITERATIONS)}; got "
                          f"{csf_iteration!r}.")
-    if csf_iteration == "implicit" and scheme == "adiabatic":
-        raise ValueError("csf_iteration='implicit' (the inner iteration of eq. 23) needs the "
-                         "incompressible scheme; the adiabatic scheme takes 'explicit'.")
     if not (isinstance(csf_smoothing, int) and 0 <= csf_smoothing <= 16):
         raise ValueError(f"csf_smoothing must be an integer in [0, 16]; got {csf_smoothing!r}.")
 
@@ -59,36 +56,25 @@ def check_capillary_time_step(dt: float, mean_density: float, sigma: float,
     return limit
 
 
-def with_csf(config, params, csf_config: CSFConfig, *, sigma, epsilon, jump):
-    """``(config, params)`` with the CSF force switched on (σ, ε, [ρ] as params)."""
-    dtype = params.dt.dtype
-    a = lambda v: jnp.asarray(v, dtype)  # noqa: E731
-    return (dataclasses.replace(config, csf=csf_config),
-            dataclasses.replace(params, csf=CSFParams(sigma=a(sigma), epsilon=a(epsilon),
-                                                      jump=a(abs(jump)))))
-
-
-def apply_csf(config, params, *, sigma, epsilon, csf_iteration, csf_smoothing, jump,
-              mean_density, dt, scheme="adiabatic", csf_filter="binomial"):
-    """Check the knobs and the time step; switch CSF on when σ > 0 (``csf_filter``: one of
+def csf_physics(*, sigma, epsilon, csf_iteration, csf_smoothing, jump, mean_density, dt,
+                csf_filter="binomial"):
+    """Check the knobs and the time step; the CSF force when σ > 0 (``csf_filter``: one of
     ``CSF_FILTERS``, ``"compensated"`` adds the compensating pass after the 1-2-1 passes).
 
     Returns:
-        ``(config, params, theory_extras)``: ``theory_extras`` holds ``capillary_dt_limit``.
+        ``(csf, theory_extras)``: ``csf`` is ``(CSFConfig, sigma, epsilon, jump)`` for
+        ``Physics.csf``, or ``None`` at σ = 0; ``theory_extras`` holds ``capillary_dt_limit``.
     """
-    check_csf(sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
-              csf_smoothing=csf_smoothing, scheme=scheme)
+    check_csf(sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration, csf_smoothing=csf_smoothing)
     if csf_filter not in CSF_FILTERS:
         raise ValueError(f"csf_filter must be one of {', '.join(CSF_FILTERS)}; got {csf_filter!r}.")
     if sigma == 0:
-        return config, params, {}
+        return None, {}
     if jump == 0:
         raise ValueError("sigma > 0 needs two different densities (the jump [ρ] of eq. 22).")
     limit = check_capillary_time_step(dt, mean_density, sigma, csf_iteration)
-    config, params = with_csf(config, params, CSFConfig(csf_smoothing, csf_iteration,
-                                                        compensate=csf_filter == "compensated"),
-                              sigma=sigma, epsilon=epsilon, jump=jump)
-    return config, params, {"capillary_dt_limit": limit}
+    config = CSFConfig(csf_smoothing, csf_iteration, compensate=csf_filter == "compensated")
+    return (config, sigma, epsilon, jump), {"capillary_dt_limit": limit}
 
 
 def csf_settings(sigma, epsilon, csf_iteration, csf_smoothing) -> dict:
@@ -99,27 +85,3 @@ def csf_settings(sigma, epsilon, csf_iteration, csf_smoothing) -> dict:
 def mean_density_across(rho_a: float, rho_b: float) -> float:
     """⟨ρ⟩ of the capillary limit: the average of the two densities."""
     return 0.5 * (rho_a + rho_b)
-
-
-def incompressible_with_csf(scene, *, sigma, epsilon, csf_iteration, csf_smoothing):
-    """The incompressible RT ``scene`` with CSF switched on (σ > 0) and its theory with σ."""
-    from .. import theory
-
-    st = scene.settings
-    config, params, extra = apply_csf(
-        scene.config, scene.params, sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
-        csf_smoothing=csf_smoothing, jump=st["rho2"] - st["rho1"],
-        mean_density=mean_density_across(st["rho1"], st["rho2"]), dt=st["dt"],
-        scheme="incompressible")
-    settings = {**st, **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing)}
-    if sigma == 0:
-        return dataclasses.replace(scene, settings=settings)
-    if csf_iteration == "implicit":
-        params = dataclasses.replace(params, csf_relax=jnp.asarray(DEFAULT_CSF_RELAX, params.dt.dtype))
-    linear = dict(scene.theory, **extra)
-    if "growth_rate" in linear:
-        k = 2.0 * np.pi * scene.mode / scene.config.grid.lx
-        profile = theory.TanhProfile(st["rho1"], st["rho2"], st["y_int"], st["y_size"])
-        linear["growth_rate"] = theory.diffuse_incompressible(k, st["g"], profile,
-                                                               scene.config.grid.ly, sigma=sigma)
-    return dataclasses.replace(scene, config=config, params=params, theory=linear, settings=settings)

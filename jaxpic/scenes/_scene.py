@@ -1,4 +1,10 @@
-"""What every scene returns: the compiled configuration, the parameters and the initial state."""
+"""What every scene returns, and how a scene's physics becomes a scheme's state.
+
+A scene function describes physics only: the particles it loads, the fields and the equilibrium
+that hold them, the fluid labels, the linear theory. ``build`` hands that to the scheme the user
+chose (``scheme=…``, ``forces=…`` and the scheme's own knobs, ``--set`` on the command line):
+the scheme's ``create`` checks its knobs and makes its params, and its ``init`` makes the state.
+"""
 
 from __future__ import annotations
 
@@ -8,11 +14,12 @@ from typing import Any
 import jax.numpy as jnp
 import numpy as np
 
-from ..interp import Shape
-from ..schemes.adiabatic import AdiabaticConfig, AdiabaticParams, PICState
-from ..schemes.energy import magnetic_field
+from ..schemes import SCHEMES, AbstractScheme, Physics, Start, scheme_class
+from ..schemes.particle import check_nu as check_nu
+from ..schemes.particle import check_positive as check_positive
 
 DTYPES = {"float32": jnp.float32, "float64": jnp.float64}
+FORCES = ("brunel", "energy")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -21,9 +28,10 @@ class Scene:
 
     Attributes:
         name: the scene's name (``"rayleigh-taylor"``, ``"sound-wave"``, …).
-        config: static configuration of the scheme (grid, shape, field components).
-        params: differentiable parameters (``AdiabaticParams``).
-        state: initial ``PICState``.
+        scheme: the scheme (an ``AbstractScheme``: its static choices, grid, shape, field
+            components); ``config`` is the same object.
+        params: its differentiable parameters (``AdiabaticParams``, ``IncompressibleParams``).
+        state: the initial state (``PICState``, ``EnergyState``, ``IncompressibleState``).
         settings: every scene argument as used (for files and logs).
         theory: the scene's linear theory. Rayleigh–Taylor: ``growth_rate`` (the interface
             mode of the exact compressible theory, ``jaxpic.theory.diffuse_compressible``),
@@ -36,19 +44,18 @@ class Scene:
     """
 
     name: str
-    config: AdiabaticConfig
-    params: AdiabaticParams
+    scheme: AbstractScheme
+    params: Any
     state: Any
     settings: dict
     theory: dict
     equilibrium: dict | None = None
     mode: int | None = None
 
-
-def check_positive(**values):
-    for name, value in values.items():
-        if not (np.isfinite(value) and value > 0):
-            raise ValueError(f"{name} must be a finite number > 0; got {value!r}.")
+    @property
+    def config(self) -> AbstractScheme:
+        """The scheme (its static configuration); the name the code has always used."""
+        return self.scheme
 
 
 def check_dtype(dtype: str):
@@ -63,41 +70,83 @@ def check_dtype(dtype: str):
     return DTYPES[dtype]
 
 
-def check_nu(nu):
-    if not (0.0 <= nu <= 1.0):
-        raise ValueError(f"nu must lie in [0, 1] (eq. 6); got {nu!r}.")
+def select_scheme(scheme: str = "adiabatic", forces: str = "brunel") -> type:
+    """The scheme class a scene's ``scheme`` and ``forces`` name: ``forces="energy"`` is the
+    adiabatic scheme's energy-conserving variant (``scheme="energy"``)."""
+    if forces not in FORCES:
+        raise ValueError(f"forces must be one of {', '.join(FORCES)}; got {forces!r}.")
+    if scheme not in SCHEMES:
+        raise ValueError(f"scheme must be one of {', '.join(SCHEMES)}; got {scheme!r}.")
+    if forces == "energy":
+        if scheme not in ("adiabatic", "energy"):
+            raise ValueError(f"forces={forces!r} is a variant of the adiabatic scheme; the "
+                             f"{scheme} scheme takes its forces its own way.")
+        scheme = "energy"
+    return scheme_class(scheme)
 
 
-def make_params(dtype, *, dt, g, gamma, p0, rho0, nu, sr=None) -> AdiabaticParams:
-    check_positive(dt=dt, gamma=gamma, p0=p0, rho0=rho0)
-    if not (np.isfinite(g) and g >= 0):
-        raise ValueError(f"g must be a finite number >= 0 (gravity points along -y); got {g!r}.")
-    check_nu(nu)
-    a = lambda v: jnp.asarray(v, dtype)  # noqa: E731
-    return AdiabaticParams(dt=a(dt), g=a(g), gamma=a(gamma), p0=a(p0), rho0=a(rho0), nu=a(nu), sr=sr)
+def scheme_knobs(cls: type, knobs: dict) -> dict:
+    """The entries of ``knobs`` that ``cls`` takes. A knob it does not take must keep its default
+    (another scheme's knob, set by mistake); unknown names are refused."""
+    out = {}
+    for name, value in knobs.items():
+        if name in cls.KNOBS:
+            out[name] = value
+            continue
+        owners = [n for n, c in SCHEMES.items() if name in c.KNOBS]
+        if not owners:
+            raise ValueError(f"unknown scheme knob {name!r}; the registered schemes take "
+                             f"{', '.join(sorted(all_knobs()))}.")
+        default = SCHEMES[owners[0]].KNOBS[name]
+        if value != default:
+            also = f" (also: {', '.join(owners[1:])})" if owners[1:] else ""
+            raise ValueError(f"{name}={value!r} is a knob of the {owners[0]} scheme{also}; the "
+                             f"{cls.NAME} scheme does not take it (leave it at {default!r}).")
+    return out
 
 
-def make_config(grid, shape, field, nu, forces="brunel", nu_order=1, **short_range) -> AdiabaticConfig:
-    """The scheme's static configuration; ``forces`` is ``"brunel"`` (the paper's) or
-    ``"energy"``; ``nu_order`` the order of the ν-relaxation; ``short_range`` holds the
-    short-range force's fields (``ShortRangeSetup``)."""
-    return AdiabaticConfig(grid=grid, shape=Shape.parse(shape), field=field, relax=nu != 0,
-                           nu_order=nu_order, forces=forces, **short_range)
+def all_knobs() -> dict:
+    """Every registered scheme's knobs with their defaults (the first scheme's default wins)."""
+    out = {}
+    for cls in SCHEMES.values():
+        for name, default in cls.KNOBS.items():
+            out.setdefault(name, default)
+    return out
 
 
-def make_state(config, x, v, b, dtype, flux=None, species=None) -> PICState:
-    """The ``PICState`` at t = 0 (without a neighbour list: ``_short_range.with_neighbors``).
+def knob_docs() -> dict:
+    """Knob → its meaning, from the registered schemes' ``KNOB_DOCS``."""
+    out = {}
+    for cls in SCHEMES.values():
+        for name, doc in getattr(cls, "KNOB_DOCS", {}).items():
+            out.setdefault(name, f"{doc} ({cls.NAME} scheme)")
+    return out
 
-    With ``forces="energy"`` and B_z, ``flux`` (φ_p = B_z/ρ per particle, ``[n]``) is the state
-    and ``b`` is deposited from it (``b`` is ignored); ν-relaxation starts its dissipation at 0.
-    ``species``: the particles' fluid labels for a two-fluid pair law, or ``None``.
-    """
-    a = lambda q: None if q is None else jnp.asarray(q, dtype)  # noqa: E731
-    zero = jnp.zeros((), dtype)
-    if config.forces == "energy":
-        x, flux = a(x), a(flux) if config.field else None
-        b = magnetic_field(config, x, flux) if config.field else None
-        return PICState(x=x, v=a(v), b=b, t=zero, step=jnp.zeros((), jnp.int32), flux=flux,
-                        dissipated=zero if config.relax else None, grid_shift=zero,
-                        species=a(species))
-    return PICState(x=a(x), v=a(v), b=a(b), t=zero, step=jnp.zeros((), jnp.int32), species=a(species))
+
+def build(cls: type, physics: Physics, start: Start, knobs: dict):
+    """``(scheme, params, state)``: ``cls.create`` on the scene's physics and the knobs it takes,
+    then ``scheme.init`` on its start."""
+    scheme, params = cls.create(physics, start.dtype, **scheme_knobs(cls, knobs))
+    return scheme, params, scheme.init(start, params)
+
+
+def scheme_settings(cls: type, scheme_name: str, forces: str, knobs: dict) -> dict:
+    """The scheme entries of a scene's ``settings``: its name, ``forces``, and the knobs it took
+    (with defaults filled in), so that a file rebuilds the same scheme."""
+    taken = {**cls.KNOBS, **scheme_knobs(cls, knobs)}
+    return {"scheme": scheme_name, "forces": forces, **taken}
+
+
+def finish(scene: Scene, start: Start) -> Scene:
+    """``scene`` with what its scheme's start reported (``start_report``) merged in."""
+    report = scene.scheme.start_report(scene.state, start, scene.params)
+    if not report:
+        return scene
+    equilibrium = None if scene.equilibrium is None else {**scene.equilibrium,
+                                                          **report.get("equilibrium", {})}
+    return dataclasses.replace(scene, equilibrium=equilibrium,
+                               settings={**scene.settings, **report.get("settings", {})})
+
+
+def host(x) -> np.ndarray:
+    return np.asarray(x, np.float64)

@@ -12,14 +12,14 @@ import numpy as np
 
 from .. import neighbors
 from ..forces import short_range as sr
-from ..schemes.adiabatic import SR_COUPLINGS
+from ..schemes.kernels import SR_COUPLINGS
 
 R_EQ_PAPER = math.sqrt(2.0 / 12.3)  # r_eq = sqrt(2/ρ2), ρ2 = 12.3: DESIGN.md's reading of eq. 26
 
 
 @dataclasses.dataclass(frozen=True)
 class ShortRangeSetup:
-    """What a scene needs for its force: ``config_fields`` for ``AdiabaticConfig``, ``params``
+    """What a scene needs for its force: ``config_fields`` for the scheme, ``params``
     (``ShortRangeParams`` or ``None``) and ``settings`` (for the run file)."""
 
     config_fields: dict
@@ -60,13 +60,6 @@ def short_range_setup(grid, dtype, *, short_range: str, sr_coupling: str, sr_amp
     return ShortRangeSetup(fields, p, settings)
 
 
-def with_neighbors(config, state):
-    """``state`` with a neighbour list allocated at its positions, if the config has a force."""
-    if not config.has_short_range:
-        return state
-    return dataclasses.replace(state, neighbors=neighbors.allocate(config.sr_neighbors, state.x))
-
-
 SR_STARTS = ("paper", "balanced", "relaxed")
 
 
@@ -80,7 +73,7 @@ def row_force_density(config, params, x, species=None, nbrs=None):
     import jax.numpy as jnp
 
     from ..interp import deposit, stencil
-    from ..schemes.adiabatic import grid_smoothed, pair_accelerations
+    from ..schemes.kernels import grid_smoothed, pair_accelerations
 
     grid = config.grid
 
@@ -98,28 +91,25 @@ def row_force_density(config, params, x, species=None, nbrs=None):
 
 
 def relaxed_positions(config, params, x, b, n_steps: int, damping: float = 0.05, species=None):
-    """Positions after ``n_steps`` of the full step from rest with the velocities damped by
-    ``(1 − damping)`` each step: the particles settle toward their local equilibrium."""
+    """Positions after ``n_steps`` of the scheme's own step from rest with the velocities damped
+    by ``(1 − damping)`` each step: the particles settle toward their local equilibrium (a
+    neighbour list that overflows is reallocated and the settling redone)."""
     import jax
     import jax.numpy as jnp
 
-    from ..schemes.adiabatic import PICState, adiabatic
-
-    step = adiabatic(config)
+    from ..schemes import PICState
 
     @jax.jit
     def run(state):
         def body(s, _):
-            s = step(s, params)
+            s = config.step(s, params)
             return dataclasses.replace(s, v=(1.0 - damping) * s.v), None
 
         return jax.lax.scan(body, state, None, length=n_steps)[0]
 
     state = PICState(x=x, v=jnp.zeros_like(x), b=b, t=jnp.zeros((), x.dtype),
                      step=jnp.zeros((), jnp.int32), species=species)
-    nbrs = neighbors.allocate(config.sr_neighbors, x)
-    while True:
-        out = run(dataclasses.replace(state, neighbors=nbrs))
-        if not bool(neighbors.overflowed(out.neighbors)):
-            return out.x
-        nbrs = neighbors.reallocate(config.sr_neighbors, nbrs, x)
+    out, _ = neighbors.run_reallocating(
+        config.sr_neighbors, lambda nbrs: run(dataclasses.replace(state, neighbors=nbrs)), x,
+        neighbors.allocate(config.sr_neighbors, x), lambda out: bool(neighbors.overflowed(out.neighbors)))
+    return out.x

@@ -27,9 +27,9 @@ import numpy as np
 
 from ..forces import short_range as sr
 from ..grid import Grid
-from ..schemes.adiabatic import PICState
-from ._scene import Scene, check_dtype, check_positive, make_config, make_params
-from ._short_range import R_EQ_PAPER, short_range_setup, with_neighbors
+from ..schemes import Physics, Start
+from ._scene import Scene, check_dtype, check_positive, select_scheme
+from ._short_range import R_EQ_PAPER, short_range_setup
 
 
 def _lattice_vectors(a: float, r_max: float):
@@ -101,15 +101,15 @@ def _pure_short_range(name, grid, force, dt, dtype_):
     if force.settings["short_range"] == "soft":
         raise ValueError(f"{name} needs a law with cohesion (an attractive well): 'soft' is purely "
                          "repulsive, its particles fly apart; use 'poly', 'lj' or 'paper'.")
-    config = make_config(grid, "cic", "", 0.0, **force.config_fields, grid_forces=False)
     # gamma, p0, rho0 are unused without grid forces; g = 0
-    params = make_params(dtype_, dt=dt, g=0.0, gamma=5.0 / 3.0, p0=1.0, rho0=1.0, nu=0.0, sr=force.params)
-    return config, params
+    return Physics(grid=grid, shape="cic", field="", dt=dt, g=0.0, nu=0.0,
+                   eos=(5.0 / 3.0, 1.0, 1.0), pairs=force, grid_forces=False)
 
 
-def _state(config, x, v, dtype_):
-    return with_neighbors(config, PICState(x=jnp.asarray(x, dtype_), v=jnp.asarray(v, dtype_), b=None,
-                                           t=jnp.zeros((), dtype_), step=jnp.zeros((), jnp.int32)))
+def _scheme(physics, x, v, dtype_):
+    """The adiabatic scheme (pure pair dynamics: no gas, no field), its params and state."""
+    config, params = select_scheme().create(physics, dtype_)
+    return config, params, config.init(Start(x=x, v=v, dtype=dtype_), params)
 
 
 def crystal(*, nx: int = 8, ny: int = 8, n_rows: int = 12, short_range: str = "poly",
@@ -138,7 +138,7 @@ def crystal(*, nx: int = 8, ny: int = 8, n_rows: int = 12, short_range: str = "p
     force = short_range_setup(grid, dtype_, short_range=short_range, sr_coupling=sr_coupling,
                               sr_amplitude=sr_amplitude, r_eq=r_eq, sr_cut=sr_cut, sr_skin=sr_skin,
                               sr_format=sr_format)
-    config, params = _pure_short_range("crystal", grid, force, dt, dtype_)
+    physics = _pure_short_range("crystal", grid, force, dt, dtype_)
     if not (isinstance(n_rows, int) and n_rows >= 2):
         raise ValueError(f"n_rows must be an integer >= 2; got {n_rows!r}.")
     if not (np.isfinite(temperature) and temperature >= 0):
@@ -153,7 +153,7 @@ def crystal(*, nx: int = 8, ny: int = 8, n_rows: int = 12, short_range: str = "p
         raise ValueError(f"n_rows = {n_rows} rows (height {height:.3g}) do not fit between the walls "
                          f"(ny = {ny}) with a cut-off to spare: lower n_rows or raise ny.")
     x = _hex_rows(n_col, n_rows, a, 0.5 * (grid.ly - height))
-    state = _state(config, x, _thermal(len(x), temperature, seed, dtype), dtype_)
+    config, params, state = _scheme(physics, x, _thermal(len(x), temperature, seed, dtype), dtype_)
     theory = {"lattice_spacing": a, "zero_pressure_spacing": a_star,
               **harmonic_frequencies(short_range, force.params, a)}
     settings = dict(nx=nx, ny=ny, n_rows=n_rows, spacing=spacing, **force.settings, temperature=temperature, seed=seed,
@@ -185,7 +185,7 @@ def liquid_drop(*, nx: int = 16, ny: int = 16, radius: float = 3.0, short_range:
     force = short_range_setup(grid, dtype_, short_range=short_range, sr_coupling=sr_coupling,
                               sr_amplitude=sr_amplitude, r_eq=r_eq, sr_cut=sr_cut, sr_skin=sr_skin,
                               sr_format=sr_format)
-    config, params = _pure_short_range("liquid-drop", grid, force, dt, dtype_)
+    physics = _pure_short_range("liquid-drop", grid, force, dt, dtype_)
     check_positive(radius=radius)
     if not (np.isfinite(temperature) and temperature >= 0):
         raise ValueError(f"temperature must be a finite number >= 0; got {temperature!r}.")
@@ -196,7 +196,7 @@ def liquid_drop(*, nx: int = 16, ny: int = 16, radius: float = 3.0, short_range:
     x = _hex_rows(2 * n, 2 * n, a, 0.0)
     x = x - x.mean(axis=0)
     x = x[np.hypot(x[:, 0], x[:, 1]) <= radius] + np.array([0.5 * grid.lx, 0.5 * grid.ly])
-    state = _state(config, x, _thermal(len(x), temperature, seed, dtype), dtype_)
+    config, params, state = _scheme(physics, x, _thermal(len(x), temperature, seed, dtype), dtype_)
     theory = {"lattice_spacing": a, **harmonic_frequencies(short_range, force.params, a)}
     settings = dict(nx=nx, ny=ny, radius=radius, **force.settings, temperature=temperature, seed=seed,
                     dt=dt, dtype=dtype, lattice_spacing=a, n_particles=len(x))

@@ -24,18 +24,15 @@ import jax.numpy as jnp
 import numpy as np
 
 from .. import theory
+from ..balance import total_pressure_rows_host
 from ..grid import Grid
-from ..interp import Shape, deposit, gather, stencil
-from ..schemes.adiabatic import reflect_and_wrap
-from ..stability import check_time_step
-from . import energy_start
-from ._csf import apply_csf, check_csf, csf_settings, incompressible_with_csf
-from ._incompressible import incompressible_scene
-from ._scene import Scene, check_dtype, check_positive, make_config, make_params, make_state
-from ._short_range import R_EQ_PAPER, short_range_setup
-from ._short_range import SR_STARTS, relaxed_positions, row_force_density, with_neighbors
-
-SCHEMES = ("adiabatic", "incompressible")
+from ..interp import deposit, gather, stencil
+from ..schemes import Physics, Start
+from ..schemes.kernels import reflect_and_wrap
+from ..stability import check_incompressible_time_step, check_time_step
+from ._csf import csf_physics, csf_settings, mean_density_across
+from ._scene import Scene, check_dtype, check_positive, finish, scheme_knobs, scheme_settings, select_scheme
+from ._short_range import R_EQ_PAPER, SR_STARTS, relaxed_positions, row_force_density, short_range_setup
 
 
 def tanh_density(y, rho1, rho2, y_int, y_size):
@@ -110,13 +107,21 @@ def perturbation(x, y, *, mode, amplitude, y_int, y_size, lx, ly):
     return -np.sin(k * x) * dqy / k, np.cos(k * x) * qy
 
 
-def seeded_velocities(grid: Grid, shape, x, dtype, *, mode, amplitude, y_int, y_size):
-    """Particle velocities ``[n, 2]`` interpolated from the node values of eqs. 24–25 (paper §III)."""
+def seed_nodes(grid: Grid, *, mode, amplitude, y_int, y_size):
+    """The node velocity field ``[2, nx, ny + 1]`` (float64 NumPy) of eqs. 24–25, v_y = 0 on the
+    wall rows."""
     xn, yn = np.meshgrid(np.arange(grid.nx), np.arange(grid.ny + 1), indexing="ij")
     vx, vy = perturbation(xn, yn, mode=mode, amplitude=amplitude, y_int=y_int, y_size=y_size,
                           lx=grid.lx, ly=grid.ly)
     vy[:, 0] = vy[:, -1] = 0.0
-    v = gather(stencil(grid, x, shape), jnp.asarray(np.stack([vx, vy]), dtype), (1.0, -1.0))
+    return np.stack([vx, vy])
+
+
+def seeded_velocities(grid: Grid, shape, x, dtype, *, mode, amplitude, y_int, y_size):
+    """Particle velocities ``[n, 2]`` interpolated from the node values of eqs. 24–25 (paper §III),
+    and the positions (x wrapped, walls reflected): ``(x, v)``."""
+    nodes = seed_nodes(grid, mode=mode, amplitude=amplitude, y_int=y_int, y_size=y_size)
+    v = gather(stencil(grid, x, shape), jnp.asarray(nodes, dtype), (1.0, -1.0))
     return reflect_and_wrap(grid, x, v)
 
 
@@ -135,11 +140,7 @@ def magnetohydrostatic_bz(rho, p, g, pm_top, force_rows=None):
     rho_row = rho.mean(axis=0)
     ny = rho.shape[1] - 1
     load = g * rho_row - (0.0 if force_rows is None else np.asarray(force_rows))
-    P = np.empty(ny + 1)
-    P[ny] = p[:, ny].mean() + pm_top
-    P[ny - 1] = P[ny] + 0.5 * (load[ny] + load[ny - 1])
-    for j in range(ny - 1, 0, -1):
-        P[j - 1] = P[j + 1] + 2.0 * load[j]
+    P = total_pressure_rows_host(p[:, ny].mean() + pm_top, load)
     pm = P[None, :] - p
     if np.min(pm) < 0:
         raise ValueError(
@@ -161,21 +162,12 @@ def rayleigh_taylor(
     dt: float = 0.05,
     gamma: float = 5.0 / 3.0,
     nu: float = 0.0,
-    nu_order: int = 1,
     mode: int = 1,
     amplitude: float = 0.1,
     pm_top: float = theory.DEFAULT_PM_TOP,
     shape: str = "cic",
     dtype: str = "float32",
     n_row: int | None = None,
-    forces: str = "brunel",
-    scheme: str = "adiabatic",
-    theta: float = 0.5,
-    solver: str = "cg",
-    tol: float = 1e-6,
-    max_iter: int = 200,
-    omega: float = 1.9,
-    grid_velocity: str = "deposited",
     sigma: float = 0.0,
     epsilon: float = 5e-3,
     csf_iteration: str = "explicit",
@@ -190,6 +182,9 @@ def rayleigh_taylor(
     sr_start: str = "paper",
     sr_relax_steps: int = 400,
     sr_cross: float = 0.0,
+    scheme: str = "adiabatic",
+    forces: str = "brunel",
+    **knobs,
 ) -> Scene:
     """The paper's Rayleigh–Taylor scene (defaults: the paper's run).
 
@@ -201,9 +196,6 @@ def rayleigh_taylor(
         dt: time step, Δ/c_s.
         gamma: adiabatic index (the paper does not give it).
         nu: ν of eq. 6, in [0, 1].
-        nu_order: order n of that relaxation, v ← v − ν (1 − P)^n v with P v the fluid velocity
-            gathered back (1: eq. 6 as printed; ``jaxpic.schemes.adiabatic.relaxation``). Order
-            3 with ν = 0.5 is what the energy scheme's RT needs (README, energy-conserving forces).
         mode: seeded mode m, k = 2π m / nx.
         amplitude: velocity amplitude of eqs. 24–25 (the paper's 0.1), c_s.
         pm_top: magnetic pressure B_z²/8π at the top wall, units of ρ̄ c_s² (see module doc).
@@ -211,15 +203,6 @@ def rayleigh_taylor(
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64`` for the
             process).
         n_row: particles per row (even); default from the dense square packing.
-        forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (every force −∂E/∂x_p,
-            ``jaxpic.schemes.energy``; a short-range force joins E with ``sr_coupling="direct"``);
-            the energy scheme's quiet start relaxes the loaded positions to its own discrete
-            balance (``jaxpic.scenes.energy_start``).
-        scheme: ``"adiabatic"`` (paper steps 1–12) or ``"incompressible"`` (the θ-scheme of
-            eqs. 11–20; see ``jaxpic.scenes._incompressible`` for what changes).
-        theta, solver, tol, max_iter, omega, grid_velocity: the incompressible scheme's knobs
-            (θ in [1/2, 1]; ``"cg"`` or ``"sor"``; max|∇·U| tolerance; iteration cap; SOR ω in
-            (0, 2); ``"deposited"`` or ``"carried"`` U^{n−θ}); ignored by the adiabatic scheme.
         sigma, epsilon, csf_iteration, csf_smoothing: CSF surface tension (``jaxpic.forces.csf``;
             σ = 0 compiles none). With σ > 0 the theory is that of the same scene with σ.
         short_range: pair law of step 4: ``"none"``, ``"paper"`` (eq. 26), ``"lj"``, ``"poly"``,
@@ -241,11 +224,21 @@ def rayleigh_taylor(
             labelled with its fluid (heavy if loaded above y_int) and U_pq = (1 + χ[c_p ≠ c_q]) U,
             so the two fluids are immiscible and their interface has a surface tension
             (``jaxpic.surface_tension``); χ = 0 compiles no labels.
+        scheme: a registered scheme (``jaxpic.schemes.SCHEMES``): ``"adiabatic"`` (paper steps
+            1–12), ``"energy"`` or ``"incompressible"`` (the θ-scheme of eqs. 11–20: no equation
+            of state, no B_z, the diffuse incompressible theory; ``gamma`` and ``pm_top`` unused,
+            ``g < 0`` allowed: an interfacial gravity wave).
+        forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (``scheme="energy"``: every
+            force −∂E/∂x_p, ``jaxpic.schemes.energy``; a short-range force joins E with
+            ``sr_coupling="direct"``; its quiet start relaxes the loaded positions to its own
+            discrete balance).
+        knobs: the chosen scheme's own knobs (``--help-set`` lists them): ``nu_order`` (adiabatic
+            and energy), ``theta``, ``solver``, ``tol``, ``max_iter``, ``omega``,
+            ``grid_velocity`` (incompressible). Another scheme's knob must keep its default.
 
     The equation of state uses ρ0 = ρ̄ (the mean density) and p0 = ρ̄/γ, so c_s = 1 at ρ̄.
     """
-    if scheme not in SCHEMES:
-        raise ValueError(f"scheme must be one of {', '.join(SCHEMES)}; got {scheme!r}.")
+    cls = select_scheme(scheme, forces)
     dt_ = check_dtype(dtype)
     check_positive(rho1=rho1, rho2=rho2, y_size=y_size, gamma=gamma)
     if not (np.isfinite(amplitude) and amplitude >= 0):
@@ -262,44 +255,57 @@ def rayleigh_taylor(
         raise ValueError(f"sr_start must be one of {', '.join(SR_STARTS)}; got {sr_start!r}.")
     if not (isinstance(sr_relax_steps, int) and sr_relax_steps >= 1):
         raise ValueError(f"sr_relax_steps must be an integer >= 1; got {sr_relax_steps!r}.")
-    if nu_order != 1 and scheme != "adiabatic":
-        raise ValueError(f"nu_order={nu_order!r} is a knob of the adiabatic scheme's ν-relaxation; "
-                         "the incompressible scheme relaxes as eq. 6 prints (nu_order=1).")
+    knobs = scheme_knobs(cls, knobs)
     if forces == "energy" and short_range != "none" and sr_start == "relaxed":
         raise ValueError("sr_start='relaxed' settles the particles under the paper's forces; "
                          "forces='energy' relaxes its start under its own E already: use "
                          "sr_start='paper' or 'balanced'.")
-    if short_range != "none" and scheme != "adiabatic":
-        raise ValueError(f"short_range={short_range!r} runs in the adiabatic scheme "
-                         "(scheme='adiabatic'); the incompressible scheme has its slot but not "
-                         "the force yet.")
     grid = Grid(nx, ny)
     force = short_range_setup(grid, dt_, short_range=short_range, sr_coupling=sr_coupling,
                               sr_amplitude=sr_amplitude, r_eq=r_eq, sr_cut=sr_cut, sr_skin=sr_skin,
                               sr_format=sr_format, sr_cross=sr_cross)
     x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
     species = jnp.asarray(x0[:, 1] > y_int, dt_) if sr_cross > 0 else None  # the fluid's label
-    check_csf(sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
-              csf_smoothing=csf_smoothing, scheme=scheme)
-    if scheme == "incompressible":
-        if forces != "brunel":
-            raise ValueError(f"forces={forces!r} is a variant of the adiabatic scheme; the "
-                             "incompressible scheme takes its forces from the projection.")
-        x, v = seeded_velocities(grid, Shape.parse(shape), jnp.asarray(x0, dt_), dt_, mode=mode,
-                                 amplitude=amplitude, y_int=y_int, y_size=y_size)
-        scene = incompressible_scene(
-            grid, x, v, dtype, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt, nu=nu,
-            mode=mode, amplitude=amplitude, shape=shape, n_row=n_row, theta=theta, solver=solver,
-            tol=tol, max_iter=max_iter, omega=omega, grid_velocity=grid_velocity)
-        return incompressible_with_csf(scene, sigma=sigma, epsilon=epsilon,
-                                       csf_iteration=csf_iteration, csf_smoothing=csf_smoothing)
-    config = make_config(grid, shape, "z", nu, forces, nu_order, **force.config_fields)
+    csf, csf_extra = csf_physics(sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
+                                 csf_smoothing=csf_smoothing, jump=rho2 - rho1,
+                                 mean_density=mean_density_across(rho1, rho2), dt=dt)
+    v_nodes = seed_nodes(grid, mode=mode, amplitude=amplitude, y_int=y_int, y_size=y_size)
+    profile = theory.TanhProfile(rho1, rho2, y_int, y_size)
+    k = 2.0 * math.pi * mode / grid.lx
+    settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt,
+                    gamma=gamma, nu=nu, mode=mode, amplitude=amplitude, pm_top=pm_top,
+                    dtype=dtype, n_row=n_row, n_particles=len(x0),
+                    **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing),
+                    **force.settings, sr_start=sr_start, sr_relax_steps=sr_relax_steps,
+                    **scheme_settings(cls, scheme, forces, knobs))
+    x = jnp.asarray(x0, dt_)
+
+    if not cls.COMPRESSIBLE:  # the pressure is the projection's: no B_z, the incompressible theory
+        if not (np.isfinite(g) and g != 0):
+            raise ValueError(f"g must be a finite non-zero number (< 0: gravity along +y); got {g!r}.")
+        physics = Physics(grid=grid, shape=shape, field="", dt=dt, g=g, nu=nu, csf=csf,
+                          pairs=force if force.on else None)
+        config, params = cls.create(physics, dt_, **knobs)
+        start = Start(x=x, v_nodes=v_nodes, species=species, dtype=dt_)
+        state = config.init(start, params)
+        check_incompressible_time_step(dt, theory.short_wave_limit(abs(g), profile, grid.ly),
+                                       float(jnp.max(jnp.abs(state.v))))
+        linear = {"growth_rate_classical": theory.sharp(k, abs(g), rho1, rho2), **csf_extra}
+        if g > 0:
+            linear["growth_rate"] = theory.diffuse_incompressible(k, g, profile, grid.ly, sigma=sigma)
+        else:
+            linear["frequency"] = theory.interfacial_wave_frequency(k, -g, profile, grid.ly,
+                                                                    reversed_gravity=True)
+        y = np.arange(grid.ny + 1, dtype=float)
+        settings["shape"] = config.shape.value
+        return Scene("rayleigh-taylor", config, params, state, settings, linear,
+                     {"y": y, "density": profile.rho(y)}, mode)
+
     rho_mean = _cumulative_mass(grid.ly, rho1, rho2, y_int, y_size) / grid.ly
-    params = make_params(dt_, dt=dt, g=g, gamma=gamma, p0=rho_mean / gamma, rho0=rho_mean, nu=nu,
-                         sr=force.params)
-    config, params, csf_extra = apply_csf(config, params, sigma=sigma, epsilon=epsilon,
-                                          csf_iteration=csf_iteration, csf_smoothing=csf_smoothing,
-                                          jump=rho2 - rho1, mean_density=0.5 * (rho1 + rho2), dt=dt)
+    physics = Physics(grid=grid, shape=shape, field="z", dt=dt, g=g, nu=nu,
+                      eos=(gamma, rho_mean / gamma, rho_mean), csf=csf,
+                      pairs=force if force.on else None)
+    config, params = cls.create(physics, dt_, **knobs)
 
     def balance(x, force_rows=None):
         st = stencil(grid, x, config.shape)
@@ -307,7 +313,6 @@ def rayleigh_taylor(
         p = (rho_mean / gamma) * (rho / rho_mean) ** gamma
         return st, rho, p, magnetohydrostatic_bz(rho, p, g, pm_top, force_rows)
 
-    x = jnp.asarray(x0, dt_)
     st, rho, p, (bz, P) = balance(x)
     if force.on and sr_start == "relaxed":
         x = relaxed_positions(config, params, x, jnp.asarray(bz[None], dt_), sr_relax_steps,
@@ -318,26 +323,12 @@ def rayleigh_taylor(
     fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
     check_time_step(dt, float(fast.max()))
 
-    flux, residual = None, None
-    if config.forces == "energy":  # the particles carry φ = B_z/ρ; relax to −∂E/∂x = 0
-        phi_rows = bz.mean(axis=0) / rho.mean(axis=0)
-        flux = jnp.asarray(np.interp(x0[:, 1], np.arange(ny + 1.0), phi_rows), dt_)
-        x = energy_start.relax(config, params, x, flux, float(fast.max()), species=species)
-        residual = energy_start.residual(config, params, x, flux, species)
-        st = stencil(grid, x, config.shape)
-        rho = np.asarray(deposit(grid, st), np.float64)
-        p = (rho_mean / gamma) * (rho / rho_mean) ** gamma
-        bz = np.asarray(deposit(grid, st, flux), np.float64)
-        P = (p + bz**2 / (8.0 * math.pi)).mean(axis=0)
-
-    x, v = seeded_velocities(grid, config.shape, x, dt_, mode=mode, amplitude=amplitude, y_int=y_int,
-                             y_size=y_size)
-    state = with_neighbors(config, make_state(config, x, v, bz[None], dt_, flux, species))
-
-    k = 2.0 * math.pi * mode / grid.lx
-    modes = theory.diffuse_compressible(k, g, theory.TanhProfile(rho1, rho2, y_int, y_size), grid.ly,
-                                        pm_top=pm_top, gamma=gamma, rho0=rho_mean, p0=rho_mean / gamma,
-                                        sigma=sigma)
+    start = Start(x=x, v_nodes=v_nodes, b=bz[None], species=species, dtype=dt_,
+                  stratified={"x0": x0, "rho": rho, "c_max": float(fast.max()), "rho0": rho_mean,
+                              "gamma": gamma})
+    state = config.init(start, params)
+    modes = theory.diffuse_compressible(k, g, profile, grid.ly, pm_top=pm_top, gamma=gamma,
+                                        rho0=rho_mean, p0=rho_mean / gamma, sigma=sigma)
     linear = {"growth_rate": modes.interface_gamma, "growth_rate_other": modes.max_other_gamma,
               "growth_rate_classical": theory.sharp(k, g, rho1, rho2, sigma=sigma), **csf_extra}
     equilibrium = {
@@ -347,15 +338,6 @@ def rayleigh_taylor(
         "bz": bz.mean(axis=0),
         "total_pressure": P,
     }
-    if residual is not None:  # |a_p|/g left at t = 0 by the energy scheme's relaxed start
-        equilibrium["residual_acceleration"] = residual["row_rms"]
-    settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt,
-                    gamma=gamma, nu=nu, nu_order=nu_order, mode=mode, amplitude=amplitude, pm_top=pm_top,
-                    shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0),
-                    forces=forces, **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing),
-                    **force.settings, sr_start=sr_start, sr_relax_steps=sr_relax_steps)
-    if residual is not None:
-        settings.update(residual_acceleration_max=residual["max"],
-                        residual_acceleration_rms=residual["rms"])
-    return Scene("rayleigh-taylor", config, params, state, settings, linear, equilibrium, mode)
-
+    settings["shape"] = config.shape.value
+    scene = Scene("rayleigh-taylor", config, params, state, settings, linear, equilibrium, mode)
+    return finish(scene, start)

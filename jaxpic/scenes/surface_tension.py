@@ -27,11 +27,11 @@ import numpy as np
 
 from ..theory import surface_tension as st_theory
 from ..grid import Grid
-from ..interp import deposit, gather, stencil
-from ..schemes.adiabatic import PICState, reflect_and_wrap
+from ..interp import deposit, stencil
+from ..schemes import Physics, Start
 from ..stability import check_time_step
-from ._csf import apply_csf, csf_settings, mean_density_across
-from ._scene import Scene, check_dtype, check_positive, make_config, make_params
+from ._csf import csf_physics, csf_settings, mean_density_across
+from ._scene import Scene, check_dtype, check_positive, select_scheme
 from .rayleigh_taylor import _cumulative_mass, magnetohydrostatic_bz, perturbation, row_loader
 
 DEFAULT_EPSILON = 5e-3
@@ -152,12 +152,12 @@ def laplace_drop(
     centre = (0.5 * grid.lx, 0.5 * grid.ly)
     x0 = drop_loader(grid, rho_in, rho_out, radius, width, centre)
     rho_mean = len(x0) / (grid.lx * grid.ly)
-    config = make_config(grid, shape, "z", nu)
-    params = make_params(dt_, dt=dt, g=0.0, gamma=gamma, p0=rho_mean / gamma, rho0=rho_mean, nu=nu)
-    config, params, extra = apply_csf(config, params, sigma=sigma, epsilon=epsilon,
-                                      csf_iteration=csf_iteration, csf_smoothing=csf_smoothing,
-                                      jump=rho_in - rho_out,
-                                      mean_density=mean_density_across(rho_in, rho_out), dt=dt)
+    csf, extra = csf_physics(sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
+                             csf_smoothing=csf_smoothing, jump=rho_in - rho_out,
+                             mean_density=mean_density_across(rho_in, rho_out), dt=dt)
+    physics = Physics(grid=grid, shape=shape, field="z", dt=dt, g=0.0, nu=nu,
+                      eos=(gamma, rho_mean / gamma, rho_mean), csf=csf)
+    config, params = select_scheme().create(physics, dt_)
     x = jnp.asarray(x0, dt_)
     st = stencil(grid, x, config.shape)
     rho = np.asarray(deposit(grid, st), np.float64)
@@ -169,8 +169,7 @@ def laplace_drop(
     bz = np.sqrt(8.0 * math.pi * pm)
     fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
     check_time_step(dt, float(fast.max()))
-    state = PICState(x=x, v=jnp.zeros_like(x), b=jnp.asarray(bz[None], dt_), t=jnp.zeros((), dt_),
-                     step=jnp.zeros((), jnp.int32))
+    state = config.init(Start(x=x, v=jnp.zeros_like(x), b=bz[None], dtype=dt_), params)
     theory = {"pressure_jump": st_theory.laplace_jump(sigma, radius),
               "capillary_velocity": math.sqrt(sigma / (mean_density_across(rho_in, rho_out) * radius)),
               **extra}
@@ -258,12 +257,13 @@ def capillary_wave(
         n_row = 2 * max(1, round(grid.lx * math.sqrt(2.0 * min(rho1, rho2)) / 2))
     x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
     rho_mean = _cumulative_mass(grid.ly, rho1, rho2, y_int, y_size) / grid.ly
-    config = make_config(grid, shape, "z", nu)
-    params = make_params(dt_, dt=dt, g=g, gamma=gamma, p0=rho_mean / gamma, rho0=rho_mean, nu=nu)
-    config, params, extra = apply_csf(config, params, sigma=sigma, epsilon=epsilon,
-                                      csf_iteration=csf_iteration, csf_smoothing=csf_smoothing,
-                                      jump=rho2 - rho1, mean_density=mean_density_across(rho1, rho2),
-                                      dt=dt, csf_filter=csf_filter)
+    csf, extra = csf_physics(sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
+                             csf_smoothing=csf_smoothing, jump=rho2 - rho1,
+                             mean_density=mean_density_across(rho1, rho2), dt=dt,
+                             csf_filter=csf_filter)
+    physics = Physics(grid=grid, shape=shape, field="z", dt=dt, g=g, nu=nu,
+                      eos=(gamma, rho_mean / gamma, rho_mean), csf=csf)
+    config, params = select_scheme().create(physics, dt_)
     x = jnp.asarray(x0, dt_)
     st = stencil(grid, x, config.shape)
     rho = np.asarray(deposit(grid, st), np.float64)
@@ -281,10 +281,7 @@ def capillary_wave(
     else:
         vx, vy = eigenmode_velocity(xn, yn, k=k, amplitude=amplitude, y_mode=wave.y, xi_y=wave.xi_y)
     vy[:, 0] = vy[:, -1] = 0.0
-    v = gather(st, jnp.asarray(np.stack([vx, vy]), dt_), (1.0, -1.0))
-    x, v = reflect_and_wrap(grid, x, v)
-    state = PICState(x=x, v=v, b=jnp.asarray(bz[None], dt_), t=jnp.zeros((), dt_),
-                     step=jnp.zeros((), jnp.int32))
+    state = config.init(Start(x=x, v_nodes=np.stack([vx, vy]), b=bz[None], dtype=dt_), params)
     compressible = st_theory.capillary_wave_compressible(
         k, sigma, rho1, rho2, y_int, y_size, grid.ly, pm_top=pm_top, gamma=gamma, rho0=rho_mean,
         p0=rho_mean / gamma, g=g)

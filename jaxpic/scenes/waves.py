@@ -24,11 +24,9 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..grid import Grid
-from ..interp import Shape
-from ..schemes.incompressible import IncompressibleConfig, IncompressibleParams, initial_state
+from ..schemes import Physics, Start
 from ..stability import check_time_step
-from ._incompressible import check_knobs
-from ._scene import Scene, check_dtype, check_positive, make_config, make_params, make_state
+from ._scene import Scene, check_dtype, check_positive, scheme_knobs, scheme_settings, select_scheme
 
 
 def lattice(grid: Grid, ppc_side: int):
@@ -43,12 +41,15 @@ def lattice(grid: Grid, ppc_side: int):
 
 def _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, field, forces, v_a=0.0, nu_order=1):
     dtype_ = check_dtype(dtype)
+    cls = select_scheme("adiabatic", forces)
     check_positive(gamma=gamma)
     check_time_step(dt, math.sqrt(1.0 + v_a**2))  # c_s = 1
     grid = Grid(nx, ny)
     rho0 = float(ppc_side**2)
-    params = make_params(dtype_, dt=dt, g=0.0, gamma=gamma, p0=rho0 / gamma, rho0=rho0, nu=nu)
-    return grid, make_config(grid, shape, field, nu, forces, nu_order), params, dtype_, rho0
+    physics = Physics(grid=grid, shape=shape, field=field, dt=dt, g=0.0, nu=nu,
+                      eos=(gamma, rho0 / gamma, rho0))
+    config, params = cls.create(physics, dtype_, **scheme_knobs(cls, {"nu_order": nu_order}))
+    return grid, config, params, dtype_, rho0
 
 
 def uniform_gas(*, nx: int = 16, ny: int = 16, ppc_side: int = 3, load: str = "lattice",
@@ -66,7 +67,7 @@ def uniform_gas(*, nx: int = 16, ny: int = 16, ppc_side: int = 3, load: str = "l
         gamma: adiabatic index of the gas.
         nu: ν of eq. 6 (relaxation toward the fluid velocity per step), in [0, 1].
         nu_order: order n of that relaxation, v ← v − ν (1 − P)^n v (1: eq. 6 as printed;
-            ``jaxpic.schemes.adiabatic.relaxation``).
+            ``jaxpic.schemes.kernels.relaxation``).
         shape: particle shape, ``"ngp"``, ``"cic"`` or ``"tsc"``.
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
         forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (every force −∂E/∂x_p,
@@ -83,7 +84,7 @@ def uniform_gas(*, nx: int = 16, ny: int = 16, ppc_side: int = 3, load: str = "l
                                           else jnp.float32)) * np.array([grid.lx, grid.ly])
     else:
         raise ValueError(f"load must be 'lattice' or 'random'; got {load!r}.")
-    state = make_state(config, x, np.zeros_like(x), None, dtype_)
+    state = config.init(Start(x=x, v=np.zeros_like(x), dtype=dtype_), params)
     settings = dict(nx=nx, ny=ny, ppc_side=ppc_side, load=load, seed=seed, dt=dt, gamma=gamma,
                     nu=nu, nu_order=nu_order, shape=config.shape.value, dtype=dtype, forces=forces,
                     n_particles=len(x))
@@ -113,7 +114,7 @@ def _wave(name, *, nx, ny, ppc_side, mode, amplitude, dt, gamma, nu, shape, dtyp
         v[:, 0] = amplitude * np.sin(k * x[:, 0])
         b = None if field == "" else np.full((1,) + grid.shape, b0)
     flux = np.full(len(x), b0 / rho0) if field == "z" else None  # φ = B_z/ρ, frozen in
-    state = make_state(config, x, v, b, dtype_, flux)
+    state = config.init(Start(x=x, v=v, b=b, flux=flux, dtype=dtype_), params)
     c_s = math.sqrt(gamma * float(params.p0) / rho0)
     if field == "xy":
         ky = math.pi / grid.ly
@@ -143,7 +144,7 @@ def sound_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int = 1,
         gamma: adiabatic index of the gas.
         nu: ν of eq. 6 (relaxation toward the fluid velocity per step), in [0, 1].
         nu_order: order n of that relaxation, v ← v − ν (1 − P)^n v (1: eq. 6 as printed;
-            ``jaxpic.schemes.adiabatic.relaxation``).
+            ``jaxpic.schemes.kernels.relaxation``).
         shape: particle shape, ``"ngp"``, ``"cic"`` or ``"tsc"``.
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
         forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (every force −∂E/∂x_p,
@@ -170,7 +171,7 @@ def magnetosonic_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int
         gamma: adiabatic index of the gas.
         nu: ν of eq. 6 (relaxation toward the fluid velocity per step), in [0, 1].
         nu_order: order n of that relaxation, v ← v − ν (1 − P)^n v (1: eq. 6 as printed;
-            ``jaxpic.schemes.adiabatic.relaxation``).
+            ``jaxpic.schemes.kernels.relaxation``).
         shape: particle shape, ``"ngp"``, ``"cic"`` or ``"tsc"``.
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
         forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (every force −∂E/∂x_p,
@@ -186,8 +187,8 @@ def magnetosonic_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int
 def alfven_wave(*, nx: int = 32, ny: int = 64, ppc_side: int = 2, mode: int = 1,
                 amplitude: float = 0.01, v_a: float = 2.0, dt: float = 0.05,
                 gamma: float = 5.0 / 3.0, nu: float = 0.0, shape: str = "cic",
-                dtype: str = "float32", forces: str = "brunel", scheme: str = "adiabatic",
-                theta: float = 0.5, solver: str = "cg", tol: float = 1e-6) -> Scene:
+                dtype: str = "float32", scheme: str = "adiabatic", forces: str = "brunel",
+                **knobs) -> Scene:
     """In-plane Alfvén wave along a uniform B_x (see the module docstring for the walls).
 
     Args:
@@ -201,38 +202,35 @@ def alfven_wave(*, nx: int = 32, ny: int = 64, ppc_side: int = 2, mode: int = 1,
         nu: ν of eq. 6 (relaxation toward the fluid velocity per step), in [0, 1].
         shape: particle shape, ``"ngp"``, ``"cic"`` or ``"tsc"``.
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
+        scheme: a registered scheme: ``"adiabatic"`` (paper steps 1–12) or ``"incompressible"``
+            (the θ-scheme; its wave is exactly v_A k; ``gamma`` is then unused).
         forces: only ``"brunel"``: ``"energy"`` is refused, in-plane B is not frozen into the
             particles as a scalar flux and needs the paper's induction step (eqs. 5, 9).
-        scheme: ``"adiabatic"`` (paper steps 1–12) or ``"incompressible"`` (the θ-scheme; its
-            wave is exactly v_A k; ``gamma`` is then unused).
-        theta, solver, tol: the incompressible scheme's θ in [1/2, 1], projection solver
-            (``"cg"`` or ``"sor"``) and tolerance on max|∇·U| (1/time); ignored by the
-            adiabatic scheme.
+        knobs: the chosen scheme's own knobs (``theta``, ``solver``, ``tol``, … of the
+            incompressible scheme; ``nu_order`` of the adiabatic one).
     """
     check_positive(v_a=v_a)
-    if scheme == "incompressible":
-        if forces != "brunel":
-            raise ValueError(f"forces={forces!r} is a variant of the adiabatic scheme; the "
-                             "incompressible scheme takes its forces from the projection.")
-        return _incompressible_alfven(nx=nx, ny=ny, ppc_side=ppc_side, mode=mode,
+    cls = select_scheme(scheme, forces)
+    if not cls.COMPRESSIBLE:
+        return _incompressible_alfven(cls, scheme, knobs, nx=nx, ny=ny, ppc_side=ppc_side, mode=mode,
                                       amplitude=amplitude, v_a=v_a, dt=dt, nu=nu, shape=shape,
-                                      dtype=dtype, theta=theta, solver=solver, tol=tol)
-    if scheme != "adiabatic":
-        raise ValueError(f"scheme must be 'adiabatic' or 'incompressible'; got {scheme!r}.")
+                                      dtype=dtype)
+    nu_order = scheme_knobs(cls, knobs).get("nu_order", 1)
     return _wave("alfven-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude,
                  dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype, field="xy", v_a=v_a,
-                 forces=forces)
+                 forces=forces, nu_order=nu_order)
 
 
-def _incompressible_alfven(*, nx, ny, ppc_side, mode, amplitude, v_a, dt, nu, shape, dtype, theta,
-                           solver, tol):
+def _incompressible_alfven(cls, scheme, knobs, *, nx, ny, ppc_side, mode, amplitude, v_a, dt, nu,
+                           shape, dtype):
     """The Alfvén wave under the θ-scheme: v = ∇×(ψ ẑ), ψ = (A/k) cos(kx) sin(πy/ny)."""
     _check_seed(amplitude, mode, nx)
     dtype_ = check_dtype(dtype)
-    tol = float(tol)
-    check_knobs(theta=theta, solver=solver, tol=tol, nu=nu)
-    check_time_step(dt, v_a)  # the explicit induction (eqs. 16, 19) carries the Alfvén wave
+    knobs = scheme_knobs(cls, knobs)
     grid = Grid(nx, ny)
+    physics = Physics(grid=grid, shape=shape, field="xy", dt=dt, g=0.0, nu=nu)
+    config, params = cls.create(physics, dtype_, **knobs)
+    check_time_step(dt, v_a)  # the explicit induction (eqs. 16, 19) carries the Alfvén wave
     rho0 = float(ppc_side**2)
     x = lattice(grid, ppc_side)
     k, ky = 2.0 * math.pi * mode / grid.lx, math.pi / grid.ly
@@ -241,13 +239,9 @@ def _incompressible_alfven(*, nx, ny, ppc_side, mode, amplitude, v_a, dt, nu, sh
     v[:, 1] = amplitude * np.sin(k * x[:, 0]) * np.sin(ky * x[:, 1])  # −∂ψ/∂x
     b = np.zeros((2,) + grid.shape)
     b[0] = math.sqrt(4.0 * math.pi * rho0) * v_a  # v_A² = B²/4πρ
-    config = IncompressibleConfig(grid=grid, shape=Shape.parse(shape), field="xy", relax=nu != 0,
-                                  solver=solver, tol=tol)
-    a = lambda val: jnp.asarray(val, dtype_)  # noqa: E731
-    params = IncompressibleParams(dt=a(dt), g=a(0.0), theta=a(theta), nu=a(nu), omega=a(1.9))
-    state = initial_state(config, a(x), a(v), a(b))
+    state = config.init(Start(x=x, v=v, b=b, dtype=dtype_), params)
     theory = {"frequency": v_a * k, "frequency_parallel": v_a * k}
     settings = dict(nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude, dt=dt, nu=nu,
-                    shape=config.shape.value, dtype=dtype, v_a=v_a, scheme="incompressible",
-                    theta=theta, solver=solver, tol=tol, n_particles=len(x))
+                    shape=config.shape.value, dtype=dtype, v_a=v_a,
+                    **scheme_settings(cls, scheme, "brunel", knobs), n_particles=len(x))
     return Scene("alfven-wave", config, params, state, settings, theory, None, mode)

@@ -1,24 +1,33 @@
-"""The particle schemes. Each has a ``*Config`` (static), a ``*Params`` (differentiable) and a
-factory ``scheme(config) -> step(state, params) -> state``.
+"""The particle schemes: one interface (``AbstractScheme``), one file per scheme.
 
-``make_step(config)`` picks the factory from the type of the configuration, so ``simulate``,
-the CLI and the file contract serve every scheme alike. A new scheme registers itself here with
-one line in ``_FACTORIES``.
+A scheme is an ``eqx.Module`` whose static fields are its compiled choices and whose methods are
+``create`` (scheme and params from a scene's physics and the scheme's knobs), ``init`` (the state
+at t = 0), ``step(state, params) -> state`` and ``energies`` (its own diagnostics); ``base.py``
+documents the contract. The schemes registered here:
+
+* ``"adiabatic"`` — ``Adiabatic``, the paper's Brunel scheme (``adiabatic.py``);
+* ``"energy"`` — ``EnergyConserving``, every force −∂E/∂x_p (``energy.py``; ``forces=energy``);
+* ``"incompressible"`` — ``Incompressible``, the θ-scheme (``incompressible.py``).
+
+Kernels the particle schemes share live in ``kernels.py``; the fields, params and state of the
+adiabatic family in ``particle.py``. A new scheme is one file and one ``@register("name")``.
 """
 
 from __future__ import annotations
 
-from .adiabatic import AdiabaticConfig, adiabatic
-from .incompressible import IncompressibleConfig, incompressible
-
-_FACTORIES = {AdiabaticConfig: adiabatic, IncompressibleConfig: incompressible}
-
-
-def make_step(config):
-    """The pure ``step(state, params) -> state`` of the scheme that ``config`` configures."""
-    try:
-        factory = _FACTORIES[type(config)]
-    except KeyError:
-        names = ", ".join(c.__name__ for c in _FACTORIES)
-        raise ValueError(f"no scheme is registered for a {type(config).__name__}; known: {names}.") from None
-    return factory(config)
+from .adiabatic import Adiabatic as Adiabatic
+from .base import SCHEMES as SCHEMES
+from .base import AbstractScheme as AbstractScheme
+from .base import Physics as Physics
+from .base import Start as Start
+from .base import make_step as make_step
+from .base import register as register
+from .base import scheme_class as scheme_class
+from .energy import EnergyConserving as EnergyConserving
+from .energy import EnergyState as EnergyState
+from .incompressible import Incompressible as Incompressible
+from .incompressible import IncompressibleParams as IncompressibleParams
+from .incompressible import IncompressibleState as IncompressibleState
+from .particle import AbstractParticleScheme as AbstractParticleScheme
+from .particle import AdiabaticParams as AdiabaticParams
+from .particle import PICState as PICState

@@ -1,4 +1,4 @@
-r"""The incompressible θ-scheme (paper §II, steps 1–9, eqs. 11–20).
+r"""``Incompressible``: the incompressible θ-scheme (paper §II, steps 1–9, eqs. 11–20).
 
 Particles carry mass (1 each), position and velocity; the grid carries the velocity U, made
 divergence-free each step by a variable-density projection (``jaxpic.solvers``). There is no
@@ -34,25 +34,33 @@ snapshots' ``pressure``) and the last solve's residual max|∇·U^n| and iterati
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import equinox as eqx
 import jax.numpy as jnp
+import numpy as np
 from jaxtyping import Array, Float, Int
 
 from .. import induction, solvers
 from ..forces import lorentz_acceleration
 from ..forces.csf import CSFConfig, CSFParams, csf_acceleration, csf_force
-from ..forces.pressure import inverse_density
 from ..forces.pressure import PARITY as VECTOR_PARITY
+from ..forces.pressure import inverse_density
 from ..grid import EVEN, ODD, Grid, ddx, ddy, pad_y
 from ..interp import Shape, deposit, gather, stencil
-from .adiabatic import FIELD_COMPONENTS, fluid_velocity, reflect_and_wrap
+from .base import AbstractScheme, register
+from .kernels import FIELD_COMPONENTS, fluid_velocity, reflect_and_wrap
+from .kernels import wall_normal_zero as _wall_normal_zero
+from .particle import check_nu, check_positive
 
 GRID_VELOCITIES = ("deposited", "carried")
 PUSHES = ("grid", "particle")
+DEFAULT_CSF_RELAX = 0.7  # ω of the implicit CSF iteration (eq. 23's last line)
 
 
-class IncompressibleConfig(eqx.Module):
-    """Static choices of the incompressible scheme: changing any field recompiles the step.
+@register("incompressible")
+class Incompressible(AbstractScheme):
+    """The θ-scheme (module docstring); its static choices: changing any field recompiles the step.
 
     Args:
         grid: the grid (``Grid(nx, ny)``).
@@ -102,6 +110,140 @@ class IncompressibleConfig(eqx.Module):
             raise ValueError(f"push must be one of {PUSHES}; got {self.push!r}.")
         if self.grid_velocity not in GRID_VELOCITIES:
             raise ValueError(f"grid_velocity must be one of {GRID_VELOCITIES}; got {self.grid_velocity!r}.")
+
+    KNOBS: ClassVar[dict] = {"theta": 0.5, "solver": "cg", "tol": 1e-6, "max_iter": 200,
+                             "omega": 1.9, "grid_velocity": "deposited"}
+    KNOB_DOCS: ClassVar[dict] = {
+        "theta": "θ of eqs. 12 and 17, in [1/2, 1] (the paper's 1/2)",
+        "solver": "projection solver, ``\"cg\"`` or ``\"sor\"`` (``jaxpic.solvers.SOLVERS``)",
+        "tol": "solver tolerance on max|∇·U|, 1/time, in (0, 1)",
+        "max_iter": "solver iteration cap",
+        "omega": "SOR over-relaxation ω, in (0, 2) (ignored by CG)",
+        "grid_velocity": "U^{n−θ} of eq. 12: ``\"deposited\"`` from the particles or ``\"carried\"``"}
+    QUANTITIES: ClassVar[dict] = {"x": "particle positions", "v": "particle velocities",
+                                  "b": "magnetic field", "u": "grid velocity",
+                                  "pressure": "pressure", "residual": "solver residual"}
+    COMPRESSIBLE: ClassVar[bool] = False
+
+    @staticmethod
+    def check_knobs(*, theta, solver, tol, max_iter=200, omega=1.9, grid_velocity="deposited",
+                    nu=0.0):
+        """Refuse bad values of the θ-scheme's knobs, naming the knob and what it allows."""
+        if not 0.5 <= theta <= 1.0:
+            raise ValueError(f"theta must lie in [0.5, 1] (0.5 is the paper's time-centred choice; "
+                             f"< 0.5 is unstable); got {theta!r}.")
+        if solver not in solvers.SOLVERS:
+            raise ValueError(f"solver must be one of {', '.join(solvers.SOLVERS)}; got {solver!r}.")
+        if not (isinstance(tol, float) and 0 < tol < 1):
+            raise ValueError(f"tol (max |div U| after the projection) must lie in (0, 1); got {tol!r}.")
+        if not (isinstance(max_iter, int) and max_iter >= 1):
+            raise ValueError(f"max_iter must be an integer >= 1; got {max_iter!r}.")
+        if not 0 < omega < 2:
+            raise ValueError(f"omega (SOR over-relaxation) must lie in (0, 2); got {omega!r}.")
+        if grid_velocity not in GRID_VELOCITIES:
+            raise ValueError(f"grid_velocity must be one of {', '.join(GRID_VELOCITIES)}; "
+                             f"got {grid_velocity!r}.")
+        check_nu(nu)
+
+    @classmethod
+    def create(cls, setup, dtype, *, theta=0.5, solver="cg", tol=1e-6, max_iter=200, omega=1.9,
+               grid_velocity="deposited"):
+        """``(scheme, IncompressibleParams)`` for a scene's ``Physics`` (its ``eos`` is unused:
+        the pressure is the projection's); CSF with ``csf_relax`` for the implicit iteration."""
+        tol = float(tol)
+        cls.check_knobs(theta=theta, solver=solver, tol=tol, max_iter=max_iter, omega=omega,
+                        grid_velocity=grid_velocity, nu=setup.nu)
+        if setup.pairs is not None:
+            raise ValueError(f"short_range={setup.pairs.settings['short_range']!r} runs in the "
+                             "adiabatic scheme (scheme='adiabatic'); the incompressible scheme has "
+                             "its slot but not the force yet.")
+        check_positive(dt=setup.dt)
+        csf_config = None if setup.csf is None else setup.csf[0]
+        scheme = cls(grid=setup.grid, shape=Shape.parse(setup.shape), field=setup.field,
+                     relax=setup.nu != 0, solver=solver, tol=tol, max_iter=max_iter,
+                     grid_velocity=grid_velocity, csf=csf_config)
+        a = lambda v: jnp.asarray(v, dtype)  # noqa: E731
+        csf, csf_relax = None, None
+        if setup.csf is not None:
+            _, sigma, epsilon, jump = setup.csf
+            csf = CSFParams(sigma=a(sigma), epsilon=a(epsilon), jump=a(abs(jump)))
+            if csf_config.iteration == "implicit":
+                csf_relax = a(DEFAULT_CSF_RELAX)
+        params = IncompressibleParams(dt=a(setup.dt), g=a(setup.g), theta=a(theta), nu=a(setup.nu),
+                                      omega=a(omega), csf=csf, csf_relax=csf_relax)
+        return scheme, params
+
+    def init(self, start, params) -> IncompressibleState:
+        """A state at rest pressure-wise (p = 0 guess) from the start's particles; with
+        ``grid_velocity="carried"`` the grid velocity deposited from them."""
+        grid, dtype = self.grid, start.dtype
+        a = lambda q: None if q is None else jnp.asarray(q, dtype)  # noqa: E731
+        x = a(start.x)
+        if start.v_nodes is not None:
+            v = gather(stencil(grid, x, self.shape), jnp.asarray(start.v_nodes, dtype), VECTOR_PARITY)
+            x, v = reflect_and_wrap(grid, x, v)
+        else:
+            v = a(start.v)
+        u = None
+        if self.grid_velocity == "carried":
+            u = _wall_normal_zero(fluid_velocity(self, stencil(grid, x, self.shape), v))
+        return IncompressibleState(x=x, v=v, b=a(start.b), u=u,
+                                   pressure=jnp.zeros((grid.nx, grid.ny), dtype),
+                                   residual=jnp.zeros((), dtype), iterations=jnp.zeros((), jnp.int32),
+                                   t=jnp.zeros((), dtype), step=jnp.zeros((), jnp.int32))
+
+    def energies(self, params, state) -> dict:
+        """``kinetic_energy``, ``magnetic_energy``, ``potential_energy`` (no thermal energy: no
+        equation of state), and the last projection's ``solver_residual`` (max|∇·U|) and
+        ``solver_iterations``."""
+        from ..forces import magnetic_pressure
+
+        w = self.grid.trapezoid_weights(state.x.dtype)
+        return {"kinetic_energy": 0.5 * jnp.sum(state.v**2),
+                "magnetic_energy": jnp.sum(w * magnetic_pressure(state.b, self.field)) if self.field
+                else jnp.zeros((), state.x.dtype),
+                "potential_energy": params.g * jnp.sum(state.x[:, 1]),
+                "solver_residual": state.residual,
+                "solver_iterations": state.iterations.astype(state.x.dtype)}
+
+    def step(self, state: IncompressibleState, params: IncompressibleParams) -> IncompressibleState:
+        """Steps 1–9 of the θ-scheme (module docstring)."""
+        config, grid = self, self.grid
+        dt, theta = params.dt, params.theta
+        st = stencil(grid, state.x, config.shape)
+        rho = deposit(grid, st)  # (1)
+        if config.grid_velocity == "carried":
+            u_old = state.u
+        else:
+            u_old = _wall_normal_zero(fluid_velocity(config, st, state.v, rho))  # (1)
+        a = grid_acceleration(config, params, rho, state.b)  # (2)
+        if config.csf is not None and config.csf.iteration == "implicit":
+            u_tilde = implicit_csf_velocity(config, params, rho, u_old, a)  # (3), eqs. 12, 23
+        else:
+            u_tilde = _wall_normal_zero(u_old + a * (theta * dt))  # (3), eq. 12
+        k = solvers.coefficients(smooth(rho, config.smooth))  # ρ of eqs. 13, 15
+        psi0 = state.pressure * (theta * dt)
+        psi, residual, iterations = solvers.solve(  # (4), eqs. 13-14
+            config.solver, k, -solvers.divergence(u_tilde), psi0,
+            tol=config.tol, max_iter=config.max_iter, omega=params.omega)
+        u_n = u_tilde + k * solvers.divergence_adjoint(psi)  # eq. 15
+        b = state.b
+        if config.field:
+            b_star = induction.lax_half_step(b, u_n, config.field, dt)  # (5), eq. 16
+        u_new = (u_n - (1.0 - theta) * u_old) / theta  # (6), eq. 17
+        v_new = state.v + gather(st, u_new - u_old, VECTOR_PARITY)  # (7), eq. 18 (FLIP)
+        if config.relax or config.push == "grid":
+            v_grid = gather(st, u_new, VECTOR_PARITY)  # the PIC value
+        if config.relax:
+            v_new = v_new + params.nu * (v_grid - v_new)
+        if config.field:
+            b = induction.lax_full_step(b, b_star, u_new, config.field, dt)  # (8), eq. 19
+        v_push = v_grid if config.push == "grid" else v_new
+        x_new, v_new = reflect_and_wrap(grid, state.x + dt * v_push, v_new)  # (9), eq. 20
+        return IncompressibleState(
+            x=x_new, v=v_new, b=b, u=u_new if config.grid_velocity == "carried" else None,
+            pressure=psi / (theta * dt), residual=residual.astype(rho.dtype),
+            iterations=iterations, t=state.t + dt, step=state.step + 1)
 
 
 class IncompressibleParams(eqx.Module):
@@ -153,19 +295,7 @@ class IncompressibleState(eqx.Module):
     step: Int[Array, ""]
 
 
-def initial_state(config: IncompressibleConfig, x, v, b=None, *, dtype=None) -> IncompressibleState:
-    """A state at rest pressure-wise (p = 0 guess) from particles ``x``, ``v`` ``[n, 2]``."""
-    grid = config.grid
-    dtype = x.dtype if dtype is None else dtype
-    u = None
-    if config.grid_velocity == "carried":
-        u = fluid_velocity(config, stencil(grid, x, config.shape), v).at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)
-    return IncompressibleState(x=x, v=v, b=b, u=u, pressure=jnp.zeros((grid.nx, grid.ny), dtype),
-                               residual=jnp.zeros((), dtype), iterations=jnp.zeros((), jnp.int32),
-                               t=jnp.zeros((), dtype), step=jnp.zeros((), jnp.int32))
-
-
-def grid_acceleration(config: IncompressibleConfig, params: IncompressibleParams, rho, b):
+def grid_acceleration(config, params: IncompressibleParams, rho, b):
     """Step 2: A_v on the nodes ``[2, nx, ny + 1]``: Lorentz (eq. 11), gravity, and the slot."""
     a = jnp.zeros((2,) + config.grid.shape, rho.dtype).at[1].add(-params.g)
     if config.field:
@@ -221,51 +351,3 @@ def smooth(rho, passes: int):
         g = pad_y(r, EVEN)
         rho = 0.25 * (g[:, :-2] + 2.0 * r + g[:, 2:])
     return rho
-
-
-def _wall_normal_zero(u):
-    return u.at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)
-
-
-def incompressible(config: IncompressibleConfig):
-    """The pure step function ``step(state, params) -> state`` of the θ-scheme."""
-    grid = config.grid
-
-    def step_fn(state: IncompressibleState, params: IncompressibleParams) -> IncompressibleState:
-        dt, theta = params.dt, params.theta
-        st = stencil(grid, state.x, config.shape)
-        rho = deposit(grid, st)  # (1)
-        if config.grid_velocity == "carried":
-            u_old = state.u
-        else:
-            u_old = _wall_normal_zero(fluid_velocity(config, st, state.v, rho))  # (1)
-        a = grid_acceleration(config, params, rho, state.b)  # (2)
-        if config.csf is not None and config.csf.iteration == "implicit":
-            u_tilde = implicit_csf_velocity(config, params, rho, u_old, a)  # (3), eqs. 12, 23
-        else:
-            u_tilde = _wall_normal_zero(u_old + a * (theta * dt))  # (3), eq. 12
-        k = solvers.coefficients(smooth(rho, config.smooth))  # ρ of eqs. 13, 15
-        psi0 = state.pressure * (theta * dt)
-        psi, residual, iterations = solvers.solve(  # (4), eqs. 13-14
-            config.solver, k, -solvers.divergence(u_tilde), psi0,
-            tol=config.tol, max_iter=config.max_iter, omega=params.omega)
-        u_n = u_tilde + k * solvers.divergence_adjoint(psi)  # eq. 15
-        b = state.b
-        if config.field:
-            b_star = induction.lax_half_step(b, u_n, config.field, dt)  # (5), eq. 16
-        u_new = (u_n - (1.0 - theta) * u_old) / theta  # (6), eq. 17
-        v_new = state.v + gather(st, u_new - u_old, VECTOR_PARITY)  # (7), eq. 18 (FLIP)
-        if config.relax or config.push == "grid":
-            v_grid = gather(st, u_new, VECTOR_PARITY)  # the PIC value
-        if config.relax:
-            v_new = v_new + params.nu * (v_grid - v_new)
-        if config.field:
-            b = induction.lax_full_step(b, b_star, u_new, config.field, dt)  # (8), eq. 19
-        v_push = v_grid if config.push == "grid" else v_new
-        x_new, v_new = reflect_and_wrap(grid, state.x + dt * v_push, v_new)  # (9), eq. 20
-        return IncompressibleState(
-            x=x_new, v=v_new, b=b, u=u_new if config.grid_velocity == "carried" else None,
-            pressure=psi / (theta * dt), residual=residual.astype(rho.dtype),
-            iterations=iterations, t=state.t + dt, step=state.step + 1)
-
-    return step_fn

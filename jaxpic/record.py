@@ -1,4 +1,5 @@
-"""Restarts: every leaf of a state by name, and a run continued from the last snapshot of its file.
+"""The run record: what ``simulate`` returns (``Result``), one state's host copy (``snapshot``),
+the state's leaves by name, and a run continued from the last snapshot of its file (``resume``).
 
 A snapshot stores the state's leaves under ``/snapshots/<step>/state/<name>`` (``x``, ``v``,
 ``b``, ``t``, ``step``, and whatever a scheme or force adds, e.g. a neighbour list's
@@ -19,6 +20,41 @@ import json
 
 import jax
 import numpy as np
+
+from .interp import deposit, stencil
+
+@dataclasses.dataclass
+class Result:
+    """What ``simulate`` returns: host-side NumPy arrays.
+
+    Attributes:
+        diagnostics: name → ``[n_saved]`` series (the initial state first).
+        snapshots: list of dicts (``step``, ``t``, ``positions``, ``velocities``, ``density``,
+            ``b``, and ``state``: every leaf of the state by name, for restarts) at the snapshot
+            cadence.
+        state: the final state (device arrays).
+        reallocations: ``(step, old capacity, new capacity)`` of every neighbour-list
+            reallocation (a chunk that overflowed the list was rerun from its start).
+    """
+
+    diagnostics: dict
+    snapshots: list
+    state: object
+    reallocations: list = dataclasses.field(default_factory=list)
+
+
+def snapshot(config, state) -> dict:
+    """Host copy of one state: every leaf (``state``), particles, gridded density, B, and the
+    pressure where the scheme has one (cell centres ``[nx, ny]``, the incompressible scheme's
+    p^{n−1+θ})."""
+    grid = config.grid
+    rho = deposit(grid, stencil(grid, state.x, config.shape))
+    leaves = state_arrays(state)
+    return {
+        "step": int(state.step), "t": float(state.t), "state": leaves,
+        "positions": leaves["x"], "velocities": leaves["v"], "density": np.asarray(rho),
+        "b": leaves.get("b"), "pressure": leaves.get("pressure"),
+    }
 
 
 def _name(path) -> str:
@@ -86,7 +122,6 @@ def resume(path):
     """
     from . import io
     from .scenes import SCENES, scene_parameters
-    from .simulate import Result
 
     run = io.read_run(path)
     attrs = run["attrs"]

@@ -1,0 +1,116 @@
+"""Kernels the particle schemes share: walls, fluid velocity, ν-relaxation, pair forces.
+
+Neutral ground: every scheme file imports from here, none from another scheme. Each kernel
+takes the scheme (for its grid, shape, field components and pair law) and plain arrays.
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax.numpy as jnp
+
+from .. import neighbors
+from ..forces import adiabatic_pressure, lorentz_acceleration, pressure_acceleration
+from ..forces import short_range as sr
+from ..forces.csf import csf_acceleration
+from ..forces.pressure import PARITY as VECTOR_PARITY
+from ..forces.pressure import inverse_density
+from ..grid import Grid
+from ..interp import Stencil, deposit, gather
+
+FIELD_COMPONENTS = ("", "z", "xy", "xyz")
+SR_COUPLINGS = ("grid", "direct")
+
+
+def reflect_and_wrap(grid: Grid, x, v):
+    """Periodic wrap in x, specular reflection at the walls y = 0 and y = ny."""
+    y = x[:, 1]
+    below, above = y < 0, y > grid.ly
+    y = jnp.where(below, -y, jnp.where(above, 2 * grid.ly - y, y))
+    vy = jnp.where(below | above, -v[:, 1], v[:, 1])
+    return jnp.stack([jnp.mod(x[:, 0], grid.lx), y], axis=1), jnp.stack([v[:, 0], vy], axis=1)
+
+
+def grid_acceleration(config, params, rho, b):
+    """Steps 1–2 of the adiabatic scheme: the fluid acceleration ``[2, nx, ny + 1]`` on the
+    nodes, −∇p/ρ + (∇×B)×B/4πρ − g ŷ [+ CSF], the normal component zero on the wall rows (the
+    walls carry the load there)."""
+    p = adiabatic_pressure(rho, params.p0, params.rho0, params.gamma)
+    a = pressure_acceleration(p, rho)
+    if config.field:
+        a = a + lorentz_acceleration(b, config.field, rho)
+    if config.csf is not None:
+        a = a + csf_acceleration(config.csf, params.csf, rho)  # eq. 22, BKZ form
+    ay = (a[1] - params.g).at[:, 0].set(0.0).at[:, -1].set(0.0)  # the walls carry the load
+    return jnp.stack([a[0], ay])
+
+
+def fluid_velocity(config, st: Stencil, v, rho=None):
+    """v_f = Σ_p S v_p / Σ_p S (steps 6, 10): ``[2, nx, ny + 1]``, zero where no particle is."""
+    grid = config.grid
+    if rho is None:
+        dep = deposit(grid, st, jnp.concatenate([jnp.ones_like(v[:, :1]), v], axis=1))
+        rho, mom = dep[0], dep[1:]
+    else:
+        mom = deposit(grid, st, v)
+    return mom * inverse_density(rho)[None]
+
+
+def relaxation(config, st: Stencil, v, rho, vf=None):
+    """(1 − P)^n v ``[n, 2]``: the part of the particle velocities that ν-relaxation removes
+    (eq. 6: v ← v − ν (1 − P)^n v), n = ``config.nu_order``.
+
+    P v = v_f(x_p) is the fluid velocity (steps 6, 10) gathered back to the particles:
+    P = G ρ⁻¹ Gᵀ with G the gather and Gᵀ the deposit, a symmetric mass-weighted smoother whose
+    rows sum to 1, so its eigenvalues lie in [0, 1] and Σ_p (P v)_p = Σ_p v_p along x: every order
+    conserves momentum and never adds kinetic energy. On a smooth flow of wave number k,
+    1 − P ≈ k²/4 (TSC: deposit and gather each smooth by k²/8; CIC k²/6), so eq. 6 damps it at
+    ν k²/4 per step and order n at ν (k²/4)^n, while noise and grid-scale motion (1 − P ≈ 1) go
+    at ν either way.
+
+    Args:
+        rho: the density deposited on ``st`` (``[nx, ny + 1]``); vf: the fluid velocity of ``v``
+            if already deposited (``[2, nx, ny + 1]``), else ``None``.
+    """
+    project = lambda u, f: gather(st, fluid_velocity(config, st, u, rho) if f is None else f,  # noqa: E731
+                                  VECTOR_PARITY)
+    d = v - project(v, vf)
+    for _ in range(config.nu_order - 1):
+        d = d - project(d, None)
+    return d
+
+
+def pair_accelerations(config, params, x, nbrs, species=None):
+    """Σ_q F_s(x_p − x_q) (eq. 3) over the list ``nbrs`` (valid at ``x``): ``[n, 2]``; ``species``
+    the particles' fluid labels for a two-fluid law (``PICState.species``), or ``None``.
+
+    Refuses (``eqx.error_if``) a law whose cut-off exceeds the list's: pairs would be missed.
+    """
+    spec = config.sr_neighbors
+    a = sr.neighbor_accelerations(config.short_range, params.sr, x, nbrs.idx,
+                                  neighbors.periodic_x(spec.lx), **neighbors.pair_mask(spec, nbrs),
+                                  species=species)
+    too_long = sr.cutoff(config.short_range, params.sr) > spec.r_cut
+    return eqx.error_if(a, too_long, "the pair law's cut-off exceeds the neighbour list's r_cut: "
+                        "rebuild the scene's config with a larger sr_neighbors.r_cut.")
+
+
+def grid_smoothed(config, st: Stencil, rho, a_p):
+    """The paper's anti-aliasing of step 4: Σ_v S (Σ_q S a_q / ρ), the mass-weighted node mean of
+    the particle accelerations gathered back (normal component zero on the walls)."""
+    a_nodes = deposit(config.grid, st, a_p) * inverse_density(rho)[None]
+    a_nodes = a_nodes.at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)
+    return gather(st, a_nodes, VECTOR_PARITY)
+
+
+def with_neighbors(config, state):
+    """``state`` with a neighbour list allocated at its positions, if the scheme has a pair force."""
+    if not config.has_short_range:
+        return state
+    return eqx.tree_at(lambda s: s.neighbors, state, neighbors.allocate(config.sr_neighbors, state.x),
+                       is_leaf=lambda n: n is None)
+
+
+def wall_normal_zero(u):
+    """A node vector field ``[2, nx, ny + 1]`` with its normal component zero on the wall rows."""
+    return u.at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)
