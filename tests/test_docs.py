@@ -20,7 +20,7 @@ def test_mkdocs_build_strict(tmp_path):
                          env={**os.environ, "NO_MKDOCS_2_WARNING": "1"})
     assert run.returncode == 0, f"mkdocs build --strict failed:\n{run.stdout}\n{run.stderr}"
     # API pages generated from the docstrings, and the notebooks as pages with their figures
-    assert "jaxpic.schemes.adiabatic.adiabatic" in (site / "api/schemes/index.html").read_text()
+    assert "jaxpic.schemes.adiabatic.Adiabatic" in (site / "api/schemes/index.html").read_text()
     for nb in sorted((ROOT / "notebooks").glob("*.ipynb")):
         figures = json.loads(nb.read_text()).get("cells", [])
         figures = sum("image/png" in out.get("data", {}) for cell in figures for out in cell.get("outputs", []))
