@@ -39,5 +39,8 @@ def total_pressure_rows_host(top: float, load) -> np.ndarray:
     """``total_pressure_rows`` for host float64 values (a scene's build), in float64 whatever
     the process's ``jax_enable_x64``."""
     with jax.enable_x64(True):
-        return np.asarray(total_pressure_rows(jnp.asarray(top, jnp.float64),
-                                              jnp.asarray(load, jnp.float64)))
+        return np.asarray(_total_pressure_rows_jit(jnp.asarray(top, jnp.float64),
+                                                   jnp.asarray(load, jnp.float64)))
+
+
+_total_pressure_rows_jit = jax.jit(total_pressure_rows)  # compiled once per row count, not per scene
