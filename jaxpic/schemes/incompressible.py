@@ -47,7 +47,7 @@ from ..forces.pressure import PARITY as VECTOR_PARITY
 from ..forces.pressure import inverse_density
 from ..grid import EVEN, ODD, Grid, ddx, ddy, pad_y
 from ..interp import Shape, deposit, gather, stencil
-from .base import AbstractScheme, register
+from .base import AbstractScheme, Start, register
 from .kernels import FIELD_COMPONENTS, fluid_velocity, reflect_and_wrap
 from .kernels import wall_normal_zero as _wall_normal_zero
 from .particle import check_nu, check_positive
@@ -292,6 +292,12 @@ class IncompressibleState(eqx.Module):
     iterations: Int[Array, ""]
     t: Float[Array, ""]
     step: Int[Array, ""]
+
+
+def initial_state(config: Incompressible, x, v, b=None, *, dtype=None) -> IncompressibleState:
+    """``config.init`` for particles ``x``, ``v`` ``[n, 2]`` (and ``b``) given directly: a state at
+    rest pressure-wise (p = 0 guess), in ``dtype`` (default ``x``'s)."""
+    return config.init(Start(x=x, v=v, b=b, dtype=x.dtype if dtype is None else dtype), None)
 
 
 def grid_acceleration(config, params: IncompressibleParams, rho, b):
