@@ -1,18 +1,93 @@
-"""Time-step limits of the explicit schemes, checked when a scene is built.
+"""The limits a scene checks when it is built, before the first step, and what a run that still
+went non-finite most likely ran into.
 
-The adiabatic scheme is leapfrog in time with central differences in space, so a wave of the
-fastest speed c_max is stable only for Courant numbers C = c_max Δt/Δ below 2. Measured on the
-paper's Rayleigh–Taylor scene (CIC, c_max = 6.5 at the bottom wall): C = 1.3 (Δt = 0.2) runs
-and keeps the growth rate within 1 %, C = 1.9 (Δt = 0.3) goes non-finite at t ≈ 65 and
-C = 2.6 (Δt = 0.4) at t ≈ 7. So C ≥ 2 is refused and C > 1.5 warned about.
+Each check refuses (``LimitError``, a ``ValueError``) where a run is known to break or its
+answer to be meaningless, with the parameter, the limit and the fix in the message, and warns
+(``LimitWarning``) where the run is useful but its accuracy degrades. ``force=True`` (``--force``
+on the command line) runs past a refusal with a loud ``ForcedWarning`` instead. The numbers come
+from ``python benchmarks/limits.py`` (``benchmarks/results/limits.md``, ``docs/limits.md``).
+
+**The Courant number** C = c_max Δt/Δ of the fastest wave. The explicit schemes are leapfrog in
+time, stable for C < 2 on a uniform background (measured over t = 70: sound and magnetosonic
+waves stay finite to C = 1.7 with every shape, and to 1.95 but for the magnetosonic wave with
+CIC, non-finite at t = 57). The layered, B_z-held Rayleigh–Taylor scene breaks far
+earlier, and how early depends on the scheme and the particle shape: particle noise, the walls and
+the nonlinear phase all feed grid-scale modes. Measured on the paper's scene to t = 100 (the
+command line's default end), as the largest C that ran finite and the first that did not:
+
+| scheme | shape | measured |
+|---|---|---|
+| adiabatic | ngp | finite at C = 0.60; non-finite at 0.63 (t = 97), 0.75 (t = 80), 1.49 (t = 13) |
+| adiabatic | cic | finite at 1.62; non-finite at 1.68 (t = 95), 1.81 (t = 86), 1.94 (t = 64) |
+| adiabatic | tsc | finite at 1.56; non-finite at 1.68 (t = 97), 1.87 (t = 94) |
+| energy | tsc | finite to C = 8.1, but with ν = 0.5 of order 3 the mode's rate is −3.7 % at 1.37, −5.9 % (a window 27 long) at 1.47, and no exponential phase from 1.56 on |
+
+Past t = 100 the margin shrinks: CIC at C = 1.49 went non-finite at t = 101, TSC at 1.56 at
+t = 117, NGP at 0.52 at t = 126 and even at 0.37 (its default Δt = 0.05) at t = 197, while CIC
+and TSC at 1.25–1.29 ran finite to t = 200. So C is refused past ``LAYERED_COURANT`` and warned
+about past ``WARN_FRACTION`` of it. The energy scheme with CIC gives no growth on this scene at
+any Δt (``docs/energy.md``) and takes TSC's limit.
+
+**The interface and the walls** (Rayleigh–Taylor, CIC, Δt = 0.1, to t = 100): with the
+interface's distance d to the nearer wall at least ``max(INTERFACE_CELLS, INTERFACE_THICKNESSES ×
+y_size)`` the rate is within 4 % of theory at the bottom wall (−4.0 % at d = 5, y_size = 4) and
+within 15 % at the top one; nearer, the mode has no exponential phase (d = 1–3 cells for
+y_size = 4, d = 3 for y_size = 1 and 2) or is −31 % off (d = 4, y_size = 4). Below
+``INTERFACE_WARN_CELLS`` the error is up to 15 % (warned).
+
+**The mode and the grid** (Rayleigh–Taylor, 64², Δt = 0.1): the measured rate falls below the
+continuum theory as the wavelength λ = nx/m shrinks to the grid scale, faster for smoother shapes
+(the deposit and the gather each filter it): CIC −6.5 % at λ = 8 cells, −16 % at 4, −24 % at 3,
+−28 % at 2.1; TSC −9.8 % at 8, −16 % at 5.8, −20 % at 4.9, −33 % at 4. ``MODE_CELLS`` is the
+shortest wavelength refused no longer (the error is at most 20 % there), ``MODE_WARN_CELLS``
+where the warning starts. NGP has no clean exponential phase at any m ≥ 8 (its noise) and takes
+CIC's bound.
 """
 
 from __future__ import annotations
 
+import math
 import warnings
 
-COURANT_LIMIT = 2.0
+COURANT_LIMIT = 2.0  # leapfrog on a uniform background
 COURANT_WARN = 1.5
+# (scheme, shape) -> the largest C measured finite and meaningful on the layered RT scene.
+LAYERED_COURANT = {("adiabatic", "ngp"): 0.6, ("adiabatic", "cic"): 1.6, ("adiabatic", "tsc"): 1.55,
+                   ("energy", "cic"): 1.4, ("energy", "tsc"): 1.4}
+PAST_LAYERED = {"adiabatic": "runs past it went non-finite before t = 100",
+                "energy": "runs past it stay finite but their mode has no exponential phase"}
+WARN_FRACTION = 0.75
+INTERFACE_CELLS = 4.0
+INTERFACE_THICKNESSES = 1.25
+INTERFACE_WARN_CELLS = 8.0
+MODE_CELLS = {"ngp": 4.0, "cic": 4.0, "tsc": 5.0}
+MODE_WARN_CELLS = 10.0
+FORCE_HINT = "force=True (--force) runs past this refusal"
+
+
+class LimitError(ValueError):
+    """A scene outside a measured limit: the message names the parameter, the limit and the fix."""
+
+
+class LimitWarning(UserWarning):
+    """A scene inside its limits but where accuracy is known to degrade."""
+
+
+class ForcedWarning(LimitWarning):
+    """A refusal that ``force=True`` ran past."""
+
+
+class AdaptedDefaults(UserWarning):
+    """A scene took other defaults than its signature's, for a combination whose own are known
+    to be wrong (the scene's settings list them as ``adapted``)."""
+
+
+def refuse(message: str, force: bool = False) -> None:
+    """Raise ``LimitError(message)``; with ``force`` warn loudly (``ForcedWarning``) instead."""
+    if not force:
+        raise LimitError(f"{message} ({FORCE_HINT}).")
+    warnings.warn(f"FORCED past a refusal: {message}. Expect a wrong answer or a non-finite run.",
+                  ForcedWarning, stacklevel=3)
 
 
 def courant_number(c_max: float, dt: float) -> float:
@@ -20,27 +95,55 @@ def courant_number(c_max: float, dt: float) -> float:
     return float(c_max) * float(dt)
 
 
-def check_time_step(dt: float, c_max: float) -> float:
-    """Refuse ``dt`` when the fastest wave (speed ``c_max``, c_s) makes C ≥ 2; warn above 1.5.
+def courant_limit(scheme=None, layered: bool = False) -> tuple[float, str]:
+    """``(limit, what)``: the largest Courant number allowed and what it is the limit of.
+
+    Args:
+        scheme: the scene's scheme (its ``NAME`` and ``shape`` pick the measured limit), or
+            ``None``.
+        layered: the scene is the layered, B_z-held Rayleigh–Taylor layout the limits were
+            measured on; elsewhere (and for a scheme they were not measured for) the leapfrog
+            limit 2 holds.
+    """
+    shape = getattr(getattr(scheme, "shape", None), "value", None)
+    key = (getattr(scheme, "NAME", None), shape)
+    if layered and key in LAYERED_COURANT:
+        return LAYERED_COURANT[key], (f"the {key[0]} scheme with shape {shape!r} on this layered "
+                                      f"scene ({PAST_LAYERED[key[0]]}; measured)")
+    return COURANT_LIMIT, "the leapfrog step"
+
+
+def check_time_step(dt: float, c_max: float, *, scheme=None, layered: bool = False,
+                    force: bool = False) -> dict:
+    """Refuse ``dt`` past the Courant limit of ``courant_limit(scheme, layered)``; warn past
+    ``WARN_FRACTION`` of it.
+
+    Args:
+        dt: the time step, Δ/c_s.
+        c_max: the fastest wave speed anywhere in the start, c_s.
+        scheme, layered: as for ``courant_limit``.
+        force: run past the refusal with a ``ForcedWarning``.
 
     Returns:
-        the Courant number.
+        ``{"courant_number": C, "courant_limit": limit}`` for the scene's settings.
     """
     c = courant_number(c_max, dt)
-    if c >= COURANT_LIMIT:
-        raise ValueError(
-            f"dt = {dt:g} gives a Courant number c_max dt = {c:.2f} >= {COURANT_LIMIT:g} "
-            f"(fastest wave c_max = {c_max:.3g} c_s): the leapfrog step is unstable. "
-            f"Use dt < {COURANT_LIMIT / c_max:.3g}; dt <= {COURANT_WARN / c_max:.3g} is safe."
-        )
-    if c > COURANT_WARN:
-        warnings.warn(f"dt = {dt:g} gives a Courant number {c:.2f} > {COURANT_WARN:g} "
-                      f"(c_max = {c_max:.3g}): runs at this dt have gone non-finite; "
-                      f"dt <= {COURANT_WARN / c_max:.3g} is safe.", stacklevel=3)
-    return c
+    limit, what = courant_limit(scheme, layered)
+    warn = WARN_FRACTION * limit
+    if c > limit:
+        refuse(f"dt = {dt:g} gives a Courant number c_max dt = {c:.2f} > {limit:g}, the limit of "
+               f"{what}, with the fastest wave c_max = {c_max:.3g} c_s. Use dt <= "
+               f"{limit / c_max:.3g}; dt <= {warn / c_max:.3g} is safe", force)
+    elif c > warn:
+        warnings.warn(f"dt = {dt:g} gives a Courant number {c:.2f} > {warn:.3g}, within "
+                      f"{1 - WARN_FRACTION:.0%} of the limit {limit:g} of {what}: longer runs at "
+                      f"this dt have gone non-finite; dt <= {warn / c_max:.3g} is safe.",
+                      LimitWarning, stacklevel=3)
+    return {"courant_number": c, "courant_limit": limit}
 
 
-def check_incompressible_time_step(dt: float, buoyancy_frequency: float, v_max: float) -> float:
+def check_incompressible_time_step(dt: float, buoyancy_frequency: float, v_max: float,
+                                   force: bool = False) -> float:
     """The incompressible θ-scheme's limits: it has no sound speed, so no Courant limit on c.
 
     What remains is explicit: particles carry the density, so the buoyancy (interfacial-wave)
@@ -53,11 +156,67 @@ def check_incompressible_time_step(dt: float, buoyancy_frequency: float, v_max: 
     """
     nd, vd = float(buoyancy_frequency) * float(dt), float(v_max) * float(dt)
     if nd >= COURANT_LIMIT:
-        raise ValueError(
-            f"dt = {dt:g} gives N dt = {nd:.2f} >= {COURANT_LIMIT:g} (buoyancy frequency "
-            f"N = {buoyancy_frequency:.3g}): the interfacial wave's leapfrog is unstable. "
-            f"Use dt < {COURANT_LIMIT / buoyancy_frequency:.3g}.")
+        refuse(f"dt = {dt:g} gives N dt = {nd:.2f} >= {COURANT_LIMIT:g} (buoyancy frequency "
+               f"N = {buoyancy_frequency:.3g}): the interfacial wave's leapfrog is unstable. "
+               f"Use dt < {COURANT_LIMIT / buoyancy_frequency:.3g}", force)
     if vd >= 1.0:
-        raise ValueError(f"dt = {dt:g} moves the fastest particle (|v| = {v_max:.3g}) "
-                         f"{vd:.2f} >= 1 cell per step; use dt < {1.0 / v_max:.3g}.")
+        refuse(f"dt = {dt:g} moves the fastest particle (|v| = {v_max:.3g}) {vd:.2f} >= 1 cell "
+               f"per step; use dt < {1.0 / v_max:.3g}", force)
     return nd
+
+
+def check_interface(y_int: float, y_size: float, ny: int, force: bool = False) -> None:
+    """Refuse an interface nearer a wall than ``max(INTERFACE_CELLS, INTERFACE_THICKNESSES ×
+    y_size)``; warn nearer than ``INTERFACE_WARN_CELLS`` (module docstring)."""
+    d = min(y_int, ny - y_int)
+    near = max(INTERFACE_CELLS, INTERFACE_THICKNESSES * y_size)
+    if d < near:
+        thinner = (f", or thin the layer to y_size <= {d / INTERFACE_THICKNESSES:.3g}"
+                   if d >= INTERFACE_CELLS else "")
+        refuse(f"y_int = {y_int:g} puts the interface {d:g} cells from a wall, nearer than "
+               f"max({INTERFACE_CELLS:g} cells, {INTERFACE_THICKNESSES:g} y_size) = {near:g}: the "
+               f"mode has no clean exponential phase there (measured). Keep y_int in "
+               f"[{near:g}, {ny - near:g}]{thinner}", force)
+    elif d < INTERFACE_WARN_CELLS:
+        warnings.warn(f"y_int = {y_int:g} puts the interface {d:g} cells from a wall (< "
+                      f"{INTERFACE_WARN_CELLS:g}): the measured rate there is up to 15 % below "
+                      "theory.", LimitWarning, stacklevel=3)
+
+
+def check_mode(mode: int, nx: int, shape: str, force: bool = False) -> None:
+    """Refuse a mode of wavelength nx/m shorter than ``MODE_CELLS[shape]`` cells; warn below
+    ``MODE_WARN_CELLS`` (module docstring)."""
+    wavelength = nx / mode
+    shortest = MODE_CELLS[shape]
+    if wavelength < shortest:
+        refuse(f"mode = {mode} has a wavelength of {wavelength:.3g} cells on nx = {nx}, shorter "
+               f"than the {shortest:g} cells that shape {shape!r} resolves (the measured rate is "
+               f"more than 20 % low). Use mode <= {math.floor(nx / shortest)}, or raise nx to "
+               f">= {math.ceil(shortest * mode)}", force)
+    elif wavelength < MODE_WARN_CELLS:
+        warnings.warn(f"mode = {mode} has a wavelength of {wavelength:.3g} cells (< "
+                      f"{MODE_WARN_CELLS:g}): the grid lowers its measured rate (CIC −6.5 % at 8 "
+                      "cells, −16 % at 4; TSC −10 % at 8, −20 % at 5).", LimitWarning,
+                      stacklevel=3)
+
+
+def likely_cause(settings: dict) -> str:
+    """The likely cause of a non-finite run of a scene with these ``settings``, from the limits
+    above: a Courant number past (or near) its limit, a pair force, NGP's noise."""
+    c, limit = settings.get("courant_number"), settings.get("courant_limit")
+    shape = settings.get("shape")
+    if c is not None and c > limit:
+        return (f"the Courant number c_max dt = {c:.2f} is past its limit {limit:g} (the run was "
+                "forced past the refusal)")
+    if settings.get("short_range", "none") != "none":
+        return (f"the pair force short_range={settings['short_range']!r} (sr_amplitude = "
+                f"{settings.get('sr_amplitude')}, r_eq = {settings.get('r_eq')}): a stiff pair "
+                "oscillates faster than the step resolves; lower dt or sr_amplitude")
+    if c is not None and c > WARN_FRACTION * limit:
+        return (f"the Courant number c_max dt = {c:.2f} is within {1 - WARN_FRACTION:.0%} of its "
+                f"limit {limit:g}, where long runs have gone non-finite")
+    if shape == "ngp":
+        return ("NGP's particle noise heats the flow: on the paper's RT scene NGP went "
+                "non-finite by t = 197 even at dt = 0.05; use shape 'cic' or 'tsc'")
+    where = "" if c is None else f" (Courant number {c:.2f}, limit {limit:g})"
+    return f"no known limit was passed{where}: check the parameters"

@@ -17,6 +17,7 @@ import warnings
 import numpy as np
 
 from ..forces.csf import ITERATIONS, CSFConfig, capillary_time_step
+from ..stability import LimitWarning, refuse
 
 # Measured limits, as multiples of BKZ's explicit Δt_σ = (⟨ρ⟩Δ³/2πσ)^{1/2}, past which a
 # variant is refused (see README "surface tension"): the explicit force is refused past BKZ's own
@@ -41,23 +42,23 @@ def check_csf(*, sigma: float, epsilon: float, csf_iteration: str, csf_smoothing
 
 
 def check_capillary_time_step(dt: float, mean_density: float, sigma: float,
-                              iteration: str) -> float:
-    """Refuse ``dt`` past the capillary limit of the CSF variant in use; returns Δt_σ."""
+                              iteration: str, force: bool = False) -> float:
+    """Refuse ``dt`` past the capillary limit of the CSF variant in use (``force``: warn
+    loudly instead, ``jaxpic.stability.refuse``); returns Δt_σ."""
     limit = capillary_time_step(mean_density, sigma)
     factor = REFUSE_FACTOR.get(iteration, 1.0)
     if dt > factor * limit:
-        raise ValueError(
-            f"dt = {dt:g} exceeds the capillary time-step limit of {iteration} CSF: "
-            f"dt < {factor:g} (⟨ρ⟩Δ³/2πσ)^(1/2) = {factor * limit:.4g} (⟨ρ⟩ = {mean_density:.4g}, "
-            f"sigma = {sigma:g}). Lower dt or sigma.")
-    if dt > 0.8 * factor * limit:
+        refuse(f"dt = {dt:g} exceeds the capillary time-step limit of {iteration} CSF: "
+               f"dt < {factor:g} (⟨ρ⟩Δ³/2πσ)^(1/2) = {factor * limit:.4g} (⟨ρ⟩ = "
+               f"{mean_density:.4g}, sigma = {sigma:g}). Lower dt or sigma", force)
+    elif dt > 0.8 * factor * limit:
         warnings.warn(f"dt = {dt:g} is within 20 % of the capillary limit {factor * limit:.4g} "
-                      f"of {iteration} CSF.", stacklevel=3)
+                      f"of {iteration} CSF.", LimitWarning, stacklevel=3)
     return limit
 
 
 def csf_physics(*, sigma, epsilon, csf_iteration, csf_smoothing, jump, mean_density, dt,
-                csf_filter="binomial"):
+                csf_filter="binomial", force=False):
     """Check the knobs and the time step; the CSF force when σ > 0 (``csf_filter``: one of
     ``CSF_FILTERS``, ``"compensated"`` adds the compensating pass after the 1-2-1 passes).
 
@@ -72,7 +73,7 @@ def csf_physics(*, sigma, epsilon, csf_iteration, csf_smoothing, jump, mean_dens
         return None, {}
     if jump == 0:
         raise ValueError("sigma > 0 needs two different densities (the jump [ρ] of eq. 22).")
-    limit = check_capillary_time_step(dt, mean_density, sigma, csf_iteration)
+    limit = check_capillary_time_step(dt, mean_density, sigma, csf_iteration, force)
     config = CSFConfig(csf_smoothing, csf_iteration, compensate=csf_filter == "compensated")
     return (config, sigma, epsilon, jump), {"capillary_dt_limit": limit}
 

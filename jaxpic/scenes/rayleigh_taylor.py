@@ -26,10 +26,11 @@ import numpy as np
 from .. import theory
 from ..balance import total_pressure_rows_host
 from ..grid import Grid
-from ..interp import deposit, gather, stencil
+from ..interp import Shape, deposit, gather, stencil
 from ..schemes import Physics, Start
 from ..schemes.kernels import reflect_and_wrap
-from ..stability import check_incompressible_time_step, check_time_step
+from ..stability import (check_incompressible_time_step, check_interface, check_mode,
+                         check_time_step)
 from ._csf import csf_physics, csf_settings, mean_density_across
 from ._scene import Scene, check_dtype, check_positive, finish, scheme_knobs, scheme_settings, select_scheme
 from ._short_range import R_EQ_PAPER, SR_STARTS, relaxed_positions, row_force_density, short_range_setup
@@ -184,6 +185,7 @@ def rayleigh_taylor(
     sr_cross: float = 0.0,
     scheme: str = "adiabatic",
     forces: str = "brunel",
+    force: bool = False,
     **knobs,
 ) -> Scene:
     """The paper's Rayleigh–Taylor scene (defaults: the paper's run).
@@ -191,12 +193,14 @@ def rayleigh_taylor(
     Args:
         nx, ny: grid cells in x (periodic) and y (walls at 0 and ny).
         rho1, rho2: densities below and above the interface, particles per cell (ρ2 > ρ1).
-        y_int, y_size: interface centre and thickness, cells.
+        y_int, y_size: interface centre and thickness, cells; the interface must lie at least
+            max(4, 1.25 y_size) cells from either wall (``jaxpic.stability.check_interface``).
         g: gravity (along −y), c_s²/Δ.
         dt: time step, Δ/c_s.
         gamma: adiabatic index (the paper does not give it).
         nu: ν of eq. 6, in [0, 1].
-        mode: seeded mode m, k = 2π m / nx.
+        mode: seeded mode m, k = 2π m / nx; its wavelength nx/m must span at least 4 cells
+            (5 with TSC; ``jaxpic.stability.check_mode``).
         amplitude: velocity amplitude of eqs. 24–25 (the paper's 0.1), c_s.
         pm_top: magnetic pressure B_z²/8π at the top wall, units of ρ̄ c_s² (see module doc).
         shape: ``"ngp"``, ``"cic"`` or ``"tsc"``.
@@ -232,6 +236,9 @@ def rayleigh_taylor(
             force −∂E/∂x_p, ``jaxpic.schemes.energy``; a short-range force joins E with
             ``sr_coupling="direct"``; its quiet start relaxes the loaded positions to its own
             discrete balance).
+        force: run past a refusal of ``jaxpic.stability`` (a Courant number, the θ-scheme's
+            or CSF's time step, an interface too near a wall, a mode too short for the grid)
+            with a loud warning.
         knobs: the chosen scheme's own knobs (``--help-set`` lists them): ``nu_order`` (adiabatic
             and energy), ``theta``, ``solver``, ``tol``, ``max_iter``, ``omega``,
             ``grid_velocity`` (incompressible). Another scheme's knob must keep its default.
@@ -261,14 +268,16 @@ def rayleigh_taylor(
                          "forces='energy' relaxes its start under its own E already: use "
                          "sr_start='paper' or 'balanced'.")
     grid = Grid(nx, ny)
-    force = short_range_setup(grid, dt_, short_range=short_range, sr_coupling=sr_coupling,
+    pairs = short_range_setup(grid, dt_, short_range=short_range, sr_coupling=sr_coupling,
                               sr_amplitude=sr_amplitude, r_eq=r_eq, sr_cut=sr_cut, sr_skin=sr_skin,
                               sr_format=sr_format, sr_cross=sr_cross)
+    check_interface(y_int, y_size, ny, force)
+    check_mode(mode, nx, Shape.parse(shape).value, force)
     x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
     species = jnp.asarray(x0[:, 1] > y_int, dt_) if sr_cross > 0 else None  # the fluid's label
     csf, csf_extra = csf_physics(sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
                                  csf_smoothing=csf_smoothing, jump=rho2 - rho1,
-                                 mean_density=mean_density_across(rho1, rho2), dt=dt)
+                                 mean_density=mean_density_across(rho1, rho2), dt=dt, force=force)
     v_nodes = seed_nodes(grid, mode=mode, amplitude=amplitude, y_int=y_int, y_size=y_size)
     profile = theory.TanhProfile(rho1, rho2, y_int, y_size)
     k = 2.0 * math.pi * mode / grid.lx
@@ -276,20 +285,20 @@ def rayleigh_taylor(
                     gamma=gamma, nu=nu, mode=mode, amplitude=amplitude, pm_top=pm_top,
                     dtype=dtype, n_row=n_row, n_particles=len(x0),
                     **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing),
-                    **force.settings, sr_start=sr_start, sr_relax_steps=sr_relax_steps,
-                    **scheme_settings(cls, scheme, forces, knobs))
+                    **pairs.settings, sr_start=sr_start, sr_relax_steps=sr_relax_steps,
+                    **scheme_settings(cls, scheme, forces, knobs), force=force)
     x = jnp.asarray(x0, dt_)
 
     if not cls.COMPRESSIBLE:  # the pressure is the projection's: no B_z, the incompressible theory
         if not (np.isfinite(g) and g != 0):
             raise ValueError(f"g must be a finite non-zero number (< 0: gravity along +y); got {g!r}.")
         physics = Physics(grid=grid, shape=shape, field="", dt=dt, g=g, nu=nu, csf=csf,
-                          pairs=force if force.on else None)
+                          pairs=pairs if pairs.on else None)
         config, params = cls.create(physics, dt_, **knobs)
         start = Start(x=x, v_nodes=v_nodes, species=species, dtype=dt_)
         state = config.init(start, params)
         check_incompressible_time_step(dt, theory.short_wave_limit(abs(g), profile, grid.ly),
-                                       float(jnp.max(jnp.abs(state.v))))
+                                       float(jnp.max(jnp.abs(state.v))), force)
         linear = {"growth_rate_classical": theory.sharp(k, abs(g), rho1, rho2), **csf_extra}
         if g > 0:
             linear["growth_rate"] = theory.diffuse_incompressible(k, g, profile, grid.ly, sigma=sigma)
@@ -304,7 +313,7 @@ def rayleigh_taylor(
     rho_mean = _cumulative_mass(grid.ly, rho1, rho2, y_int, y_size) / grid.ly
     physics = Physics(grid=grid, shape=shape, field="z", dt=dt, g=g, nu=nu,
                       eos=(gamma, rho_mean / gamma, rho_mean), csf=csf,
-                      pairs=force if force.on else None)
+                      pairs=pairs if pairs.on else None)
     config, params = cls.create(physics, dt_, **knobs)
 
     def balance(x, force_rows=None):
@@ -314,14 +323,14 @@ def rayleigh_taylor(
         return st, rho, p, magnetohydrostatic_bz(rho, p, g, pm_top, force_rows)
 
     st, rho, p, (bz, P) = balance(x)
-    if force.on and sr_start == "relaxed":
+    if pairs.on and sr_start == "relaxed":
         x = relaxed_positions(config, params, x, jnp.asarray(bz[None], dt_), sr_relax_steps,
                               species=species)
         st, rho, p, (bz, P) = balance(x)
-    if force.on and sr_start in ("balanced", "relaxed"):
+    if pairs.on and sr_start in ("balanced", "relaxed"):
         st, rho, p, (bz, P) = balance(x, np.asarray(row_force_density(config, params, x, species), np.float64))
     fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
-    check_time_step(dt, float(fast.max()))
+    settings |= check_time_step(dt, float(fast.max()), scheme=config, layered=True, force=force)
 
     start = Start(x=x, v_nodes=v_nodes, b=bz[None], species=species, dtype=dt_,
                   stratified={"x0": x0, "rho": rho, "c_max": float(fast.max()), "rho0": rho_mean,

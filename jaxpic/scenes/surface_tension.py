@@ -118,6 +118,7 @@ def laplace_drop(
     nu: float = 0.0,
     shape: str = "cic",
     dtype: str = "float32",
+    force: bool = False,
 ) -> Scene:
     """A static heavy drop at the box centre: the Laplace pressure test of CSF.
 
@@ -132,7 +133,7 @@ def laplace_drop(
         csf_iteration: ``"explicit"`` (the adiabatic scheme has no inner iteration).
         csf_smoothing: 1-2-1 passes on the density before n̂ and κ.
         pm_min: the smallest magnetic pressure B_z²/8π anywhere (sets the field level).
-        dt, gamma, nu, shape, dtype: as for ``rayleigh_taylor``.
+        dt, gamma, nu, shape, dtype, force: as for ``rayleigh_taylor``.
 
     The theory holds ``pressure_jump`` σ/R and ``capillary_velocity`` (σ/(⟨ρ⟩R))^{1/2}, the scale
     of parasitic currents.
@@ -154,7 +155,7 @@ def laplace_drop(
     rho_mean = len(x0) / (grid.lx * grid.ly)
     csf, extra = csf_physics(sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
                              csf_smoothing=csf_smoothing, jump=rho_in - rho_out,
-                             mean_density=mean_density_across(rho_in, rho_out), dt=dt)
+                             mean_density=mean_density_across(rho_in, rho_out), dt=dt, force=force)
     physics = Physics(grid=grid, shape=shape, field="z", dt=dt, g=0.0, nu=nu,
                       eos=(gamma, rho_mean / gamma, rho_mean), csf=csf)
     config, params = select_scheme().create(physics, dt_)
@@ -168,7 +169,7 @@ def laplace_drop(
     pm += pm_min - pm.min()
     bz = np.sqrt(8.0 * math.pi * pm)
     fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
-    check_time_step(dt, float(fast.max()))
+    limits = check_time_step(dt, float(fast.max()), force=force) | {"force": force}
     state = config.init(Start(x=x, v=jnp.zeros_like(x), b=bz[None], dtype=dt_), params)
     theory = {"pressure_jump": st_theory.laplace_jump(sigma, radius),
               "capillary_velocity": math.sqrt(sigma / (mean_density_across(rho_in, rho_out) * radius)),
@@ -176,7 +177,7 @@ def laplace_drop(
     settings = dict(nx=nx, ny=ny, radius=radius, width=width, rho_in=rho_in, rho_out=rho_out,
                     **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing), pm_min=pm_min,
                     dt=dt, gamma=gamma, nu=nu, shape=config.shape.value, dtype=dtype,
-                    n_particles=len(x0))
+                    n_particles=len(x0), **limits)
     equilibrium = {"density": rho, "pressure": p, "bz": bz, "total_pressure": p + pm,
                    "centre": np.asarray(centre)}
     return Scene("laplace-drop", config, params, state, settings, theory, equilibrium)
@@ -206,6 +207,7 @@ def capillary_wave(
     shape: str = "cic",
     dtype: str = "float32",
     n_row: int | None = None,
+    force: bool = False,
 ) -> Scene:
     """A standing capillary(-gravity) wave on the RT layout.
 
@@ -215,7 +217,7 @@ def capillary_wave(
     compensated filter (the plain one lowers ω by 1.9 %).
 
     Args:
-        nx, ny, rho1, rho2, y_int, y_size, mode, amplitude, dt, gamma, nu, shape, dtype, n_row:
+        nx, ny, rho1, rho2, y_int, y_size, mode, amplitude, dt, gamma, nu, shape, dtype, n_row, force:
             as for ``rayleigh_taylor`` (``rho1`` below, ``rho2`` above; either may be heavier:
             heavy on top with g > 0 is RT with surface tension; ``nu`` defaults to 0.02 here).
         g: gravity along −y (default 0: a pure capillary wave).
@@ -260,7 +262,7 @@ def capillary_wave(
     csf, extra = csf_physics(sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
                              csf_smoothing=csf_smoothing, jump=rho2 - rho1,
                              mean_density=mean_density_across(rho1, rho2), dt=dt,
-                             csf_filter=csf_filter)
+                             csf_filter=csf_filter, force=force)
     physics = Physics(grid=grid, shape=shape, field="z", dt=dt, g=g, nu=nu,
                       eos=(gamma, rho_mean / gamma, rho_mean), csf=csf)
     config, params = select_scheme().create(physics, dt_)
@@ -272,7 +274,7 @@ def capillary_wave(
     need = 1e9 - (bz0**2 / (8.0 * math.pi)).min()
     bz, P = magnetohydrostatic_bz(rho, p, g, pm_top=need + pm_top)
     fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
-    check_time_step(dt, float(fast.max()))
+    limits = check_time_step(dt, float(fast.max()), force=force) | {"force": force}
 
     xn, yn = np.meshgrid(np.arange(nx), np.arange(ny + 1), indexing="ij")
     if seed == "paper":
@@ -294,7 +296,8 @@ def capillary_wave(
                     **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing),
                     csf_filter=csf_filter, mode=mode, amplitude=amplitude, seed=seed,
                     pm_top=pm_top, dt=dt, gamma=gamma, nu=nu,
-                    shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0))
+                    shape=config.shape.value, dtype=dtype, n_row=n_row, n_particles=len(x0),
+                    **limits)
     equilibrium = {"y": np.arange(ny + 1, dtype=float), "density": rho.mean(axis=0),
                    "pressure": p.mean(axis=0), "bz": bz.mean(axis=0), "total_pressure": P}
     return Scene("capillary-wave", config, params, state, settings, theory, equilibrium, mode)

@@ -39,23 +39,24 @@ def lattice(grid: Grid, ppc_side: int):
     return np.stack([x.reshape(-1), y.reshape(-1)], axis=1)
 
 
-def _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, field, forces, v_a=0.0, nu_order=1):
+def _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, field, forces, v_a=0.0, nu_order=1,
+            force=False):
     dtype_ = check_dtype(dtype)
     cls = select_scheme("adiabatic", forces)
     check_positive(gamma=gamma)
-    check_time_step(dt, math.sqrt(1.0 + v_a**2))  # c_s = 1
+    courant = check_time_step(dt, math.sqrt(1.0 + v_a**2), force=force)  # c_s = 1
     grid = Grid(nx, ny)
     rho0 = float(ppc_side**2)
     physics = Physics(grid=grid, shape=shape, field=field, dt=dt, g=0.0, nu=nu,
                       eos=(gamma, rho0 / gamma, rho0))
     config, params = cls.create(physics, dtype_, **scheme_knobs(cls, {"nu_order": nu_order}))
-    return grid, config, params, dtype_, rho0
+    return grid, config, params, dtype_, rho0, courant | {"force": force}
 
 
 def uniform_gas(*, nx: int = 16, ny: int = 16, ppc_side: int = 3, load: str = "lattice",
                 seed: int = 0, dt: float = 0.05, gamma: float = 5.0 / 3.0, nu: float = 0.0,
                 nu_order: int = 1, shape: str = "cic", dtype: str = "float32",
-                forces: str = "brunel") -> Scene:
+                forces: str = "brunel", force: bool = False) -> Scene:
     """A uniform gas at rest (``load="lattice"``: exactly quiet; ``"random"``: Poisson noise).
 
     Args:
@@ -72,9 +73,11 @@ def uniform_gas(*, nx: int = 16, ny: int = 16, ppc_side: int = 3, load: str = "l
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
         forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (every force −∂E/∂x_p,
             ``jaxpic.schemes.energy``).
+        force: run past the Courant refusal (``jaxpic.stability``) with a loud warning.
     """
-    grid, config, params, dtype_, rho0 = _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype, "",
-                                                 forces, nu_order=nu_order)
+    grid, config, params, dtype_, rho0, limits = _common(nx, ny, ppc_side, dt, gamma, nu, shape,
+                                                         dtype, "", forces, nu_order=nu_order,
+                                                         force=force)
     if load == "lattice":
         x = lattice(grid, ppc_side)
     elif load == "random":
@@ -87,7 +90,7 @@ def uniform_gas(*, nx: int = 16, ny: int = 16, ppc_side: int = 3, load: str = "l
     state = config.init(Start(x=x, v=np.zeros_like(x), dtype=dtype_), params)
     settings = dict(nx=nx, ny=ny, ppc_side=ppc_side, load=load, seed=seed, dt=dt, gamma=gamma,
                     nu=nu, nu_order=nu_order, shape=config.shape.value, dtype=dtype, forces=forces,
-                    n_particles=len(x))
+                    n_particles=len(x), **limits)
     return Scene("uniform-gas", config, params, state, settings, {})
 
 
@@ -98,10 +101,10 @@ def _check_seed(amplitude, mode, nx):
 
 
 def _wave(name, *, nx, ny, ppc_side, mode, amplitude, dt, gamma, nu, shape, dtype, field, v_a,
-          forces, nu_order=1):
+          forces, nu_order=1, force=False):
     _check_seed(amplitude, mode, nx)
-    grid, config, params, dtype_, rho0 = _common(nx, ny, ppc_side, dt, gamma, nu, shape, dtype,
-                                                 field, forces, v_a, nu_order)
+    grid, config, params, dtype_, rho0, limits = _common(nx, ny, ppc_side, dt, gamma, nu, shape,
+                                                         dtype, field, forces, v_a, nu_order, force)
     x = lattice(grid, ppc_side)
     k = 2.0 * math.pi * mode / grid.lx
     v = np.zeros_like(x)
@@ -125,14 +128,14 @@ def _wave(name, *, nx, ny, ppc_side, mode, amplitude, dt, gamma, nu, shape, dtyp
         theory = {"frequency": math.sqrt(c_s**2 + v_a**2) * k}
     settings = dict(nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude, dt=dt,
                     gamma=gamma, nu=nu, nu_order=nu_order, shape=config.shape.value, dtype=dtype,
-                    v_a=v_a, forces=forces, n_particles=len(x))
+                    v_a=v_a, forces=forces, n_particles=len(x), **limits)
     return Scene(name, config, params, state, settings, theory, None, mode)
 
 
 def sound_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int = 1,
                amplitude: float = 0.01, dt: float = 0.05, gamma: float = 5.0 / 3.0,
                nu: float = 0.0, nu_order: int = 1, shape: str = "cic", dtype: str = "float32",
-               forces: str = "brunel") -> Scene:
+               forces: str = "brunel", force: bool = False) -> Scene:
     """Standing sound wave v_x = A sin(kx): ω = c_s k.
 
     Args:
@@ -149,16 +152,18 @@ def sound_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int = 1,
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64``).
         forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (every force −∂E/∂x_p,
             ``jaxpic.schemes.energy``).
+        force: run past the Courant refusal (``jaxpic.stability``) with a loud warning.
     """
     return _wave("sound-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude,
                  dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype, field="", v_a=0.0,
-                 forces=forces, nu_order=nu_order)
+                 forces=forces, nu_order=nu_order, force=force)
 
 
 def magnetosonic_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int = 1,
                       amplitude: float = 0.01, v_a: float = 1.0, dt: float = 0.05,
                       gamma: float = 5.0 / 3.0, nu: float = 0.0, nu_order: int = 1,
-                      shape: str = "cic", dtype: str = "float32", forces: str = "brunel") -> Scene:
+                      shape: str = "cic", dtype: str = "float32", forces: str = "brunel",
+                      force: bool = False) -> Scene:
     """Fast magnetosonic wave across a uniform B_z (Alfvén speed ``v_a``): ω = (c_s² + v_A²)^{1/2} k.
 
     Args:
@@ -177,18 +182,19 @@ def magnetosonic_wave(*, nx: int = 32, ny: int = 4, ppc_side: int = 4, mode: int
         forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (every force −∂E/∂x_p,
             ``jaxpic.schemes.energy``: each particle carries the flux B_z/ρ and B_z is
             deposited from it).
+        force: run past the Courant refusal (``jaxpic.stability``) with a loud warning.
     """
     check_positive(v_a=v_a)
     return _wave("magnetosonic-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode,
                  amplitude=amplitude, dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype,
-                 field="z", v_a=v_a, forces=forces, nu_order=nu_order)
+                 field="z", v_a=v_a, forces=forces, nu_order=nu_order, force=force)
 
 
 def alfven_wave(*, nx: int = 32, ny: int = 64, ppc_side: int = 2, mode: int = 1,
                 amplitude: float = 0.01, v_a: float = 2.0, dt: float = 0.05,
                 gamma: float = 5.0 / 3.0, nu: float = 0.0, shape: str = "cic",
                 dtype: str = "float32", scheme: str = "adiabatic", forces: str = "brunel",
-                **knobs) -> Scene:
+                force: bool = False, **knobs) -> Scene:
     """In-plane Alfvén wave along a uniform B_x (see the module docstring for the walls).
 
     Args:
@@ -206,6 +212,7 @@ def alfven_wave(*, nx: int = 32, ny: int = 64, ppc_side: int = 2, mode: int = 1,
             (the θ-scheme; its wave is exactly v_A k; ``gamma`` is then unused).
         forces: only ``"brunel"``: ``"energy"`` is refused, in-plane B is not frozen into the
             particles as a scalar flux and needs the paper's induction step (eqs. 5, 9).
+        force: run past the Courant refusal (``jaxpic.stability``) with a loud warning.
         knobs: the chosen scheme's own knobs (``theta``, ``solver``, ``tol``, … of the
             incompressible scheme; ``nu_order`` of the adiabatic one).
     """
@@ -214,15 +221,15 @@ def alfven_wave(*, nx: int = 32, ny: int = 64, ppc_side: int = 2, mode: int = 1,
     if not cls.COMPRESSIBLE:
         return _incompressible_alfven(cls, scheme, knobs, nx=nx, ny=ny, ppc_side=ppc_side, mode=mode,
                                       amplitude=amplitude, v_a=v_a, dt=dt, nu=nu, shape=shape,
-                                      dtype=dtype)
+                                      dtype=dtype, force=force)
     nu_order = scheme_knobs(cls, knobs).get("nu_order", 1)
     return _wave("alfven-wave", nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude,
                  dt=dt, gamma=gamma, nu=nu, shape=shape, dtype=dtype, field="xy", v_a=v_a,
-                 forces=forces, nu_order=nu_order)
+                 forces=forces, nu_order=nu_order, force=force)
 
 
 def _incompressible_alfven(cls, scheme, knobs, *, nx, ny, ppc_side, mode, amplitude, v_a, dt, nu,
-                           shape, dtype):
+                           shape, dtype, force):
     """The Alfvén wave under the θ-scheme: v = ∇×(ψ ẑ), ψ = (A/k) cos(kx) sin(πy/ny)."""
     _check_seed(amplitude, mode, nx)
     dtype_ = check_dtype(dtype)
@@ -230,7 +237,8 @@ def _incompressible_alfven(cls, scheme, knobs, *, nx, ny, ppc_side, mode, amplit
     grid = Grid(nx, ny)
     physics = Physics(grid=grid, shape=shape, field="xy", dt=dt, g=0.0, nu=nu)
     config, params = cls.create(physics, dtype_, **knobs)
-    check_time_step(dt, v_a)  # the explicit induction (eqs. 16, 19) carries the Alfvén wave
+    # the explicit induction (eqs. 16, 19) carries the Alfvén wave
+    limits = check_time_step(dt, v_a, force=force) | {"force": force}
     rho0 = float(ppc_side**2)
     x = lattice(grid, ppc_side)
     k, ky = 2.0 * math.pi * mode / grid.lx, math.pi / grid.ly
@@ -243,5 +251,5 @@ def _incompressible_alfven(cls, scheme, knobs, *, nx, ny, ppc_side, mode, amplit
     theory = {"frequency": v_a * k, "frequency_parallel": v_a * k}
     settings = dict(nx=nx, ny=ny, ppc_side=ppc_side, mode=mode, amplitude=amplitude, dt=dt, nu=nu,
                     shape=config.shape.value, dtype=dtype, v_a=v_a,
-                    **scheme_settings(cls, scheme, "brunel", knobs), n_particles=len(x))
+                    **scheme_settings(cls, scheme, "brunel", knobs), n_particles=len(x), **limits)
     return Scene("alfven-wave", config, params, state, settings, theory, None, mode)
