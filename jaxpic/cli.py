@@ -14,6 +14,7 @@ import math
 import os
 import sys
 import time
+import warnings
 
 DEFAULT_T_END = {"rayleigh-taylor": 100.0, "uniform-gas": 20.0, "sound-wave": 70.0,
                  "magnetosonic-wave": 50.0, "alfven-wave": 35.0, "crystal": 20.0, "liquid-drop": 40.0,
@@ -40,19 +41,14 @@ def parse_sets(scene_name: str, fn, items) -> dict:
         if name not in allowed:
             raise ValueError(f"unknown parameter {name!r} for scene {scene_name}; allowed: "
                              f"{', '.join(sorted(allowed))}.")
-        default = allowed[name]
+        default, annotation = allowed[name], _annotation(fn, name)  # a None default: its annotation
+        kind = next((k for k in (bool, int, float) if isinstance(default, k)
+                     or annotation.startswith(k.__name__)), str)
         try:
-            if isinstance(default, bool):
-                value = text.lower() in ("1", "true", "yes")
-            elif isinstance(default, int) or _annotation(fn, name).startswith("int"):
-                value = int(text)
-            elif isinstance(default, float):
-                value = float(text)
-            else:
-                value = text
+            value = text.lower() in ("1", "true", "yes") if kind is bool else kind(text)
         except ValueError:
-            kind = type(default).__name__ if default is not None else "int"
-            raise ValueError(f"parameter {name!r} needs a {kind} value; got {text!r}.") from None
+            raise ValueError(f"parameter {name!r} needs a {kind.__name__} value; "
+                             f"got {text!r}.") from None
         out[name] = value
     return out
 
@@ -76,7 +72,10 @@ def check_writable(path: str, what: str = "--out") -> str:
     return path
 
 
-def _steps(args, dt: float, default_t_end: float) -> int | None:
+def _steps(args, dt: float, default_t_end: float, step0: int = 0, t0: float = 0.0) -> int:
+    """The step a run goes to: ``--steps`` (counted from step 0), else the step at which it
+    reaches ``--t-end`` (or ``default_t_end``) from step ``step0`` at time ``t0`` with this ``dt``
+    (a restart's may differ from the file's)."""
     if args.steps is not None and args.t_end is not None:
         raise ValueError("give --t-end or --steps, not both.")
     if args.steps is not None:
@@ -84,11 +83,10 @@ def _steps(args, dt: float, default_t_end: float) -> int | None:
             raise ValueError(f"--steps must be > 0; got {args.steps!r}.")
         return args.steps
     t_end = default_t_end if args.t_end is None else args.t_end
-    if t_end is None:
-        return None
     if not t_end > 0:
         raise ValueError(f"--t-end must be > 0; got {t_end!r}.")
-    return max(1, round(t_end / dt))
+    n = round((t_end - t0) / dt)
+    return step0 + (n if step0 else max(1, n))
 
 
 def _help_set(fn) -> int:
@@ -102,6 +100,16 @@ def _help_set(fn) -> int:
     return 0
 
 
+def _print_warnings(caught) -> None:
+    """One line per warning of the scene's build: a refusal forced past, loudly."""
+    from .stability import AdaptedDefaults, ForcedWarning
+
+    for w in caught:
+        kind = ("WARNING (--force)" if issubclass(w.category, ForcedWarning) else
+                "note" if issubclass(w.category, AdaptedDefaults) else "warning")
+        print(f"{kind}: {w.message}", file=sys.stderr)
+
+
 def _run(args) -> int:
     from .scenes import SCENES
 
@@ -111,49 +119,66 @@ def _run(args) -> int:
     fn = SCENES[args.scene]
     if args.help_set:
         return _help_set(fn)
-    start, restarts = None, []
-    try:
-        if args.restart is not None:
-            from .record import resume
+    with warnings.catch_warnings(record=True) as caught:  # printed one line each, below
+        warnings.simplefilter("always")
+        try:
+            plan = _plan_run(args, fn)
+        except ValueError as err:
+            _print_warnings(caught)
+            print(f"error: {err}", file=sys.stderr)
+            return 2
+    _print_warnings(caught)
+    return run_scene(**plan, progress=not args.no_progress, checkpoint_every_s=args.checkpoint_every)
 
-            if args.set:
-                raise ValueError("--restart continues a run with the physics of its file; "
-                                 "--set cannot change it.")
-            scene, start, info = resume(args.restart)
-            if scene.name != args.scene:
-                raise ValueError(f"--restart {args.restart!r} is a {scene.name} run, not {args.scene}.")
-            for name, given, stored in (("--save-every", args.save_every, info["save_every"]),
-                                        ("--snapshot-every", args.snapshot_every, info["snapshot_every"])):
-                if given is not None and given != stored:
-                    raise ValueError(f"{name} must stay {stored} on a restart (the file's cadence); "
-                                     f"got {given}.")
-            save_every, snapshot_every = info["save_every"], info["snapshot_every"]
-            total = _steps(args, float(scene.params.dt), None) or info["n_steps"]
-            if total <= info["step"]:
-                raise ValueError(f"the run in {args.restart!r} is at step {info['step']} already; "
-                                 f"ask for more with --steps or --t-end (total from t = 0).")
-            restarts = info["restarts"] + [{"file": os.path.abspath(args.restart), "step": info["step"]}]
-            out = args.out or args.restart
-        else:
-            scene = fn(**parse_sets(args.scene, fn, args.set))
-            total = _steps(args, float(scene.params.dt), DEFAULT_T_END.get(args.scene, 50.0))
-            save_every = args.save_every or 10
-            if save_every <= 0:
-                raise ValueError(f"--save-every must be a positive integer; got {save_every!r}.")
-            snapshot_every = args.snapshot_every or save_every * max(1, math.ceil(total / save_every / 5))
-            if snapshot_every <= 0 or snapshot_every % save_every:
-                raise ValueError(f"--snapshot-every ({snapshot_every}) must be a positive multiple "
-                                 f"of --save-every ({save_every}).")
-            out = args.out or os.path.join("runs", f"{scene.name}.h5")
-        figure = args.figure or os.path.splitext(out)[0] + ".png"
-        check_writable(out)
-        check_writable(figure, "--figure")
-    except ValueError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    return run_scene(scene, total, save_every, snapshot_every, out, figure,
-                     progress=not args.no_progress, start=start, restarts=restarts,
-                     checkpoint_every_s=args.checkpoint_every)
+
+def _plan_run(args, fn) -> dict:
+    """``run_scene``'s arguments for ``jaxpic run``: the scene built (or rebuilt from the
+    ``--restart`` file, with its start), the steps, the cadences and the outputs, every one
+    checked; a ``ValueError`` names what is wrong."""
+    from .scenes import scene_parameters
+
+    sets = parse_sets(args.scene, fn, args.set)
+    if args.force and "force" not in scene_parameters(fn):
+        raise ValueError(f"--force: scene {args.scene} has no refusal to run past.")
+    start, restarts = None, []
+    if args.restart is not None:
+        from .record import resume
+
+        scene, start, info = resume(args.restart, changes=sets, force=args.force)
+        if scene.name != args.scene:
+            raise ValueError(f"--restart {args.restart!r} is a {scene.name} run, not {args.scene}.")
+        for name, given, stored in (("--save-every", args.save_every, info["save_every"]),
+                                    ("--snapshot-every", args.snapshot_every, info["snapshot_every"])):
+            if given is not None and given != stored:
+                raise ValueError(f"{name} must stay {stored} on a restart (the file's cadence); "
+                                 f"got {given}.")
+        save_every, snapshot_every = info["save_every"], info["snapshot_every"]
+        total = _steps(args, float(scene.params.dt), info["t_end"], info["step"], info["t"])
+        if total <= info["step"]:
+            raise ValueError(f"the run in {args.restart!r} is at step {info['step']} already; "
+                             f"ask for more with --steps or --t-end (total from t = 0).")
+        if info["skipped"]:
+            print(f"note: {args.restart} went non-finite; continuing from its last sound snapshot, "
+                  f"step {info['step']} (the later ones, {', '.join(map(str, info['skipped']))}, "
+                  "move particles a cell or more per step: the blow-up had begun)")
+        restarts = info["restarts"] + [{"file": os.path.abspath(args.restart), "step": info["step"]}]
+        out = args.out or args.restart
+    else:
+        scene = fn(**(sets | {"force": True} if args.force else sets))
+        total = _steps(args, float(scene.params.dt), DEFAULT_T_END.get(args.scene, 50.0))
+        save_every = args.save_every or 10
+        if save_every <= 0:
+            raise ValueError(f"--save-every must be a positive integer; got {save_every!r}.")
+        snapshot_every = args.snapshot_every or save_every * max(1, math.ceil(total / save_every / 5))
+        if snapshot_every <= 0 or snapshot_every % save_every:
+            raise ValueError(f"--snapshot-every ({snapshot_every}) must be a positive multiple "
+                             f"of --save-every ({save_every}).")
+        out = args.out or os.path.join("runs", f"{scene.name}.h5")
+    figure = args.figure or os.path.splitext(out)[0] + ".png"
+    check_writable(out)
+    check_writable(figure, "--figure")
+    return dict(scene=scene, n_steps=total, save_every=save_every, snapshot_every=snapshot_every,
+                out=out, figure=figure, start=start, restarts=restarts)
 
 
 def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=True, start=None,
@@ -161,33 +186,51 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
     """Run to step ``n_steps`` (from ``start`` if given), measure, write the HDF5 file and the
     figure, print a summary. While it runs, the file is rewritten (whole) at a snapshot once
     ``checkpoint_every_s`` seconds have passed since the last write, with ``complete = False``,
-    so a stopped run can be continued with ``--restart``."""
+    so a stopped run can be continued with ``--restart``. A run that goes non-finite keeps its
+    file up to the last finite chunk, marked ``status = "incomplete: non-finite at step N (…)"``,
+    prints one line (the step, the quantity, the likely cause and the restart to try) and
+    returns 1."""
     from . import io
     from .diagnostics import measure_growth
     from .plot import plot_run
-    from .simulate import simulate
+    from .record import sound
+    from .simulate import NonFiniteError, simulate
 
     step0 = 0 if start is None else int(start.state.step)
+    dt = float(scene.params.dt)
+    t_end = (0.0 if start is None else float(start.state.t)) + (n_steps - step0) * dt
     n = scene.settings.get("n_particles")
     print(f"{scene.name}: {n} particles on {scene.config.grid.nx}x{scene.config.grid.ny}, "
-          f"{n_steps - step0} steps of dt = {float(scene.params.dt):g}"
+          f"{n_steps - step0} steps of dt = {dt:g}"
           + (f", continuing from step {step0} of {restarts[-1]['file']}" if restarts else ""))
-    attrs = {"n_steps": n_steps, "save_every": save_every, "snapshot_every": snapshot_every,
-             "restarts": json.dumps(list(restarts))}
+    attrs = {"n_steps": n_steps, "t_end": t_end, "save_every": save_every,
+             "snapshot_every": snapshot_every, "restarts": json.dumps(list(restarts))}
     if restarts:
         attrs.update(restarted_from=restarts[-1]["file"], restart_step=restarts[-1]["step"])
     last_write = [time.perf_counter()]
 
     def checkpoint(partial):
         if time.perf_counter() - last_write[0] >= checkpoint_every_s:
-            io.write_run(out, scene, partial, {**attrs, "complete": False})
+            io.write_run(out, scene, partial, {**attrs, "complete": False, "status": (
+                f"incomplete: checkpoint at step {partial.snapshots[-1]['step']}")})
             last_write[0] = time.perf_counter()
 
     t0 = time.perf_counter()
-    result = simulate(scene, n_steps - step0, save_every=save_every, snapshot_every=snapshot_every,
-                      progress=progress, start=start, on_snapshot=checkpoint)
+    try:
+        result = simulate(scene, n_steps - step0, save_every=save_every, snapshot_every=snapshot_every,
+                          progress=progress, start=start, on_snapshot=checkpoint)
+    except NonFiniteError as err:
+        status = f"incomplete: non-finite at step {err.step} ({', '.join(err.quantities)})"
+        io.write_run(out, scene, err.result, {**attrs, "complete": False, "status": status})
+        smaller = dt / 2
+        last = next((snap for snap in reversed(err.result.snapshots) if sound(snap, smaller)),
+                    err.result.snapshots[0])
+        print(f"error: {err} Kept {out} ({status}); continue it from its last sound snapshot "
+              f"(step {last['step']}, t = {last['t']:.4g}) with a smaller dt: jaxpic run "
+              f"{scene.name} --restart {out} --set dt={smaller:g}", file=sys.stderr)
+        return 1
     wall = time.perf_counter() - t0
-    attrs.update(wall_time_s=wall, complete=True)
+    attrs.update(wall_time_s=wall, complete=True, status="complete")
     d = result.diagnostics
     if scene.mode is not None and "growth_rate" in scene.theory:
         attrs["growth_rate_theory"] = scene.theory["growth_rate"]
@@ -412,7 +455,12 @@ def main(argv=None) -> int:
                    help="steps between snapshots (default: about 5 per run)")
     r.add_argument("--restart", metavar="FILE.h5",
                    help="continue the run in FILE from its last snapshot, to --steps/--t-end "
-                        "(total from t = 0; default: the run's own end); writes to FILE unless --out")
+                        "(total from t = 0; default: the run's own end); writes to FILE unless "
+                        "--out. --set may change only dt (a run that went non-finite: its last "
+                        "finite snapshot, continued with a smaller dt)")
+    r.add_argument("--force", action="store_true",
+                   help="run past a refusal (a Courant number, an interface too near a wall, a "
+                        "mode too short for the grid, ...) with a loud warning")
     r.add_argument("--checkpoint-every", type=float, default=60.0, metavar="SECONDS",
                    help="while running, rewrite the file at a snapshot this often (default 60 s)")
     r.add_argument("--no-progress", action="store_true", help="hide the progress bar")

@@ -1,5 +1,6 @@
 """The run record: what ``simulate`` returns (``Result``), one state's host copy (``snapshot``),
-the state's leaves by name, and a run continued from the last snapshot of its file (``resume``).
+the state's leaves by name, and a run continued from the last snapshot of its file (``resume``),
+with a smaller dt if it went non-finite (from its last ``sound`` snapshot).
 
 A snapshot stores the state's leaves under ``/snapshots/<step>/state/<name>`` (``x``, ``v``,
 ``b``, ``t``, ``step``, and whatever a scheme or force adds, e.g. a neighbour list's
@@ -108,17 +109,41 @@ def restore_state(template, arrays: dict):
     return jax.tree_util.tree_unflatten(treedef, out)
 
 
-def resume(path):
+def sound(snap: dict, dt: float) -> bool:
+    """A snapshot an explicit step can go on from at ``dt``: its full state is stored and no
+    particle crosses a cell per step, max |v| Δt < 1 (a run on its way to non-finite fails this
+    first: on the paper's RT scene at C = 1.94 the last snapshot before the overflow moved
+    particles 17 cells per step, the one before 0.25)."""
+    return "state" in snap and float(np.max(np.abs(snap["state"]["v"]))) * dt < 1.0
+
+
+# What a restart may change: the step alone. Everything else is the file's physics (and a knob
+# such as nu_order or shape would change the state's leaves or its meaning).
+RESTART_CHANGES = ("dt",)
+
+
+def resume(path, *, changes: dict | None = None, force: bool = False):
     """Read a run file for a restart.
+
+    Args:
+        path: the run file.
+        changes: scene settings to change on the way (only ``RESTART_CHANGES``: a smaller ``dt``
+            to continue a run that went non-finite). The state is taken as stored: the
+            leapfrog's half-step velocity v^{n−1/2} then belongs to the old dt, a one-off error
+            of (Δt_old − Δt_new) a/2 in the velocity, small near balance.
+        force: rebuild the scene past a refusal of ``jaxpic.stability``.
 
     Returns:
         ``(scene, start, info)``: the rebuilt scene, a ``simulate.Result`` whose ``state`` is the
-        last snapshot's and whose diagnostics and snapshots are the file's, and ``info`` with the
-        file's ``n_steps`` (the planned end), ``save_every``, ``snapshot_every`` and ``step``
-        (where the run continues from).
+        last snapshot's and whose diagnostics and snapshots are the file's up to it, and ``info``
+        with the file's ``n_steps`` (the planned end), ``t_end`` (its time), ``save_every``,
+        ``snapshot_every``, ``step`` and ``t`` (where the run continues from). A file that went
+        non-finite (``status``) continues from its last ``sound`` snapshot at the new dt;
+        ``info["skipped"]`` lists the later, runaway ones.
 
     Raises:
-        ValueError: the file has no restartable snapshot, or its scene cannot be rebuilt.
+        ValueError: the file has no restartable snapshot, its scene cannot be rebuilt, or
+            ``changes`` names a setting a restart cannot change.
     """
     from . import io
     from .scenes import SCENES, scene_parameters
@@ -128,23 +153,38 @@ def resume(path):
     name = attrs.get("scene")
     if name not in SCENES:
         raise ValueError(f"{path}: unknown scene {name!r}; cannot restart.")
+    if fixed := sorted(set(changes or {}) - set(RESTART_CHANGES)):
+        raise ValueError(f"a restart continues the physics of {path}; it may change only "
+                         f"{', '.join(RESTART_CHANGES)} (e.g. a smaller dt from the last finite "
+                         f"snapshot), not {', '.join(fixed)}.")
     full = [i for i, s in enumerate(run["snapshots"]) if "state" in s]
     if not full:
         raise ValueError(f"{path} has no snapshot with a full state (written by jaxpic < 0.2?); "
                          "cannot restart.")
+    if str(attrs.get("status", "")).startswith("incomplete: non-finite"):
+        dt = float((changes or {}).get("dt", attrs["settings"]["dt"]))
+        full = [i for i in full if sound(run["snapshots"][i], dt)] or full[:1]
     for key in ("n_steps", "save_every", "snapshot_every"):
         if key not in attrs:
             raise ValueError(f"{path} does not record {key!r}; cannot restart.")
     fn = SCENES[name]
     allowed = scene_parameters(fn)
-    scene = fn(**{k: v for k, v in attrs["settings"].items() if k in allowed})
+    settings = {k: v for k, v in attrs["settings"].items() if k in allowed} | (changes or {})
+    if "force" in allowed:
+        settings["force"] = force
+    scene = fn(**settings)
+    if "adapted" in attrs["settings"]:  # what the first build chose, now given explicitly
+        scene = dataclasses.replace(scene, settings={**scene.settings,
+                                                     "adapted": attrs["settings"]["adapted"]})
     last = run["snapshots"][full[-1]]
     state = restore_state(scene.state, last["state"])
     t = run["diagnostics"]["t"]
     keep = int(np.searchsorted(t, float(state.t), side="right"))  # diagnostics up to the snapshot
     diagnostics = {k: v[:keep] for k, v in run["diagnostics"].items()}
     start = Result(diagnostics=diagnostics, snapshots=run["snapshots"][: full[-1] + 1], state=state)
-    info = {"n_steps": int(attrs["n_steps"]), "save_every": int(attrs["save_every"]),
-            "snapshot_every": int(attrs["snapshot_every"]), "step": last["step"],
-            "restarts": json.loads(attrs.get("restarts", "[]"))}
+    n_steps = int(attrs["n_steps"])
+    info = {"n_steps": n_steps, "t_end": float(attrs.get("t_end", n_steps * attrs["settings"]["dt"])),
+            "save_every": int(attrs["save_every"]), "snapshot_every": int(attrs["snapshot_every"]),
+            "step": last["step"], "t": last["t"], "restarts": json.loads(attrs.get("restarts", "[]")),
+            "skipped": [s["step"] for s in run["snapshots"][full[-1] + 1:]]}
     return scene, start, info

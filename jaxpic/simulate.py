@@ -4,11 +4,12 @@ NaN guard.
 ``trajectory`` is what gradients and ``vmap`` go through: it is a pure function of
 ``(state, params)``. ``simulate`` runs a scene for a user: the same scan, compiled once per
 chunk length, run chunk by chunk so that a progress bar can move and a state that went
-non-finite stops the run with the step and the quantity (``NonFiniteError``). It steps
-``scene.scheme.step`` and diagnoses with ``diagnostics.diagnose`` (the scheme's own
-``energies`` and what every scheme shares); a neighbour list that overflows in a chunk is
-reallocated and the chunk redone (``neighbors.run_reallocating``). What it returns, the run
-record (``Result``, snapshots, restarts), is ``jaxpic.record``.
+non-finite stops the run with the step, the quantity and the likely cause, handing back the run
+so far (``NonFiniteError``). It steps ``scene.scheme.step`` and diagnoses with
+``diagnostics.diagnose`` (the scheme's own ``energies`` and what every scheme shares); a
+neighbour list that overflows in a chunk is reallocated and the chunk redone
+(``neighbors.run_reallocating``). What it returns, the run record (``Result``, snapshots,
+restarts), is ``jaxpic.record``.
 """
 
 from __future__ import annotations
@@ -31,7 +32,23 @@ log = logging.getLogger("jaxpic")
 
 
 class NonFiniteError(FloatingPointError):
-    """The state became NaN or infinite; the message names the step and the quantity."""
+    """The state became NaN or infinite; the message names the step, the quantity and the likely
+    cause (``jaxpic.stability.likely_cause``).
+
+    Attributes:
+        step: the first step whose state was non-finite.
+        t: its time.
+        quantities: the readable names of the fields that went non-finite.
+        result: the run up to the last finite chunk (a ``Result``: its diagnostics, its
+            snapshots, all finite, and ``state`` the last finite state), for a file that is kept
+            and restarted from its last snapshot with a smaller dt. ``None`` (and ``step``,
+            ``t``, ``quantities`` too) where a sweep raises it for its members.
+    """
+
+    def __init__(self, message: str, *, step: int | None = None, t: float | None = None,
+                 quantities: list | None = None, result: Result | None = None):
+        super().__init__(message)
+        self.step, self.t, self.quantities, self.result = step, t, quantities, result
 
 
 def trajectory(step_fn: Callable, n_steps: int, *, save_every: int = 1,
@@ -148,9 +165,12 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
         on_snapshot: called with the ``Result`` so far after each snapshot (a checkpoint hook).
 
     Raises:
-        NonFiniteError: the state became non-finite; names the first bad step and the quantity.
+        NonFiniteError: the state became non-finite; names the first bad step, the quantity and
+            the likely cause, and carries the run so far (``NonFiniteError.result``).
     """
     from tqdm.auto import tqdm
+
+    from .stability import likely_cause
 
     for name, value in (("n_steps", n_steps), ("save_every", save_every), ("chunk", chunk)):
         if not (isinstance(value, int) and value > 0):
@@ -182,6 +202,7 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
         while done < n_steps:
             n = min(chunk, n_steps - done)
             every = save_every if n >= save_every else n  # the exact remainder, last
+            previous = carry
             run_blocks = _compiled_blocks(config, mode, every)
             if not config.has_short_range:
                 carry, out = run_blocks(carry, params, n // every)
@@ -204,13 +225,15 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
                     lambda result: _overflowed(*result), note)
             bad_step, bad_what = int(carry[1]), int(carry[2])
             if bad_step >= 0:
-                what = ", ".join(q for i, q in enumerate(quantity_names(config, carry[0]))
-                                 if bad_what & (1 << i))
+                last = previous[0]  # the chunk's start: the last finite state
+                what = [q for i, q in enumerate(quantity_names(config, carry[0])) if bad_what & (1 << i)]
+                t_bad = float(last.t) + (bad_step - int(last.step)) * float(params.dt)
+                so_far = Result({k: np.concatenate(v) for k, v in series.items()}, snaps, last,
+                                reallocations)
                 raise NonFiniteError(
-                    f"{scene.name}: the state went non-finite at step {bad_step} "
-                    f"(t = {bad_step * float(params.dt):.4g}) in: {what}. Try a smaller dt "
-                    "or check the parameters."
-                )
+                    f"{scene.name}: non-finite at step {bad_step} (t = {t_bad:.4g}) in "
+                    f"{', '.join(what)}; likely cause: {likely_cause(scene.settings)}.",
+                    step=bad_step, t=t_bad, quantities=what, result=so_far)
             for k, v in jax.device_get(out).items():
                 series[k].append(np.asarray(v))
             done += n // every * every
