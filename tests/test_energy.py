@@ -161,7 +161,7 @@ def test_wave_frequency_within_two_percent(make, shape):
 def test_rayleigh_taylor_books_balance_and_error_falls_as_dt_squared():
     # The small RT scene (16 x 16) under the energy scheme, its relaxed start, to t = 10.
     kw = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0,
-              dtype="float64", shape="tsc", amplitude=0.02)
+              dtype="float64", shape="tsc", nu=0.0, amplitude=0.02)  # no relaxation: exact books
     scene = rayleigh_taylor(forces="energy", dt=0.1, **kw)
     half = dataclasses.replace(scene, params=eqx_replace(scene.params, dt=0.05))  # same start
     runs = {0.1: books(scene, 10.0), 0.05: books(half, 10.0)}
@@ -185,7 +185,7 @@ def test_short_range_energy_joins_e_as_the_exact_gradient_and_keeps_momentum():
 
     kw = dict(nx=8, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, dtype="float64",
               shape="tsc", amplitude=0.02, short_range="soft", sr_coupling="direct", r_eq=1.0,
-              sr_amplitude=0.05, sr_cross=0.5, sr_start="balanced", dt=0.1)
+              sr_amplitude=0.05, sr_cross=0.5, sr_start="balanced", dt=0.1, nu=0.0)
     scene = rayleigh_taylor(forces="energy", **kw)
     config, params, state = scene.config, scene.params, scene.state
     x = state.x + 0.05 * jax.random.uniform(jax.random.PRNGKey(0), state.x.shape, jnp.float64)

@@ -1,5 +1,5 @@
 """forces="energy" on the paper's Rayleigh–Taylor scene (64², the issue's case): growth and
-momentum with the order-3 ν-relaxation.
+momentum with the scene's defaults for it, TSC and the order-3 ν-relaxation (ν = 0.5).
 
 Tolerances, and why:
 * growth: 5 % of the compressible theory, the issue's bound (measured −0.4 % for m = 1 over
@@ -19,12 +19,16 @@ from jaxpic.scenes import rayleigh_taylor
 
 @pytest.fixture(scope="module")
 def relaxed_rt():
-    """The paper's RT scene under forces=energy with ν = 0.5 of order 3 (TSC, dt = 0.1,
-    float32), seeded in m = 1 and in m = 2, to t = 60: one compiled rollout for both."""
+    """The paper's RT scene under forces=energy with the defaults it adapts (TSC, ν = 0.5 of
+    order 3; dt = 0.1, float32), seeded in m = 1 and in m = 2, to t = 60: one compiled rollout
+    for both."""
     out = {}
     run = None
     for m in (1, 2):
-        scene = rayleigh_taylor(forces="energy", shape="tsc", dt=0.1, nu=0.5, nu_order=3, mode=m)
+        with pytest.warns(UserWarning, match="takes shape='tsc', nu=0.5, nu_order=3"):
+            scene = rayleigh_taylor(forces="energy", dt=0.1, mode=m)
+        assert scene.settings["adapted"] == "shape='tsc', nu=0.5, nu_order=3"
+        assert scene.config.shape.value == "tsc" and scene.config.nu_order == 3
         lx = scene.config.grid.lx
         if run is None:
             probe = lambda s, p: (mode_amplitude(s, 1, lx), mode_amplitude(s, 2, lx),  # noqa: E731

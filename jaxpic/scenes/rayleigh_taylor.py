@@ -19,6 +19,7 @@ rate 0.048, while the fastest speed (6.2 c_s) stays far inside the CFL limit at 
 from __future__ import annotations
 
 import math
+import warnings
 
 import jax.numpy as jnp
 import numpy as np
@@ -29,8 +30,8 @@ from ..grid import Grid
 from ..interp import Shape, deposit, gather, stencil
 from ..schemes import Physics, Start
 from ..schemes.kernels import reflect_and_wrap
-from ..stability import (check_incompressible_time_step, check_interface, check_mode,
-                         check_time_step)
+from ..stability import (AdaptedDefaults, LimitWarning, check_incompressible_time_step,
+                         check_interface, check_mode, check_time_step)
 from ._csf import csf_physics, csf_settings, mean_density_across
 from ._scene import Scene, check_dtype, check_positive, finish, scheme_knobs, scheme_settings, select_scheme
 from ._short_range import R_EQ_PAPER, SR_STARTS, relaxed_positions, row_force_density, short_range_setup
@@ -151,6 +152,34 @@ def magnetohydrostatic_bz(rho, p, g, pm_top, force_rows=None):
     return np.sqrt(8.0 * math.pi * pm), P
 
 
+# forces="energy" on this scene (docs/energy.md): with CIC the start cannot balance and the
+# mode never grows cleanly; with TSC and no relaxation it grows 40 % slow (the interchange of
+# particles that carry their own flux); TSC with ν = 0.5 of order 3 gives −1.3 % (m = 1).
+ENERGY_DEFAULTS = {"shape": "tsc", "nu": 0.5, "nu_order": 3}
+
+
+def scheme_defaults(cls, shape, nu, knobs):
+    """``(shape, nu, knobs, adapted)``: CIC and ν = 0 where unset, but for the energy scheme
+    ``ENERGY_DEFAULTS`` (warned about, and listed in ``adapted``); an energy run with CIC or
+    without relaxation set on purpose is warned about."""
+    if getattr(cls, "FORCES", None) != "energy":
+        return "cic" if shape is None else shape, 0.0 if nu is None else nu, knobs, ""
+    given = {"shape": shape, "nu": nu, "nu_order": knobs.get("nu_order")}
+    taken = {k: v for k, v in ENERGY_DEFAULTS.items() if given[k] is None}
+    chosen = given | taken
+    adapted = ", ".join(f"{k}={v!r}" for k, v in taken.items())
+    if adapted:
+        warnings.warn(f"forces='energy' on rayleigh-taylor takes {adapted} (unset): with CIC its "
+                      "start cannot balance and without relaxation the mode grows 40 % slow "
+                      "(docs/energy.md); set them to override.", AdaptedDefaults, stacklevel=3)
+    if chosen["shape"] != "tsc" or chosen["nu"] == 0:
+        warnings.warn(f"forces='energy' with shape={chosen['shape']!r}, nu={chosen['nu']!r} on "
+                      "rayleigh-taylor: measured, CIC gives no growth and no relaxation a rate "
+                      "40 % below theory; shape='tsc', nu=0.5, nu_order=3 is within 2 %.",
+                      LimitWarning, stacklevel=3)
+    return chosen["shape"], chosen["nu"], knobs | {"nu_order": chosen["nu_order"]}, adapted
+
+
 def rayleigh_taylor(
     *,
     nx: int = 64,
@@ -162,11 +191,11 @@ def rayleigh_taylor(
     g: float = 0.05,
     dt: float = 0.05,
     gamma: float = 5.0 / 3.0,
-    nu: float = 0.0,
+    nu: float | None = None,
     mode: int = 1,
     amplitude: float = 0.1,
     pm_top: float = theory.DEFAULT_PM_TOP,
-    shape: str = "cic",
+    shape: str | None = None,
     dtype: str = "float32",
     n_row: int | None = None,
     sigma: float = 0.0,
@@ -198,12 +227,13 @@ def rayleigh_taylor(
         g: gravity (along −y), c_s²/Δ.
         dt: time step, Δ/c_s.
         gamma: adiabatic index (the paper does not give it).
-        nu: ν of eq. 6, in [0, 1].
+        nu: ν of eq. 6, in [0, 1] (default 0; 0.5 with ``forces="energy"``).
         mode: seeded mode m, k = 2π m / nx; its wavelength nx/m must span at least 4 cells
             (5 with TSC; ``jaxpic.stability.check_mode``).
         amplitude: velocity amplitude of eqs. 24–25 (the paper's 0.1), c_s.
         pm_top: magnetic pressure B_z²/8π at the top wall, units of ρ̄ c_s² (see module doc).
-        shape: ``"ngp"``, ``"cic"`` or ``"tsc"``.
+        shape: ``"ngp"``, ``"cic"`` or ``"tsc"`` (default ``"cic"``; ``"tsc"`` with
+            ``forces="energy"``).
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64`` for the
             process).
         n_row: particles per row (even); default from the dense square packing.
@@ -235,7 +265,8 @@ def rayleigh_taylor(
         forces: ``"brunel"`` (the paper's scheme) or ``"energy"`` (``scheme="energy"``: every
             force −∂E/∂x_p, ``jaxpic.schemes.energy``; a short-range force joins E with
             ``sr_coupling="direct"``; its quiet start relaxes the loaded positions to its own
-            discrete balance).
+            discrete balance). Its defaults differ (``ENERGY_DEFAULTS``: TSC and ν = 0.5 of order
+            3 where they are not set; the scene says so and records ``adapted``).
         force: run past a refusal of ``jaxpic.stability`` (a Courant number, the θ-scheme's
             or CSF's time step, an interface too near a wall, a mode too short for the grid)
             with a loud warning.
@@ -263,6 +294,7 @@ def rayleigh_taylor(
     if not (isinstance(sr_relax_steps, int) and sr_relax_steps >= 1):
         raise ValueError(f"sr_relax_steps must be an integer >= 1; got {sr_relax_steps!r}.")
     knobs = scheme_knobs(cls, knobs)
+    shape, nu, knobs, adapted = scheme_defaults(cls, shape, nu, knobs)
     if forces == "energy" and short_range != "none" and sr_start == "relaxed":
         raise ValueError("sr_start='relaxed' settles the particles under the paper's forces; "
                          "forces='energy' relaxes its start under its own E already: use "
@@ -286,7 +318,8 @@ def rayleigh_taylor(
                     dtype=dtype, n_row=n_row, n_particles=len(x0),
                     **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing),
                     **pairs.settings, sr_start=sr_start, sr_relax_steps=sr_relax_steps,
-                    **scheme_settings(cls, scheme, forces, knobs), force=force)
+                    **scheme_settings(cls, scheme, forces, knobs), force=force,
+                    **({"adapted": adapted} if adapted else {}))
     x = jnp.asarray(x0, dt_)
 
     if not cls.COMPRESSIBLE:  # the pressure is the projection's: no B_z, the incompressible theory
