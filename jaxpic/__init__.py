@@ -9,6 +9,7 @@ Everyday API::
     step = scene.scheme.step                       # pure step(state, params) -> state
     # other schemes: rayleigh_taylor(scheme="incompressible") or (forces="energy")
     result = jaxpic.simulate(scene, 2000)          # chunked scan, progress bar, NaN guard
+    # a scene past a measured limit raises jaxpic.LimitError (a ValueError); force=True runs it
 
 A scheme is an ``eqx.Module`` subclassing ``jaxpic.AbstractScheme`` (``jaxpic.schemes``); a new
 one registers itself with ``@jaxpic.register("name")`` and every particle scene takes it by
@@ -46,3 +47,4 @@ from .schemes import register as register
 from .simulate import NonFiniteError as NonFiniteError
 from .simulate import simulate as simulate
 from .simulate import trajectory as trajectory
+from .stability import LimitError as LimitError

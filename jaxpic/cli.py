@@ -456,8 +456,8 @@ def main(argv=None) -> int:
     r.add_argument("--restart", metavar="FILE.h5",
                    help="continue the run in FILE from its last snapshot, to --steps/--t-end "
                         "(total from t = 0; default: the run's own end); writes to FILE unless "
-                        "--out. --set may change only dt (a run that went non-finite: its last "
-                        "finite snapshot, continued with a smaller dt)")
+                        "--out. --set may change only dt (a run that went non-finite goes on "
+                        "from its last sound snapshot with the smaller dt)")
     r.add_argument("--force", action="store_true",
                    help="run past a refusal (a Courant number, an interface too near a wall, a "
                         "mode too short for the grid, ...) with a loud warning")

@@ -155,8 +155,8 @@ def resume(path, *, changes: dict | None = None, force: bool = False):
         raise ValueError(f"{path}: unknown scene {name!r}; cannot restart.")
     if fixed := sorted(set(changes or {}) - set(RESTART_CHANGES)):
         raise ValueError(f"a restart continues the physics of {path}; it may change only "
-                         f"{', '.join(RESTART_CHANGES)} (e.g. a smaller dt from the last finite "
-                         f"snapshot), not {', '.join(fixed)}.")
+                         f"{', '.join(RESTART_CHANGES)} (e.g. a smaller dt after a run went "
+                         f"non-finite), not {', '.join(fixed)}.")
     full = [i for i, s in enumerate(run["snapshots"]) if "state" in s]
     if not full:
         raise ValueError(f"{path} has no snapshot with a full state (written by jaxpic < 0.2?); "

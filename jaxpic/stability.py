@@ -19,7 +19,7 @@ command line's default end), as the largest C that ran finite and the first that
 |---|---|---|
 | adiabatic | ngp | finite at C = 0.60; non-finite at 0.63 (t = 97), 0.75 (t = 80), 1.49 (t = 13) |
 | adiabatic | cic | finite at 1.62; non-finite at 1.68 (t = 95), 1.81 (t = 86), 1.94 (t = 64) |
-| adiabatic | tsc | finite at 1.56; non-finite at 1.68 (t = 97), 1.87 (t = 94) |
+| adiabatic | tsc | finite at 1.56; non-finite at 1.69 (t = 97), 1.87 (t = 94) |
 | energy | tsc | finite to C = 8.1, but with ν = 0.5 of order 3 the mode's rate is −3.7 % at 1.37, −5.9 % (a window 27 long) at 1.47, and no exponential phase from 1.56 on |
 
 Past t = 100 the margin shrinks: CIC at C = 1.49 went non-finite at t = 101, TSC at 1.56 at
