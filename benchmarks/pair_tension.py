@@ -71,7 +71,7 @@ SCENE = dict(ny=32, y_int=16.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, dtyp
 G, JUMP = 0.05, 4.0
 SOFT = dict(short_range="soft", r_eq=1.5, sr_amplitude=0.05, sr_start="balanced")
 CHI = 1.2
-ENERGY = dict(forces="energy", nu=0.5, nu_order=3)
+ENERGY = dict(forces="energy", shape="cic", nu=0.5, nu_order=3)  # CIC: as measured, before RT took TSC
 LAWS = {  # name: (law kwargs, the no-force reference's kwargs)
     "grid": (dict(SOFT, sr_coupling="grid", sr_cross=CHI), {}),
     "direct": (dict(SOFT, sr_coupling="direct", sr_cross=CHI), {}),

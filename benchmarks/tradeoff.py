@@ -47,7 +47,7 @@ def _steps(dt: float, t_end: float):
 
 # --forces names: the scheme's forces, and the energy scheme with the order-3 ν-relaxation
 # that the README recommends for its Rayleigh–Taylor runs.
-VARIANTS = {"brunel": dict(forces="brunel"), "energy": dict(forces="energy"),
+VARIANTS = {"brunel": dict(forces="brunel"), "energy": dict(forces="energy", nu=0.0),
             "energy-relaxed": dict(forces="energy", nu=0.5, nu_order=3)}
 
 
