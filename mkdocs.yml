@@ -73,6 +73,7 @@ nav:
       - Surface tension: notebooks/surface_tension.ipynb
       - Fitting a force law: notebooks/fit_force_law.ipynb
   - Performance: performance.md
+  - Limits: limits.md
   - Extending: extending.md
   - API:
       - jaxpic: api/jaxpic.md
