@@ -195,6 +195,7 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
     from .plot import plot_run
     from .record import sound
     from .simulate import NonFiniteError, simulate
+    from .stability import retry_dt
 
     step0 = 0 if start is None else int(start.state.step)
     dt = float(scene.params.dt)
@@ -222,7 +223,7 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
     except NonFiniteError as err:
         status = f"incomplete: non-finite at step {err.step} ({', '.join(err.quantities)})"
         io.write_run(out, scene, err.result, {**attrs, "complete": False, "status": status})
-        smaller = dt / 2
+        smaller = retry_dt(scene.settings)
         last = next((snap for snap in reversed(err.result.snapshots) if sound(snap, smaller)),
                     err.result.snapshots[0])
         print(f"error: {err} Kept {out} ({status}); continue it from its last sound snapshot "

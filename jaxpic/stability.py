@@ -220,3 +220,15 @@ def likely_cause(settings: dict) -> str:
                 "non-finite by t = 197 even at dt = 0.05; use shape 'cic' or 'tsc'")
     where = "" if c is None else f" (Courant number {c:.2f}, limit {limit:g})"
     return f"no known limit was passed{where}: check the parameters"
+
+
+def retry_dt(settings: dict) -> float:
+    """A dt to retry a non-finite run with: half its own, and no more than ``WARN_FRACTION`` of
+    its Courant limit (when the scene recorded one), so that a restart is not refused again;
+    rounded down to 3 significant digits."""
+    dt = settings["dt"] / 2
+    c, limit = settings.get("courant_number"), settings.get("courant_limit")
+    if c is not None:
+        dt = min(dt, WARN_FRACTION * limit * settings["dt"] / c)
+    scale = 10.0 ** (math.floor(math.log10(dt)) - 2)
+    return float(f"{math.floor(dt / scale + 1e-9) * scale:.3g}")

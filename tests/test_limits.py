@@ -123,7 +123,8 @@ def test_energy_forces_adapt_their_defaults_and_say_so(energy_scene):
 
 
 def test_a_non_finite_run_ends_in_one_line_and_restarts_with_a_smaller_dt(tmp_path, capsys):
-    # C = 3.8, past even the leapfrog's 2: non-finite within tens of steps, forced
+    # C = 3.8, past even the leapfrog's 2: non-finite within tens of steps, forced; the retry
+    # suggested is 3/4 of the limit, dt = 0.318
     out = str(tmp_path / "blow.h5")
     args = ["run", "rayleigh-taylor", *SMALL_ARGS, "--out", out, "--snapshot-every", "10"]
     assert cli.main([*args, "--set", "dt=1.0", "--steps", "30", "--force"]) == 1
@@ -131,7 +132,7 @@ def test_a_non_finite_run_ends_in_one_line_and_restarts_with_a_smaller_dt(tmp_pa
     lines = [line for line in err.splitlines() if line.startswith("error:")]
     assert len(lines) == 1 and "Traceback" not in err
     assert re.search(r"non-finite at step \d+ \(t = .*\) in .*particle .*; likely cause: the Courant "
-                     r"number c_max dt = 3\.77 is past its limit 1\.6 .* --restart .* --set dt=0\.5",
+                     r"number c_max dt = 3\.77 is past its limit 1\.6 .* --restart .* --set dt=0\.318",
                      lines[0])
     kept = io.read_run(out)
     status = kept["attrs"]["status"]
