@@ -27,22 +27,41 @@ def test_growth_route_recovers_the_sigma_of_its_own_theory(small_rt):
     assert surface_tension.sigma_from_growth(small_rt, [1, 2], gam) == pytest.approx(0.05, rel=1e-3)
 
 
-def test_two_fluid_routes_agree_and_the_cross_term_has_its_closed_form():
-    # Two immiscible fluids (labels switching at y = 8), soft law of range 1.5: (b) in mean field
-    # with unlike pairs weighted 1 + χ against (c) = κ∫ρ′² + 2χρ(y_L)²∫r²U dr. The profile varies
-    # over the range (width 2 against 1.5), so they part a little: measured 1-2 %; 4 % allowed.
-    # For soft, 2∫r²U dr = ε r_c³/15 exactly.
+@pytest.mark.parametrize("law, moment", [("soft", 1.0 / 15.0), ("cubic", 1.0 / 30.0)])
+def test_two_fluid_routes_agree_and_the_cross_term_has_its_closed_form(law, moment):
+    # Two immiscible fluids (labels switching at y = 8), a purely repulsive law of range 1.5: (b)
+    # in mean field with unlike pairs weighted 1 + χ against (c) = κ∫ρ′² + 2χρ(y_L)²∫r²U dr. The
+    # profile varies over the range (width 2 against 1.5), so they part a little: measured 1-2 %;
+    # 4 % allowed. 2∫r²U dr = ε r_c³/15 for soft, ε r_c³/30 for cubic (Beta integrals), exactly.
     prof = theory.TanhProfile(2.0, 6.0, 8.0, 2.0)
     rho = lambda y: np.asarray(prof(y))  # noqa: E731
     for chi in (0.6, 1.2):
         p = sr.make_short_range_params(jnp.float64, r_eq=1.5, sr_amplitude=0.05, sr_cross=chi)
-        cross = surface_tension.cross_sigma("soft", p, 4.0)
-        assert cross == pytest.approx(chi * 16.0 * float(sr.well_depth(p)) * 1.5**3 / 15.0, rel=1e-6)
-        c = surface_tension.square_gradient_sigma("soft", p, rho, 16.0) + cross
-        b = surface_tension.virial_sigma_mean_field("soft", p, rho, 16.0, y_label=8.0)
+        cross = surface_tension.cross_sigma(law, p, 4.0)
+        assert cross == pytest.approx(chi * 16.0 * float(sr.well_depth(p)) * 1.5**3 * moment, rel=1e-6)
+        c = surface_tension.square_gradient_sigma(law, p, rho, 16.0) + cross
+        b = surface_tension.virial_sigma_mean_field(law, p, rho, 16.0, y_label=8.0)
         assert c > 0 and b == pytest.approx(c, rel=0.04)
-        one_fluid = surface_tension.virial_sigma_mean_field("soft", p, rho, 16.0)
+        one_fluid = surface_tension.virial_sigma_mean_field(law, p, rho, 16.0)
         assert one_fluid < 0  # a purely repulsive law alone lowers σ (κ < 0)
+
+
+def test_cubic_law_is_twice_differentiable_at_its_cut_off_and_soft_is_not():
+    # cubic's stiffness U″ goes to 0 at r_c (its response to small displacements is linear);
+    # soft's jumps from 2ε/r_c² to 0 there. Just inside the cut-off (r_c − 1e-6) U, U′, U″ of
+    # cubic are O(1e-6) or smaller; soft's U″ is 2ε/r_c² to 1e-6.
+    import jax
+
+    p = sr.make_short_range_params(jnp.float64, r_eq=1.5, sr_amplitude=0.05)
+    eps, r = float(sr.well_depth(p)), jnp.asarray(1.5 - 1e-6)
+    for law in ("soft", "cubic"):
+        u = lambda s, law=law: sr.pair_potential(law, s, p)  # noqa: E731
+        du2 = float(jax.grad(jax.grad(u))(r))
+        if law == "cubic":
+            assert abs(float(u(r))) < 1e-12 and abs(float(jax.grad(u)(r))) < 1e-10 and abs(du2) < 1e-5 * eps
+        else:
+            assert du2 == pytest.approx(2.0 * eps / 1.5**2, rel=1e-5)
+    assert not sr.pair_law("cubic").cohesive and sr.pair_law("poly").cohesive
 
 
 def test_particle_virial_route_counts_a_sharp_label_step_like_its_mean_field():

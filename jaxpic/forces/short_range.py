@@ -16,6 +16,10 @@ numbers are differentiable ``ShortRangeParams``):
   attraction, U = ε' (a s⁴ − b s³), s = 1 − r/r_c, of the kind used for particle surface tension:
   C² at the cut-off r_c = ``sr_cut`` r_eq, minimum exactly at r_eq, finite U(0) well above the
   well.
+* ``"soft"`` — purely repulsive, U = ε (1 − r/r_eq)² inside r_eq (DPD's conservative force);
+  its stiffness U″ jumps to zero at the cut-off.
+* ``"cubic"`` — purely repulsive, U = ε (1 − r/r_eq)³ inside r_eq: C² at the cut-off, so small
+  displacements get a linear answer (the two-fluid law that the docs recommend).
 
 Every law has the same well depth ε = 2 A r_eq/π as eq. 26 at the same amplitude A, so the
 amplitude means the same thing across laws (the "lj" well is a little shallower after the shift).
@@ -24,7 +28,7 @@ amplitude means the same thing across laws (the "lj" well is a little shallower 
 and give unlike pairs an excess χ = ``sr_cross``: U_pq = (1 + χ (c_p − c_q)²) U(r). With χ > 0
 the fluids are immiscible: an interface between them costs energy, a surface tension that needs
 no attraction (the way dissipative particle dynamics makes two liquids immiscible, Groot &
-Warren 1997), so the purely repulsive ``"soft"`` law gets one without a spinodal.
+Warren 1997), so the purely repulsive ``"soft"`` and ``"cubic"`` laws get one without a spinodal.
 
 Layers (jax-md style): ``pair_potential(law, r, p)`` for one distance; ``pair_energy`` /
 ``pair_force`` for one displacement vector dr = x_i − x_j; ``brute_force_*`` over all pairs (the
@@ -87,8 +91,11 @@ class AbstractPairLaw(eqx.Module):
 
     A new law is a subclass with ``cutoff`` and ``inside`` and one ``register_law`` line; every
     layer below (pair, all pairs, neighbour list), the schemes and ``--set short_range=NAME``
-    then take it by name.
+    then take it by name. ``cohesive`` says whether it has an attractive well (scenes held
+    together by the pair force alone need one).
     """
+
+    cohesive = True
 
     @abc.abstractmethod
     def cutoff(self, p: ShortRangeParams):
@@ -146,11 +153,28 @@ class Polynomial(AbstractPairLaw):
 class Soft(AbstractPairLaw):
     """Purely repulsive, U = ε (1 − r/r_eq)² for r < r_eq (DPD-like)."""
 
+    cohesive = False
+
     def cutoff(self, p):
         return p.r_eq
 
     def inside(self, r, p, rc, inside):
         return well_depth(p) * (1.0 - r / rc) ** 2
+
+
+class Cubic(AbstractPairLaw):
+    """Purely repulsive, U = ε (1 − r/r_eq)³ for r < r_eq: ``"soft"`` with a stiffness U″ that
+    goes to zero at the cut-off. ``"soft"``'s U″ jumps from 2ε/r_eq² to 0 there, so a pair at the
+    cut-off answers a push and a pull differently and the particles' response is not linear in
+    the displacement at any amplitude (``benchmarks/pair_law_linear.py``); this one's is."""
+
+    cohesive = False
+
+    def cutoff(self, p):
+        return p.r_eq
+
+    def inside(self, r, p, rc, inside):
+        return well_depth(p) * (1.0 - r / rc) ** 3
 
 
 PAIR_LAWS: dict[str, AbstractPairLaw] = {}
@@ -163,7 +187,7 @@ def register_law(name: str, law: AbstractPairLaw) -> AbstractPairLaw:
 
 
 for _name, _law in (("paper", Paper()), ("lj", LennardJones()), ("poly", Polynomial()),
-                    ("soft", Soft())):
+                    ("soft", Soft()), ("cubic", Cubic())):
     register_law(_name, _law)
 LAWS = tuple(PAIR_LAWS)
 

@@ -98,8 +98,9 @@ def _pure_short_range(name, grid, force, dt, dtype_):
     if not force.on:
         raise ValueError(f"{name} is pure short-range dynamics: short_range must be one of "
                          f"{', '.join(sr.LAWS)}; got 'none'.")
-    if force.settings["short_range"] == "soft":
-        raise ValueError(f"{name} needs a law with cohesion (an attractive well): 'soft' is purely "
+    if not sr.pair_law(force.settings["short_range"]).cohesive:
+        raise ValueError(f"{name} needs a law with cohesion (an attractive well): "
+                         f"{force.settings['short_range']!r} is purely "
                          "repulsive, its particles fly apart; use 'poly', 'lj' or 'paper'.")
     # gamma, p0, rho0 are unused without grid forces; g = 0
     return Physics(grid=grid, shape="cic", field="", dt=dt, g=0.0, nu=0.0,

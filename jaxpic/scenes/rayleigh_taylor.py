@@ -236,15 +236,17 @@ def rayleigh_taylor(
             ``forces="energy"``).
         dtype: ``"float32"`` or ``"float64"`` (float64 switches on ``jax_enable_x64`` for the
             process).
-        n_row: particles per row (even); default from the dense square packing.
+        n_row: particles per row (even); default from the dense square packing. A multiple of
+            2 ``nx`` makes the loaded lattice repeat within every cell, so it seeds no x-mode of
+            its own (the default aliases onto low modes: ``benchmarks/pair_law_linear.py``).
         sigma, epsilon, csf_iteration, csf_smoothing: CSF surface tension (``jaxpic.forces.csf``;
             σ = 0 compiles none). With σ > 0 the theory is that of the same scene with σ.
         short_range: pair law of step 4: ``"none"``, ``"paper"`` (eq. 26), ``"lj"``, ``"poly"``,
-            ``"soft"`` (purely repulsive; ``jaxpic.forces.short_range``).
+            ``"soft"`` or ``"cubic"`` (purely repulsive; ``jaxpic.forces.short_range``).
         sr_coupling: ``"grid"`` (the paper's: deposit and gather back) or ``"direct"``.
         sr_amplitude: A of eq. 26 (the paper's 1), c_s²/Δ; every law's well depth is 2 A r_eq/π.
         r_eq: pair equilibrium distance, cells (default sqrt(2/12.3) = 0.403, DESIGN.md's reading;
-            the range of ``"soft"``).
+            the range of ``"soft"`` and ``"cubic"``).
         sr_cut: cut-off of ``"lj"`` and ``"poly"``, units of r_eq (eq. 26's is 2).
         sr_skin: neighbour-list skin, cells (rebuilt when a particle moved sr_skin/2).
         sr_format: neighbour-list format, ``"ordered"`` (default: each pair once, the fastest

@@ -102,7 +102,7 @@ class AbstractParticleScheme(AbstractScheme):
             printed; larger n spares smooth flow (damping ∝ k^{2n}) and still removes the noise.
         csf: CSF surface tension (``jaxpic.forces.csf.CSFConfig``), or ``None``: not compiled.
         short_range: the pair law of step 4, ``"none"`` or a registered law
-            (``jaxpic.forces.short_range.PAIR_LAWS``: ``"paper"``, ``"lj"``, ``"poly"``, ``"soft"``).
+            (``jaxpic.forces.short_range.PAIR_LAWS``: ``"paper"``, ``"lj"``, ``"poly"``, ``"soft"``, ``"cubic"``).
         sr_coupling: ``"grid"`` (deposit and gather back, the paper's) or ``"direct"``.
         sr_neighbors: the neighbour list's geometry (``jaxpic.neighbors.NeighborSpec``; its
             ``r_cut`` must cover the law's cut-off), required when the force is on.
