@@ -8,6 +8,7 @@ lists them with their defaults). Unknown names and bad values are refused before
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import inspect
 import json
 import math
@@ -138,6 +139,12 @@ def _plan_run(args, fn) -> dict:
     from .scenes import scene_parameters
 
     sets = parse_sets(args.scene, fn, args.set)
+    law = None
+    if args.law_from is not None:
+        if args.restart is not None:
+            raise ValueError("--law-from builds a new run; a --restart continues the law of its file "
+                             "(recorded in its settings' law_from).")
+        law, sets = _law_from(args.law_from, args.scene, sets)
     if args.force and "force" not in scene_parameters(fn):
         raise ValueError(f"--force: scene {args.scene} has no refusal to run past.")
     start, restarts = None, []
@@ -165,6 +172,8 @@ def _plan_run(args, fn) -> dict:
         out = args.out or args.restart
     else:
         scene = fn(**(sets | {"force": True} if args.force else sets))
+        if law is not None:
+            scene = dataclasses.replace(scene, settings={**scene.settings, "law_from": law})
         total = _steps(args, float(scene.params.dt), DEFAULT_T_END.get(args.scene, 50.0))
         save_every = args.save_every or 10
         if save_every <= 0:
@@ -179,6 +188,20 @@ def _plan_run(args, fn) -> dict:
     check_writable(figure, "--figure")
     return dict(scene=scene, n_steps=total, save_every=save_every, snapshot_every=snapshot_every,
                 out=out, figure=figure, start=start, restarts=restarts)
+
+
+def _law_from(path: str, scene_name: str, sets: dict):
+    """``(record, knobs)``: the fitted law of ``path`` for ``scene_name`` with the user's
+    ``--set`` on top, and what the run file records (``settings["law_from"]``); prints one line."""
+    from .fit import law_from_file
+
+    law = law_from_file(path, scene_name)
+    print(law.describe())
+    over = {k: v for k, v in sets.items() if k in law.knobs and sets[k] != law.knobs[k]}
+    if over:
+        print("  --set on top: " + ", ".join(f"{k} = {v}" for k, v in over.items()))
+    record = law.record() | ({"overridden": over} if over else {})
+    return record, law.knobs | sets
 
 
 def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=True, start=None,
@@ -321,6 +344,10 @@ def _sweep(args) -> int:
         vary = parse_vary(args.scene, fn, args.vary)
         if overlap := set(base) & set(vary):
             raise ValueError(f"{', '.join(sorted(overlap))} given both in --set and --vary.")
+        law = None
+        if args.law_from is not None:  # --set, then --vary, on top of the fitted law
+            law, base = _law_from(args.law_from, args.scene, base)
+            base = {k: v for k, v in base.items() if k not in vary}
         if args.steps is not None and args.t_end is not None:
             raise ValueError("give --t-end or --steps, not both.")
         t_end = DEFAULT_T_END.get(args.scene, 50.0) if args.t_end is None else args.t_end
@@ -347,7 +374,9 @@ def _sweep(args) -> int:
     t0 = time.perf_counter()
     result = sweep.sweep(fn, members, n_steps, base=base, save_every=every, throw=False)
     wall = time.perf_counter() - t0
-    path = io.write_sweep(out, result, list(vary), {"wall_time_s": wall, "settings": json.dumps(base)})
+    extra = {} if law is None else {"law_from": json.dumps(law)}
+    path = io.write_sweep(out, result, list(vary), {"wall_time_s": wall, "settings": json.dumps(base),
+                                                     **extra})
     plot_sweep(io.read_sweep(path), figure)
     rates = result.growth_rates() if scenes[0].mode is not None else None
     for i, m in enumerate(members):
@@ -459,6 +488,9 @@ def main(argv=None) -> int:
                         "(total from t = 0; default: the run's own end); writes to FILE unless "
                         "--out. --set may change only dt (a run that went non-finite goes on "
                         "from its last sound snapshot with the smaller dt)")
+    r.add_argument("--law-from", metavar="FIT.h5",
+                   help="take the pair law fitted by `jaxpic fit` (its short_range, r_eq, sr_* "
+                        "knobs, the fitted values on top); --set still goes on top of it")
     r.add_argument("--force", action="store_true",
                    help="run past a refusal (a Courant number, an interface too near a wall, a "
                         "mode too short for the grid, ...) with a loud warning")
@@ -477,6 +509,8 @@ def main(argv=None) -> int:
     sw.add_argument("--vary", action="append", metavar="NAME=V1,V2,...", help="a varied parameter "
                     "(several --vary make a grid of every combination)")
     sw.add_argument("--set", action="append", metavar="NAME=VALUE", help="a fixed parameter")
+    sw.add_argument("--law-from", metavar="FIT.h5", help="take the pair law fitted by `jaxpic fit` "
+                    "(as for run); --set and --vary go on top of it")
     sw.add_argument("--out", help="HDF5 file (default runs/SCENE-sweep.h5)")
     sw.add_argument("--figure", help="PNG file (default: beside --out)")
     sw.add_argument("--t-end", type=float, help="simulated time per member (default per scene)")

@@ -357,3 +357,132 @@ def _gradient_steps(derivative, u, data, names, n_iter, tol, learning_rate, clip
         else:
             lr *= 0.5
             yield loss, u, gam, False
+
+
+# --- A fitted law carried to another scene ------------------------------------------------------
+
+# The knobs that make the pair law itself (the force every pair feels): a scene that lacks one the
+# fit set is refused. The start's and the list's knobs (sr_start, sr_relax_steps, sr_skin,
+# sr_format) go along where the scene takes them and are left out, and named, where it does not.
+LAW_KNOBS = ("short_range", "r_eq", "sr_amplitude", "sr_cut", "sr_cross", "sr_coupling")
+
+
+def _is_law_knob(name: str) -> bool:
+    return name in ("short_range", "r_eq") or name.startswith("sr_")
+
+
+@dataclasses.dataclass(frozen=True)
+class LawFrom:
+    """What ``law_from_file`` read: ``knobs`` to pass to the scene (``{"short_range": "soft",
+    "sr_cross": 0.826, …}``), ``fitted`` (the fitted names among them), ``skipped`` (start or
+    list knobs the scene does not take, left out), ``ignored`` (fitted params that are not the
+    law's, e.g. ``g``, not applied), the fit's ``path``, ``scene`` and ``sigma_target``."""
+
+    path: str
+    knobs: dict
+    fitted: tuple
+    skipped: tuple
+    ignored: tuple
+    scene: str | None
+    sigma_target: float | None
+
+    def describe(self) -> str:
+        """One line: which law, from where."""
+        law = ", ".join(f"{k} = {v:.6g}" if isinstance(v, float) else f"{k} = {v}"
+                        for k, v in self.knobs.items())
+        src = f"{self.path} (fit of {self.scene or '?'}" + (
+            f" to sigma = {self.sigma_target:g})" if self.sigma_target is not None else ")")
+        line = f"law from {src}: {law}; fitted: {', '.join(self.fitted) or 'none'}"
+        if self.skipped:
+            line += f"; not taken by this scene: {', '.join(self.skipped)}"
+        if self.ignored:
+            line += f"; fitted but not the law's, not applied: {', '.join(self.ignored)}"
+        return line
+
+    def record(self) -> dict:
+        """The run file's ``settings["law_from"]``: the file (absolute path) and the knobs applied."""
+        import os
+
+        return {"path": os.path.abspath(self.path), "knobs": dict(self.knobs),
+                "fitted": list(self.fitted)}
+
+
+def law_from_file(path, scene=None) -> LawFrom:
+    """Read the pair law of a fit file (``jaxpic fit``'s ``--out``; ``io.write_fit``): the fit's
+    scene defaults for the law's knobs, then its ``settings`` (the ``--set`` knobs of the fit),
+    then the fitted values on top.
+
+    Args:
+        path: the fit file.
+        scene: a scene function or its command-line name (``"capillary-wave"``), or ``None``
+            (every law knob, unchecked). With a scene, only the knobs it takes are returned, and a
+            law knob it does not take is refused.
+
+    Raises:
+        ValueError: naming the file (and the scene and knob): not a readable HDF5 file, not a
+            fit (``kind`` is not ``"fit"``), a fit without a pair law (``law`` none: g fitted as a
+            stand-in), or a scene without a knob the law needs.
+    """
+    import json
+    import os
+
+    import h5py
+
+    from . import io
+    from .scenes import SCENES, scene_parameters
+
+    path = os.fspath(path)
+    try:
+        with h5py.File(path, "r") as f:
+            kind = f.attrs.get("kind")
+    except OSError as err:
+        raise ValueError(f"--law-from {path!r}: not a readable HDF5 file ({err}).") from None
+    if kind != "fit":
+        raise ValueError(f"--law-from {path!r} is not a fit file (kind = {kind!r}; a run or sweep "
+                         "file has no fitted law): give the --out of `jaxpic fit`.")
+    data = io.read_fit(path)
+    attrs = data["attrs"]
+    settings = json.loads(attrs.get("settings", "{}"))
+    law = str(attrs.get("law", settings.get("short_range", "none")))
+    if law == "none":
+        raise ValueError(f"--law-from {path!r}: the fit has no pair law (law none: it fitted "
+                         f"{', '.join(attrs['names'])} as a stand-in); fit with --law soft.")
+    fit_scene = attrs.get("scene")
+    defaults = {}
+    if fit_scene in SCENES:  # what the fit's scene used for a knob nobody set
+        defaults = {k: v for k, v in scene_parameters(SCENES[fit_scene]).items()
+                    if k in LAW_KNOBS + ("sr_start",)}
+    fitted = {n: v for n, v in data["fitted"].items() if _is_law_knob(n)}
+    knobs = defaults | {k: v for k, v in settings.items() if _is_law_knob(k)} | {"short_range": law} | fitted
+    ignored = tuple(n for n in data["fitted"] if n not in fitted)
+    skipped = ()
+    scene_name = fit_scene
+    if scene is not None:
+        name = scene if isinstance(scene, str) else next(
+            (k for k, v in SCENES.items() if v is scene), getattr(scene, "__name__", "?"))
+        fn = SCENES[scene] if isinstance(scene, str) else scene
+        allowed = scene_parameters(fn)
+        if "short_range" not in allowed:
+            raise ValueError(f"--law-from {path!r}: scene {name} takes no pair law (no "
+                             f"'short_range' knob); scenes with one: "
+                             f"{', '.join(k for k, v in SCENES.items() if 'short_range' in scene_parameters(v))}.")
+        needed = set(fitted) | {k for k in settings if k in LAW_KNOBS} | {"short_range"}
+        for k in sorted(needed):
+            if k not in allowed and not (k == "sr_cross" and float(knobs[k]) == 0.0):
+                raise ValueError(f"--law-from {path!r}: scene {name} has no knob {k!r}, which "
+                                 f"the fitted law sets ({k} = {knobs[k]!r}).")
+        skipped = tuple(k for k in knobs if k not in allowed)
+        knobs = {k: (float(v) if isinstance(allowed[k], float) and isinstance(v, int)
+                     and not isinstance(v, bool) else v)
+                 for k, v in knobs.items() if k in allowed}
+    sigma = attrs.get("sigma_target")
+    return LawFrom(path=path, knobs=knobs, fitted=tuple(fitted), skipped=skipped, ignored=ignored,
+                   scene=None if scene_name is None else str(scene_name),
+                   sigma_target=None if sigma is None else float(sigma))
+
+
+def law_from(path, scene=None) -> dict:
+    """The fitted pair law of a fit file as scene keyword arguments, e.g.
+    ``rayleigh_taylor(nx=32, **fit.law_from("runs/fit.h5", rayleigh_taylor))``; your own
+    keywords after it override it. See ``law_from_file`` (arguments, refusals)."""
+    return dict(law_from_file(path, scene).knobs)

@@ -176,6 +176,9 @@ def resume(path, *, changes: dict | None = None, force: bool = False):
     if "adapted" in attrs["settings"]:  # what the first build chose, now given explicitly
         scene = dataclasses.replace(scene, settings={**scene.settings,
                                                      "adapted": attrs["settings"]["adapted"]})
+    if "law_from" in attrs["settings"]:  # the fitted law it took: its knobs are settings already
+        scene = dataclasses.replace(scene, settings={**scene.settings,
+                                                     "law_from": attrs["settings"]["law_from"]})
     last = run["snapshots"][full[-1]]
     state = restore_state(scene.state, last["state"])
     t = run["diagnostics"]["t"]
