@@ -303,3 +303,27 @@ def velocity_projection(state, mode: int, lx: float, component: int = 0):
     """Σ_p v_{c,p} sin(k x_p) / N, k = 2π m / L_x: the signed amplitude of a standing wave."""
     k = 2.0 * math.pi * mode / lx
     return jnp.mean(state.v[:, component] * jnp.sin(k * state.x[:, 0]))
+
+
+def fit_standing_wave(t, amplitude, omega0: float) -> dict:
+    """|a(t)| ≈ |A cos(ωt + φ)| e^{−λt} fitted by least squares to a standing wave's
+    ``mode_amplitude`` (the modulus: it has no sign to cross zero with), from several starts
+    about ``omega0`` (the theory's ω).
+
+    Returns:
+        ``{"frequency": ω, "damping": λ, "residual": rms misfit / max|a|, "periods": t span · ω/2π}``.
+    """
+    from scipy.optimize import least_squares
+
+    t, a = np.asarray(t, float), np.asarray(amplitude, float)
+    best = None
+    for w0 in omega0 * np.array([0.5, 0.7, 1.0, 1.4, 2.0, 2.8]):
+        for ph in (0.0, 0.5, 1.0, 1.5):
+            r = least_squares(lambda q: np.abs(q[0] * np.cos(q[1] * t + q[2])) * np.exp(-q[3] * t) - a,
+                              [a[0], w0, ph, 0.0])
+            if best is None or r.cost < best.cost:
+                best = r
+    w = float(abs(best.x[1]))
+    return {"frequency": w, "damping": float(best.x[3]),
+            "residual": float(np.sqrt(2 * best.cost / len(t)) / np.max(np.abs(a))),
+            "periods": float((t[-1] - t[0]) * w / (2 * math.pi))}

@@ -152,3 +152,102 @@ def sigma_from_growth(scene, modes, measured, *, sigma_max: float | None = None)
 
     res = minimize_scalar(loss, bounds=(0.0, sigma_max), method="bounded", options={"xatol": 1e-5})
     return float(res.x) if loss(res.x) <= loss(0.0) else 0.0
+
+
+def static_sigma(law: str, p, rho_fn, length: float, rho_label: float | None = None) -> dict:
+    """The law's static (mean-field) σ of a flat interface with profile ``rho_fn`` over
+    ``[0, length]``: (c)'s square-gradient term, plus the label step's unlike-pair energy
+    (``cross_sigma`` at ``rho_label``, the density where the labels switch) for two fluids.
+
+    Returns:
+        ``{"sigma_static": total, "sigma_static_gradient": κ∫ρ′², "sigma_static_cross": cross}``,
+        (particles/cell) c_s² Δ. The scenes' pair-law theory is taken at ``sigma_static``.
+    """
+    grad = square_gradient_sigma(law, p, rho_fn, length)
+    cross = 0.0 if rho_label is None or float(p.sr_cross) == 0 else cross_sigma(law, p, rho_label)
+    return {"sigma_static": grad + cross, "sigma_static_gradient": grad, "sigma_static_cross": cross}
+
+
+def particle_virials(config, params, x, species=None) -> np.ndarray:
+    """Σ_q a_pq r_pq F(r_pq) of each particle p ``[n]`` (``sr.pair_virial``; a_pq = 1 + χ for
+    unlike labels), over a neighbour list allocated at ``x`` (host side, for diagnostics). The
+    pair pressure of a region is P = (ρ/4) ⟨Σ_q a_pq r F⟩_p over its particles (2D virial:
+    P = (1/2A) Σ_pairs r F = (N/4A) ⟨Σ_q r F⟩), particles/cell c_s²."""
+    from . import neighbors
+
+    spec = config.sr_neighbors
+    x = jnp.asarray(x)
+    nbrs = neighbors.allocate(spec, x)
+    return np.asarray(_virials_fn(config)(params, x, species, nbrs.idx))
+
+
+_VIRIALS = {}
+
+
+def _virials_fn(config):
+    """The compiled per-particle virial sum of ``particle_virials``, one per configuration."""
+    if config not in _VIRIALS:
+        from . import neighbors
+
+        spec = config.sr_neighbors
+        mask = {"dense": spec.format is neighbors.Format.DENSE, "ordered": spec.format is neighbors.Format.ORDERED}
+
+        def virials(params, x, species, idx):
+            n = x.shape[0]
+            i, j, valid = sr._pairs(idx, mask["dense"], n)
+            jj = jnp.where(valid, j, 0)
+            dr = jax.vmap(neighbors.periodic_x(spec.lx))(x[i], x[jj])
+            r = jnp.sqrt(jnp.sum(dr * dr, axis=-1))
+            vir = jnp.where(valid, sr.pair_virial(config.short_range, jnp.where(valid, r, 1.0), params.sr), 0.0)
+            if species is not None:
+                vir = vir * sr.pair_weight(params.sr, species[i], species[jj])
+            out = jax.ops.segment_sum(vir, jnp.where(valid, i, n), num_segments=n + 1)[:n]
+            if mask["ordered"]:  # each pair once: its virial belongs to both ends
+                out = out + jax.ops.segment_sum(vir, jnp.where(valid, j, n), num_segments=n + 1)[:n]
+            return out
+
+        _VIRIALS[config] = jax.jit(virials)
+    return _VIRIALS[config]
+
+
+def drop_pressure_jump(scene, state, r_in: float | None = None, r_out: float | None = None) -> dict:
+    """The Laplace drop's pressure jump, inside minus outside, measured on ``state``.
+
+    The pressure is what holds the fluid: the grid's gas pressure p(ρ) plus B_z²/8π (node mean
+    over the inner disc r < ``r_in`` and the annulus ``r_out`` < r < ``r_out`` + 4, default
+    R ∓ 4; centred on the box), **plus the pair (virial) pressure** where a pair law acts:
+    P_pair = (1/2A) Σ_pairs a_pq r F(r), taken per particle as (ρ̄/4) ⟨Σ_q a_pq r F⟩ over the
+    particles in the disc or annulus, ρ̄ the same nodes' mean deposited density
+    (``particle_virials``; per particle, so that a uniform lattice reads the same in both regions
+    whatever their edges cut: a sum over pair midpoints in the region was off by 0.7 % of P_pair
+    there, a quarter of σ/R). At equilibrium the grid pressure balances the
+    pair force density, −∇·Π_pair, so the grid alone jumps by σ/R − ΔP_pair: without the pair
+    term a repulsive law's denser drop would read as a negative tension.
+
+    Returns:
+        ``{"grid": Δ(p + B_z²/8π), "pair": ΔP_pair (0 without a pair law), "total": their sum}``,
+        particles/cell c_s² (against ``scene.theory["pressure_jump"]``).
+    """
+    from .interp import deposit, stencil
+
+    grid = scene.config.grid
+    R = float(scene.settings["radius"])
+    r_in = R - 4.0 if r_in is None else r_in
+    r_out = R + 4.0 if r_out is None else r_out
+    c = np.asarray(scene.equilibrium["centre"], float)
+    rho = np.asarray(deposit(grid, stencil(grid, jnp.asarray(state.x), scene.config.shape)))
+    pr = scene.params
+    total = float(pr.p0) * (rho / float(pr.rho0)) ** float(pr.gamma) + np.asarray(state.b[0]) ** 2 / (8 * math.pi)
+    x, y = (np.asarray(v) for v in grid.node_coordinates())
+    r = np.hypot(x - c[0], y - c[1])
+    disc, ring = r < r_in, (r > r_out) & (r < r_out + 4)
+    out = {"grid": float(total[disc].mean() - total[ring].mean()), "pair": 0.0}
+    if scene.config.has_short_range:
+        vir = particle_virials(scene.config, pr, state.x, state.species)
+        xp = np.asarray(state.x)
+        rp = np.hypot(xp[:, 0] - c[0], xp[:, 1] - c[1])
+        p_in = rho[disc].mean() / 4.0 * vir[rp < r_in].mean()
+        p_out = rho[ring].mean() / 4.0 * vir[(rp > r_out) & (rp < r_out + 4)].mean()
+        out["pair"] = float(p_in - p_out)
+    out["total"] = out["grid"] + out["pair"]
+    return out

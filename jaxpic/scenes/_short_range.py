@@ -113,3 +113,28 @@ def relaxed_positions(config, params, x, b, n_steps: int, damping: float = 0.05,
         config.sr_neighbors, lambda nbrs: run(dataclasses.replace(state, neighbors=nbrs)), x,
         neighbors.allocate(config.sr_neighbors, x), lambda out: bool(neighbors.overflowed(out.neighbors)))
     return out.x
+
+
+def node_force_density(config, params, x, species=None):
+    """The short-range force density on the nodes ``[2, nx, ny + 1]`` of particles at ``x`` (as the
+    step applies it: smoothed through the grid for ``sr_coupling="grid"``), the wall rows'
+    normal component zero (the walls carry it), particles per cell × c_s²/Δ: the 2D field whose
+    ring means the Laplace drop's balanced start adds to its balance (``row_force_density`` is
+    its row mean of f_y). On the host (a list allocated here)."""
+    import jax
+
+    from ..interp import deposit, stencil
+    from ..schemes.kernels import grid_smoothed, pair_accelerations
+
+    grid = config.grid
+
+    def nodes(params, x, species, nbrs):
+        st = stencil(grid, x, config.shape)
+        a = pair_accelerations(config, params, x, nbrs, species)
+        if config.sr_coupling == "grid":
+            a = grid_smoothed(config, st, deposit(grid, st), a)
+        f = deposit(grid, st, a)
+        return f.at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)
+
+    return np.asarray(jax.jit(nodes)(params, x, species, neighbors.allocate(config.sr_neighbors, x)),
+                      np.float64)

@@ -1,0 +1,81 @@
+"""The surface-tension scenes with a pair law in place of CSF (issue 16 item 3): the law's knobs
+reach ``laplace-drop`` and ``capillary-wave`` through ``short_range_setup``, the two fluids are
+labelled, CSF's σ defaults to 0, the theory is taken at the law's static σ, and the drop's
+pressure jump counts the pair (virial) pressure."""
+
+import math
+import types
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from jaxpic import surface_tension
+from jaxpic.forces import short_range as sr
+from jaxpic.scenes import capillary_wave, laplace_drop
+from jaxpic.scenes.rayleigh_taylor import tanh_density
+from jaxpic.scenes.surface_tension import drop_density
+from jaxpic.theory import surface_tension as st_theory
+
+# the README's law: two-fluid soft of range 1.5, A = 0.05, χ = 1.2, through the grid
+LAW = dict(short_range="soft", r_eq=1.5, sr_amplitude=0.05, sr_cross=1.2, sr_coupling="grid", dtype="float64")
+
+
+def _static(rho_fn, length, rho_label):
+    p = sr.make_short_range_params(jnp.float64, sr_amplitude=0.05, r_eq=1.5, sr_cross=1.2)
+    return (surface_tension.cross_sigma("soft", p, rho_label)
+            + surface_tension.square_gradient_sigma("soft", p, rho_fn, length))
+
+
+def test_capillary_wave_takes_the_pair_law_its_labels_and_its_static_sigma():
+    scene = capillary_wave(nx=16, ny=16, y_int=8.0, rho1=6.0, rho2=2.0, y_size=2.0, pm_top=6.0, **LAW)
+    assert scene.settings["sigma"] == 0.0 and scene.config.csf is None  # the pair law alone
+    assert scene.settings["short_range"] == "soft" and float(scene.params.sr.sr_cross) == 1.2
+    upper = np.asarray(scene.state.x[:, 1]) > 8.0  # label 1: the upper fluid (as loaded: at rest here)
+    np.testing.assert_array_equal(np.asarray(scene.state.species), upper)
+    sigma = _static(lambda y: tanh_density(y, 6.0, 2.0, 8.0, 2.0), 16.0, 4.0)
+    assert scene.theory["sigma_static"] == pytest.approx(sigma, rel=1e-12)
+    assert scene.theory["sigma"] == scene.theory["sigma_static"] and 0.15 < sigma < 0.25
+    k = 2 * math.pi / 16
+    wave = st_theory.capillary_wave(k, sigma, 6.0, 2.0, 8.0, 2.0, 16.0)
+    assert scene.theory["frequency"] == pytest.approx(wave.frequency, rel=1e-9)
+    omega = scene.theory["frequency"]  # and ω reads back as that σ
+    jump = scene.theory["density_jump"]  # the profile's between the walls: −4 to 7e-4
+    assert jump == pytest.approx(-4.0, rel=1e-3)
+    assert st_theory.sigma_from_frequency(omega, k, scene.theory["mu"], jump) == pytest.approx(sigma, rel=1e-9)
+    with pytest.raises(ValueError, match="sr_start must be one of"):
+        capillary_wave(nx=16, ny=16, y_int=8.0, sr_start="hot", **LAW)
+    with pytest.raises(ValueError, match="sr_cross=.*needs a pair law"):
+        capillary_wave(nx=16, ny=16, y_int=8.0, sr_cross=0.5)
+
+
+def test_laplace_drop_with_the_pair_law_counts_the_pair_pressure():
+    # paper start, CSF off: B_z makes the grid's p + B_z²/8π uniform, so the jump the diagnostic
+    # reads is the pair (virial) pressure's alone: inside (ρ = 6) minus outside (ρ = 2), which
+    # for the soft law's many neighbours (range 1.5, 14–42 per particle) is the mean field's
+    # (ρ_in² − ρ_out²)/4 ∫ r F 2πr dr within 5 % (the loaded rings and lattice are not a fluid).
+    scene = laplace_drop(nx=40, ny=40, radius=8.0, width=1.0, rho_in=6.0, rho_out=2, **LAW)
+    assert scene.settings["sigma"] == 0.0 and scene.config.csf is None
+    x = np.asarray(scene.state.x)
+    inside = np.hypot(x[:, 0] - 20.0, x[:, 1] - 20.0) < 8.0
+    np.testing.assert_array_equal(np.asarray(scene.state.species), inside)  # label 1: the drop
+    sigma = _static(lambda r: drop_density(r, 6.0, 2.0, 8.0, 1.0), 20.0, 4.0)
+    assert scene.theory["sigma_static"] == pytest.approx(sigma, rel=1e-12)
+    assert scene.theory["pressure_jump"] == pytest.approx(sigma / 8.0, rel=1e-12)
+
+    jump = surface_tension.drop_pressure_jump(scene, scene.state)
+    r = (np.arange(4000) + 0.5) * 1.5 / 4000
+    rF = np.asarray(sr.pair_virial("soft", jnp.asarray(r), scene.params.sr))
+    mean_field = (36.0 - 4.0) / 4 * float(np.sum(rF * 2 * math.pi * r) * 1.5 / 4000)
+    assert abs(jump["grid"]) < 1e-3 * mean_field
+    assert jump["pair"] == pytest.approx(mean_field, rel=0.05)
+    assert jump["total"] == pytest.approx(jump["grid"] + jump["pair"], rel=1e-12)
+
+    # one uniform lattice (ρ = 4 everywhere, still labelled in and out) has no jump at all
+    from jaxpic.scenes.surface_tension import _lattice
+
+    lat = jnp.asarray(_lattice(scene.config.grid, 4), jnp.float64)
+    labels = jnp.asarray(np.hypot(lat[:, 0] - 20.0, lat[:, 1] - 20.0) < 8.0, jnp.float64)
+    flat = types.SimpleNamespace(x=lat, species=labels, b=jnp.ones_like(scene.state.b))
+    uniform = surface_tension.drop_pressure_jump(scene, flat)
+    assert abs(uniform["total"]) < 1e-3 * mean_field and abs(uniform["pair"]) < 1e-3 * mean_field
