@@ -270,6 +270,7 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
                          growth_rate_spread=fit["growth_rate_spread"], t_window=fit["t_window"],
                          growth_fit_residual=fit["residual"],
                          growth_status="; ".join(fit["warnings"]) or "clean")
+    lines = _surface_tension_lines(scene, result, attrs)
     path = io.write_run(out, scene, result, attrs)
     plot_run(io.read_run(path), figure)
     print(f"  wall time {wall:.1f} s ({wall / max(1, n_steps - step0) * 1e3:.2f} ms/step); "
@@ -291,7 +292,64 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
     elif "growth_status" in attrs:
         print(f"  growth rate: not measured, {attrs['growth_status']}")
         print(f"  linear theory of this scene : {attrs['growth_rate_theory']:.4f}")
+    for line in lines:
+        print(line)
     return 0
+
+
+def _sigma_name(theory: dict) -> str:
+    s = f"sigma = {theory['sigma']:.4g}"
+    if "sigma_static" in theory:
+        s += (f" (the pair law's static sigma: square gradient {theory['sigma_static_gradient']:+.4f}, "
+              f"unlike pairs {theory['sigma_static_cross']:+.4f}"
+              + (")" if theory["sigma"] == theory["sigma_static"] else ", plus CSF)"))
+    return s
+
+
+def _surface_tension_lines(scene, result, attrs) -> list:
+    """The surface-tension scenes' measurement against their theory (added to ``attrs``): the
+    drop's pressure jump (grid + pair virial, mean over the snapshots of the run's second half)
+    against σ/R; the capillary wave's ω (standing-wave fit) against the theory's at σ."""
+    import numpy as np
+
+    from . import record
+    from .diagnostics import fit_standing_wave
+    from .surface_tension import drop_pressure_jump
+    from .theory.surface_tension import sigma_from_frequency
+
+    th = scene.theory
+    if scene.name == "laplace-drop":
+        t_end = float(result.snapshots[-1]["t"])
+        snaps = [s for s in result.snapshots if "state" in s and s["t"] >= 0.5 * t_end]
+        jumps = [drop_pressure_jump(scene, record.restore_state(scene.state, s["state"])) for s in snaps]
+        mean = {k: float(np.mean([j[k] for j in jumps])) for k in ("grid", "pair", "total")}
+        attrs.update(pressure_jump=mean["total"], pressure_jump_grid=mean["grid"],
+                     pressure_jump_pair=mean["pair"], pressure_jump_theory=th["pressure_jump"])
+        R = float(scene.settings["radius"])
+        return [f"  pressure jump, grid + pair  : {mean['total']:.4g}  (grid p + B_z^2/8pi {mean['grid']:+.4g}, "
+                f"pair virial {mean['pair']:+.4g}; mean of {len(snaps)} snapshots, t = "
+                f"{snaps[0]['t']:.0f}-{snaps[-1]['t']:.0f})",
+                f"  theory sigma/R              : {th['pressure_jump']:.4g} at {_sigma_name(th)}  "
+                f"(measured/theory - 1 = {mean['total'] / th['pressure_jump'] - 1:+.1%}; "
+                f"sigma from the jump {mean['total'] * R:.4g})"]
+    if scene.name == "capillary-wave" and th.get("frequency", 0) > 0:
+        d = result.diagnostics
+        t, a = np.asarray(d["t"]), np.asarray(d["mode_amplitude"])
+        if len(t) < 8 or (t[-1] - t[0]) * th["frequency"] < math.pi:
+            return [f"  frequency: not measured, the run spans less than half a period "
+                    f"(theory {th['frequency']:.4g}: run to t >= {math.pi / th['frequency']:.0f})"]
+        fit = fit_standing_wave(t, a, th["frequency"])
+        k = 2 * math.pi * scene.mode / scene.config.grid.lx
+        sigma = sigma_from_frequency(fit["frequency"], k, th["mu"], th["density_jump"], scene.settings["g"])
+        attrs.update(frequency=fit["frequency"], frequency_damping=fit["damping"],
+                     frequency_fit_residual=fit["residual"], frequency_theory=th["frequency"],
+                     sigma_from_frequency=sigma)
+        return [f"  frequency, |A cos(wt+p)| e^-lt : {fit['frequency']:.4g}  (damping {fit['damping']:.2g}, "
+                f"misfit {fit['residual']:.1%} over {fit['periods']:.1f} periods)",
+                f"  theory at {_sigma_name(th)} : {th['frequency']:.4g} (compressible "
+                f"{th['frequency_compressible']:.4g}; measured/theory - 1 = "
+                f"{fit['frequency'] / th['frequency'] - 1:+.1%}; sigma from the frequency {sigma:.4g})"]
+    return []
 
 
 def _plot(args) -> int:
