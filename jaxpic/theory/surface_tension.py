@@ -136,6 +136,6 @@ def rt_growth_rate(k: float, sigma: float, *, g: float, profile, Ly: float, **co
 
 
 def sigma_from_frequency(omega: float, k: float, mu: float, jump: float, g: float = 0.0) -> float:
-    """The σ a measured ω stands for, from ω² = (σk²/[ρ] − g)μ: σ = [ρ](ω²/μ + g)/k²
+    """The σ a measured ω stands for, from ω² = (σk²/[ρ] − g)μ: σ = [ρ] (ω²/μ + g)/k²
     (``mu`` the diffuse factor of ``capillary_wave``, ``jump`` [ρ] = ρ_top − ρ_bottom, signed)."""
     return jump * (omega**2 / mu + g) / (k * k)
