@@ -8,6 +8,7 @@ lists them with their defaults). Unknown names and bad values are refused before
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import inspect
 import json
 import math
@@ -138,6 +139,12 @@ def _plan_run(args, fn) -> dict:
     from .scenes import scene_parameters
 
     sets = parse_sets(args.scene, fn, args.set)
+    law = None
+    if args.law_from is not None:
+        if args.restart is not None:
+            raise ValueError("--law-from builds a new run; a --restart continues the law of its file "
+                             "(recorded in its settings' law_from).")
+        law, sets = _law_from(args.law_from, args.scene, sets)
     if args.force and "force" not in scene_parameters(fn):
         raise ValueError(f"--force: scene {args.scene} has no refusal to run past.")
     start, restarts = None, []
@@ -165,6 +172,8 @@ def _plan_run(args, fn) -> dict:
         out = args.out or args.restart
     else:
         scene = fn(**(sets | {"force": True} if args.force else sets))
+        if law is not None:
+            scene = dataclasses.replace(scene, settings={**scene.settings, "law_from": law})
         total = _steps(args, float(scene.params.dt), DEFAULT_T_END.get(args.scene, 50.0))
         save_every = args.save_every or 10
         if save_every <= 0:
@@ -179,6 +188,20 @@ def _plan_run(args, fn) -> dict:
     check_writable(figure, "--figure")
     return dict(scene=scene, n_steps=total, save_every=save_every, snapshot_every=snapshot_every,
                 out=out, figure=figure, start=start, restarts=restarts)
+
+
+def _law_from(path: str, scene_name: str, sets: dict):
+    """``(record, knobs)``: the fitted law of ``path`` for ``scene_name`` with the user's
+    ``--set`` on top, and what the run file records (``settings["law_from"]``); prints one line."""
+    from .fit import law_from_file
+
+    law = law_from_file(path, scene_name)
+    print(law.describe())
+    over = {k: v for k, v in sets.items() if k in law.knobs and sets[k] != law.knobs[k]}
+    if over:
+        print("  --set on top: " + ", ".join(f"{k} = {v}" for k, v in over.items()))
+    record = law.record() | ({"overridden": over} if over else {})
+    return record, law.knobs | sets
 
 
 def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=True, start=None,
@@ -247,6 +270,7 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
                          growth_rate_spread=fit["growth_rate_spread"], t_window=fit["t_window"],
                          growth_fit_residual=fit["residual"],
                          growth_status="; ".join(fit["warnings"]) or "clean")
+    lines = _surface_tension_lines(scene, result, attrs)
     path = io.write_run(out, scene, result, attrs)
     plot_run(io.read_run(path), figure)
     print(f"  wall time {wall:.1f} s ({wall / max(1, n_steps - step0) * 1e3:.2f} ms/step); "
@@ -268,7 +292,64 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
     elif "growth_status" in attrs:
         print(f"  growth rate: not measured, {attrs['growth_status']}")
         print(f"  linear theory of this scene : {attrs['growth_rate_theory']:.4f}")
+    for line in lines:
+        print(line)
     return 0
+
+
+def _sigma_name(theory: dict) -> str:
+    s = f"sigma = {theory['sigma']:.4g}"
+    if "sigma_static" in theory:
+        s += (f" (the pair law's static sigma: square gradient {theory['sigma_static_gradient']:+.4f}, "
+              f"unlike pairs {theory['sigma_static_cross']:+.4f}"
+              + (")" if theory["sigma"] == theory["sigma_static"] else ", plus CSF)"))
+    return s
+
+
+def _surface_tension_lines(scene, result, attrs) -> list:
+    """The surface-tension scenes' measurement against their theory (added to ``attrs``): the
+    drop's pressure jump (grid + pair virial, mean over the snapshots of the run's second half)
+    against σ/R; the capillary wave's ω (standing-wave fit) against the theory's at σ."""
+    import numpy as np
+
+    from . import record
+    from .diagnostics import fit_standing_wave
+    from .surface_tension import drop_pressure_jump
+    from .theory.surface_tension import sigma_from_frequency
+
+    th = scene.theory
+    if scene.name == "laplace-drop":
+        t_end = float(result.snapshots[-1]["t"])
+        snaps = [s for s in result.snapshots if "state" in s and s["t"] >= 0.5 * t_end]
+        jumps = [drop_pressure_jump(scene, record.restore_state(scene.state, s["state"])) for s in snaps]
+        mean = {k: float(np.mean([j[k] for j in jumps])) for k in ("grid", "pair", "total")}
+        attrs.update(pressure_jump=mean["total"], pressure_jump_grid=mean["grid"],
+                     pressure_jump_pair=mean["pair"], pressure_jump_theory=th["pressure_jump"])
+        R = float(scene.settings["radius"])
+        return [f"  pressure jump, grid + pair  : {mean['total']:.4g}  (grid p + B_z^2/8pi {mean['grid']:+.4g}, "
+                f"pair virial {mean['pair']:+.4g}; mean of {len(snaps)} snapshots, t = "
+                f"{snaps[0]['t']:.0f}-{snaps[-1]['t']:.0f})",
+                f"  theory sigma/R              : {th['pressure_jump']:.4g} at {_sigma_name(th)}  "
+                f"(measured/theory - 1 = {mean['total'] / th['pressure_jump'] - 1:+.1%}; "
+                f"sigma from the jump {mean['total'] * R:.4g})"]
+    if scene.name == "capillary-wave" and th.get("frequency", 0) > 0:
+        d = result.diagnostics
+        t, a = np.asarray(d["t"]), np.asarray(d["mode_amplitude"])
+        if len(t) < 8 or (t[-1] - t[0]) * th["frequency"] < math.pi:
+            return [f"  frequency: not measured, the run spans less than half a period "
+                    f"(theory {th['frequency']:.4g}: run to t >= {math.pi / th['frequency']:.0f})"]
+        fit = fit_standing_wave(t, a, th["frequency"])
+        k = 2 * math.pi * scene.mode / scene.config.grid.lx
+        sigma = sigma_from_frequency(fit["frequency"], k, th["mu"], th["density_jump"], scene.settings["g"])
+        attrs.update(frequency=fit["frequency"], frequency_damping=fit["damping"],
+                     frequency_fit_residual=fit["residual"], frequency_theory=th["frequency"],
+                     sigma_from_frequency=sigma)
+        return [f"  frequency, |A cos(wt+p)| e^-lt : {fit['frequency']:.4g}  (damping {fit['damping']:.2g}, "
+                f"misfit {fit['residual']:.1%} over {fit['periods']:.1f} periods)",
+                f"  theory at {_sigma_name(th)} : {th['frequency']:.4g} (compressible "
+                f"{th['frequency_compressible']:.4g}; measured/theory - 1 = "
+                f"{fit['frequency'] / th['frequency'] - 1:+.1%}; sigma from the frequency {sigma:.4g})"]
+    return []
 
 
 def _plot(args) -> int:
@@ -321,6 +402,10 @@ def _sweep(args) -> int:
         vary = parse_vary(args.scene, fn, args.vary)
         if overlap := set(base) & set(vary):
             raise ValueError(f"{', '.join(sorted(overlap))} given both in --set and --vary.")
+        law = None
+        if args.law_from is not None:  # --set, then --vary, on top of the fitted law
+            law, base = _law_from(args.law_from, args.scene, base)
+            base = {k: v for k, v in base.items() if k not in vary}
         if args.steps is not None and args.t_end is not None:
             raise ValueError("give --t-end or --steps, not both.")
         t_end = DEFAULT_T_END.get(args.scene, 50.0) if args.t_end is None else args.t_end
@@ -347,7 +432,9 @@ def _sweep(args) -> int:
     t0 = time.perf_counter()
     result = sweep.sweep(fn, members, n_steps, base=base, save_every=every, throw=False)
     wall = time.perf_counter() - t0
-    path = io.write_sweep(out, result, list(vary), {"wall_time_s": wall, "settings": json.dumps(base)})
+    extra = {} if law is None else {"law_from": json.dumps(law)}
+    path = io.write_sweep(out, result, list(vary), {"wall_time_s": wall, "settings": json.dumps(base),
+                                                     **extra})
     plot_sweep(io.read_sweep(path), figure)
     rates = result.growth_rates() if scenes[0].mode is not None else None
     for i, m in enumerate(members):
@@ -459,6 +546,9 @@ def main(argv=None) -> int:
                         "(total from t = 0; default: the run's own end); writes to FILE unless "
                         "--out. --set may change only dt (a run that went non-finite goes on "
                         "from its last sound snapshot with the smaller dt)")
+    r.add_argument("--law-from", metavar="FIT.h5",
+                   help="take the pair law fitted by `jaxpic fit` (its short_range, r_eq, sr_* "
+                        "knobs, the fitted values on top); --set still goes on top of it")
     r.add_argument("--force", action="store_true",
                    help="run past a refusal (a Courant number, an interface too near a wall, a "
                         "mode too short for the grid, ...) with a loud warning")
@@ -477,6 +567,8 @@ def main(argv=None) -> int:
     sw.add_argument("--vary", action="append", metavar="NAME=V1,V2,...", help="a varied parameter "
                     "(several --vary make a grid of every combination)")
     sw.add_argument("--set", action="append", metavar="NAME=VALUE", help="a fixed parameter")
+    sw.add_argument("--law-from", metavar="FIT.h5", help="take the pair law fitted by `jaxpic fit` "
+                    "(as for run); --set and --vary go on top of it")
     sw.add_argument("--out", help="HDF5 file (default runs/SCENE-sweep.h5)")
     sw.add_argument("--figure", help="PNG file (default: beside --out)")
     sw.add_argument("--t-end", type=float, help="simulated time per member (default per scene)")
