@@ -123,7 +123,7 @@ def assemble(got):
         t, a1 = arr(f"linear:{name}:0.01")
         _, a2 = arr(f"linear:{name}:0.001")
         ratio = 10.0 * a2 / a1
-        linear[name] = dict(t=t[::50].tolist(), ratio=ratio[::50].tolist(), worst_t40=float(np.max(np.abs(ratio[t <= 40] - 1))))
+        linear[name] = dict(t=t[::20].tolist(), ratio=ratio[::20].tolist(), worst_t40=float(np.max(np.abs(ratio[t <= 40] - 1))))
     sig = {chi: static_sigma(chi) for chi in (1.2, 2.4)}
     rows = []
     for m in MODES:
@@ -134,7 +134,7 @@ def assemble(got):
             t, a = arr(f"rate:cubic:{chi}:{m}")
             row[chi] = dict(rate(t, a), theory=pt.theory_rate(k, sig[chi]), slopes=slopes(t, a))
         rows.append(row)
-    return dict(static_sigma=sig, loader=loader, linear=linear, rates=rows, kb=got["kb:cubic:2.4"]["kb"],
+    return dict(static_sigma=sig, loader=loader, linear=linear, rates=rows, kb=sorted({round(t, 6): s for t, s in got["kb:cubic:2.4"]["kb"]}.items()),
                 walls={k: v["wall_s"] for k, v in got.items()})
 
 

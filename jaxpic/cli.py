@@ -287,6 +287,10 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
               f"{attrs['growth_rate'] / th - 1:+.1%})")
         print(f"  classical sqrt(A g k)       : {attrs['growth_rate_classical']:.4f}; "
               f"the paper measured 0.033")
+        if "growth_rate_pair_sigma" in scene.theory:
+            th_s = scene.theory["growth_rate_pair_sigma"]
+            print(f"  theory at the pair law's static sigma {scene.theory['sigma_static']:.4f} : {th_s:.4f}  "
+                  f"(measured/theory - 1 = {attrs['growth_rate'] / th_s - 1:+.1%})")
         if attrs["growth_status"] != "clean":
             print(f"  caution: {attrs['growth_status']}")
     elif "growth_status" in attrs:

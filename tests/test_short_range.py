@@ -330,3 +330,17 @@ def test_two_fluid_knob_is_checked_and_labels_only_where_asked():
     np.testing.assert_array_equal(np.asarray(s.state.species), np.asarray(s.state.x[:, 1] > 4.0))
     assert rayleigh_taylor(nx=8, ny=8, y_int=4.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0,
                            short_range="soft").state.species is None
+    # two fluids: the theory also at the law's static σ, which slows the mode as CSF's σ would
+    from jaxpic import theory
+    from jaxpic.surface_tension import static_sigma
+
+    prof = theory.TanhProfile(2.0, 6.0, 4.0, 2.0)
+    want = static_sigma("soft", s.params.sr, lambda y: np.asarray(prof(y)), 8.0, rho_label=float(prof(np.asarray(4.0))))
+    assert s.theory["sigma_static"] == pytest.approx(want["sigma_static"], rel=1e-12) and want["sigma_static"] > 0
+    from jaxpic.scenes.rayleigh_taylor import _cumulative_mass
+
+    rho0 = _cumulative_mass(8.0, 2.0, 6.0, 4.0, 2.0) / 8.0
+    csf = theory.diffuse_compressible(2.0 * np.pi / 8.0, 0.05, prof, 8.0, pm_top=6.0, gamma=5.0 / 3.0, rho0=rho0,
+                                      p0=rho0 / (5.0 / 3.0), sigma=want["sigma_static"])
+    assert s.theory["growth_rate_pair_sigma"] == pytest.approx(csf.interface_gamma, rel=1e-9)
+    assert s.theory["growth_rate_pair_sigma"] < s.theory["growth_rate"]

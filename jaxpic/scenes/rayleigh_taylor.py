@@ -375,6 +375,14 @@ def rayleigh_taylor(
                                         rho0=rho_mean, p0=rho_mean / gamma, sigma=sigma)
     linear = {"growth_rate": modes.interface_gamma, "growth_rate_other": modes.max_other_gamma,
               "growth_rate_classical": theory.sharp(k, g, rho1, rho2, sigma=sigma), **csf_extra}
+    if pairs.on and sr_cross > 0:  # two immiscible fluids: the theory also at the law's static σ
+        from ..surface_tension import static_sigma
+
+        static = static_sigma(short_range, params.sr, lambda y: np.asarray(profile(y)), grid.ly,
+                              rho_label=float(profile(np.asarray(y_int))))
+        linear |= static | {"growth_rate_pair_sigma": theory.diffuse_compressible(
+            k, g, profile, grid.ly, pm_top=pm_top, gamma=gamma, rho0=rho_mean, p0=rho_mean / gamma,
+            sigma=sigma + max(static["sigma_static"], 0.0)).interface_gamma}
     equilibrium = {
         "y": np.arange(ny + 1, dtype=float),
         "density": rho.mean(axis=0),
