@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import functools
 
 import equinox as eqx
 import jax
@@ -130,9 +131,23 @@ def _in_box(spec: NeighborSpec, x):
 
 
 def _fns(spec: NeighborSpec, capacity_multiplier: float = 1.25):
-    return partition.neighbor_list(periodic_x(spec.lx), spec.box, spec.r_cut, dr_threshold=spec.skin,
-                                   capacity_multiplier=capacity_multiplier,
-                                   format=spec.format.jax_md)
+    """jax-md's list functions for ``spec``, made once per spec and float width: its
+    ``allocate`` jits functions it defines inside ``neighbor_list``, so fresh ones would recompile
+    at every allocation. Keyed on ``jax_enable_x64`` too, since the constants jax-md makes take
+    the default float width of the moment they are made (a scene in float64 switches x64 on)."""
+    x64 = jax.dtypes.canonicalize_dtype(np.float64) == np.float64
+    return _cached_fns(spec, float(capacity_multiplier), x64)
+
+
+@functools.lru_cache(maxsize=64)
+def _cached_fns(spec: NeighborSpec, capacity_multiplier: float, x64: bool):
+    # Made eagerly even when first asked inside a jit (``update``), so the cached closures hold
+    # concrete constants, never a tracer of the trace that happened to ask first.
+    with jax.ensure_compile_time_eval():
+        return partition.neighbor_list(periodic_x(spec.lx), spec.box, spec.r_cut,
+                                       dr_threshold=spec.skin,
+                                       capacity_multiplier=capacity_multiplier,
+                                       format=spec.format.jax_md)
 
 
 def allocate(spec: NeighborSpec, x: Float[Array, "n 2"], *, capacity_multiplier: float = 1.25,
