@@ -6,6 +6,7 @@ from here."""
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -69,25 +70,33 @@ def row_force_density(config, params, x, species=None, nbrs=None):
     per cell × c_s²/Δ: what the balanced start adds to the magnetohydrostatic balance. Pure JAX
     (``growth.balanced_setup`` differentiates it); ``nbrs`` a list valid at ``x`` (default: one
     allocated here, on the host)."""
-    import jax
+    if nbrs is None:  # on the host: allocate, then one compiled evaluation (not op by op)
+        return _compiled_rows()(config, params, x, species, neighbors.allocate(config.sr_neighbors, x))
+    return _rows(config, params, x, species, nbrs)
+
+
+def _rows(config, params, x, species, nbrs):
     import jax.numpy as jnp
 
     from ..interp import deposit, stencil
     from ..schemes.kernels import grid_smoothed, pair_accelerations
 
     grid = config.grid
+    st = stencil(grid, x, config.shape)
+    a = pair_accelerations(config, params, x, nbrs, species)
+    if config.sr_coupling == "grid":
+        a = grid_smoothed(config, st, deposit(grid, st), a)
+    f = deposit(grid, st, a[:, 1]).at[:, 0].set(0.0).at[:, -1].set(0.0)  # the walls carry the load
+    return jnp.mean(f, axis=0)
 
-    def rows(params, x, species, nbrs):
-        st = stencil(grid, x, config.shape)
-        a = pair_accelerations(config, params, x, nbrs, species)
-        if config.sr_coupling == "grid":
-            a = grid_smoothed(config, st, deposit(grid, st), a)
-        f = deposit(grid, st, a[:, 1]).at[:, 0].set(0.0).at[:, -1].set(0.0)  # the walls carry the load
-        return jnp.mean(f, axis=0)
 
-    if nbrs is None:  # on the host: allocate, then one compiled evaluation (not op by op)
-        return jax.jit(rows)(params, x, species, neighbors.allocate(config.sr_neighbors, x))
-    return rows(params, x, species, nbrs)
+@functools.cache
+def _compiled_rows():
+    """``_rows`` compiled with the config static: one compile per configuration, reused by every
+    scene build with that configuration (a fresh closure under ``jax.jit`` recompiled each time)."""
+    import jax
+
+    return jax.jit(_rows, static_argnums=0)
 
 
 def relaxed_positions(config, params, x, b, n_steps: int, damping: float = 0.05, species=None):
