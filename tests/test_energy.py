@@ -62,7 +62,8 @@ def test_forces_equal_a_finite_difference_gradient_of_the_energy():
     flux = scene.state.flux * (1.0 + 0.2 * jax.random.normal(key, scene.state.flux.shape))
     params = eqx_replace(scene.params, g=0.05)  # gravity joins E too
     x0 = jnp.asarray(0.37, jnp.float64)  # the grid's offset X at x; it follows the mean x
-    a, _ = energy.acceleration(scene.config, params, x, flux, x0)
+    # compiled (static config), not op by op: the same function, one compile instead of hundreds
+    a, _ = jax.jit(energy.acceleration, static_argnums=0)(scene.config, params, x, flux, x0)
 
     def e(xx):  # E(x) with X(x) = X_0 + mean(x − x_ref) along x, as the scheme defines it
         shift = x0 + jnp.mean(xx[:, 0] - x[:, 0])
@@ -191,8 +192,8 @@ def test_short_range_energy_joins_e_as_the_exact_gradient_and_keeps_momentum():
     x = state.x + 0.05 * jax.random.uniform(jax.random.PRNGKey(0), state.x.shape, jnp.float64)
     x = x.at[:, 1].set(jnp.clip(x[:, 1], 0.0, 16.0))
     x0 = jnp.asarray(0.2, jnp.float64)
-    a, _ = energy.total_acceleration(config, params, x, state.flux, x0,
-                                     neighbors.allocate(config.sr_neighbors, x), state.species)
+    a, _ = jax.jit(energy.total_acceleration, static_argnums=0)(
+        config, params, x, state.flux, x0, neighbors.allocate(config.sr_neighbors, x), state.species)
     assert abs(float(jnp.sum(a[:, 0]))) < 1e-12 * float(jnp.sum(jnp.abs(a[:, 0])))
 
     def e(xx):
