@@ -45,3 +45,23 @@ def small_rt():
 
     return rayleigh_taylor(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0,
                            dtype="float64")
+
+
+
+def pytest_collection_modifyitems(config, items):
+    # Longest first, for the two xdist workers (pyproject: --dist loadgroup), which take the
+    # next unit of work in this order as they run dry: the run ends about when its last long
+    # test started plus its length, so the long ones go first, side by side, and the many short
+    # ones fill in behind them. The long ones are marked slow; the notebooks and the
+    # paper-scale groups, the longest measured, lead. The sort is stable: otherwise the order
+    # is the files'. A unit is one test, or the tests of one xdist_group: the tests that share
+    # an expensive module fixture are grouped, so that it is built once, on one worker.
+    def rank(item):
+        if item.get_closest_marker("slow") is None:
+            return 2
+        return 0 if item.path.name in _LONGEST else 1
+
+    items.sort(key=rank)
+
+
+_LONGEST = ("test_notebooks.py", "test_energy_rayleigh_taylor.py", "test_sweep.py")

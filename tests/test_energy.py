@@ -85,6 +85,7 @@ def eqx_replace(params, **kw):
                        [jnp.asarray(v, params.dt.dtype) for v in kw.values()])
 
 
+@pytest.mark.xdist_group("noisy_gas")  # its module fixture built once
 def test_noisy_gas_energy_error_is_small_and_falls_as_dt_squared(noisy_gas):
     de1, r1 = energy_error(noisy_gas["energy", 0.1])
     de2, r2 = energy_error(noisy_gas["energy", 0.05])
@@ -94,6 +95,7 @@ def test_noisy_gas_energy_error_is_small_and_falls_as_dt_squared(noisy_gas):
     assert r_paper > 0.3  # the paper's scheme: measured 47 %, independent of dt
 
 
+@pytest.mark.xdist_group("noisy_gas")  # its module fixture built once
 def test_x_momentum_is_conserved_to_round_off_by_both_schemes(noisy_gas):
     # The energy scheme's grid follows the centre of mass, so E is invariant under every x shift
     # and Σ a_x = 0 (module docstring). Round-off: each of ~10⁴ particle kicks per step adds
@@ -159,6 +161,7 @@ def test_wave_frequency_within_two_percent(make, shape):
     assert fit_frequency(t, np.asarray(y)) == pytest.approx(scene.theory["frequency"], rel=0.02)
 
 
+@pytest.mark.slow
 def test_rayleigh_taylor_books_balance_and_error_falls_as_dt_squared():
     # The small RT scene (16 x 16) under the energy scheme, its relaxed start, to t = 10.
     kw = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0,
@@ -173,6 +176,7 @@ def test_rayleigh_taylor_books_balance_and_error_falls_as_dt_squared():
     assert energy_error(paper)[1] > 0.5  # the paper's scheme on the same scene
 
 
+@pytest.mark.slow
 def test_short_range_energy_joins_e_as_the_exact_gradient_and_keeps_momentum():
     # A two-fluid soft law (χ = 0.5) on a small RT scene (8 × 16), coupled directly: the pair forces are
     # −∂E_sr/∂x_p, so the whole force must equal a central difference of E + E_sr (the same

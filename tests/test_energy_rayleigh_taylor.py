@@ -16,6 +16,10 @@ import jaxpic
 from jaxpic.diagnostics import measure_growth, mode_amplitude
 from jaxpic.scenes import rayleigh_taylor
 
+# The paper's 31,500 particles, twice 600 relaxation + 600 steps: slow, and one unit for the
+# xdist workers, so the module fixture is built once (split, it was built on both).
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("relaxed_rt")]
+
 
 @pytest.fixture(scope="module")
 def relaxed_rt():

@@ -32,6 +32,7 @@ def test_grid_is_the_cartesian_product_last_name_fastest():
         {"g": 1, "mode": 3}, {"g": 1, "mode": 4}, {"g": 2, "mode": 3}, {"g": 2, "mode": 4}]
 
 
+@pytest.mark.xdist_group("g_mode_sweep")  # its module fixture built once
 def test_members_equal_single_runs(g_mode_sweep):
     # vmap changes nothing but the batching: each member's series equals simulate() of its own
     # scene to float64 rounding (sums of ~1000 particles reordered: 1e-12 relative).
@@ -43,6 +44,7 @@ def test_members_equal_single_runs(g_mode_sweep):
                                    err_msg=name)
 
 
+@pytest.mark.xdist_group("g_mode_sweep")  # its module fixture built once
 def test_sweep_growth_rates_follow_theory(g_mode_sweep):
     # The small scene (16 x 16, ~1000 particles) measures within 1–5 % of its exact theory
     # (measured: -0.9, -4.0, -0.4, -4.2 %); 8 % leaves room for the fit window's spread.
