@@ -18,6 +18,12 @@ grid. One step takes ``(x^n, v^{n−1/2}, B^n)`` to ``(x^{n+1}, v^{n+1/2}, B^{n+
 11. B^{n+1} = B^n + Δt ∇×(v_f^{n+1/2} × B^{n+1/2})                             (eq. 9)
 12. x^{n+1} = x^{n+1/2} + v^{n+1/2} Δt/2                                       (eq. 10)
 
+**Sub-cycled pair forces** (``sr_substeps`` = n > 1, r-RESPA): the pair force of step 4 kicks
+with τ = Δt/n at x^n, and steps 9 and 12 become n drifts of τ with a pair-force kick of τ
+between each two (``kernels.drift_substeps``; the list updated inside that loop); the grid
+forces of steps 1–3 still act once per step. x^{n+1/2} (step 10) is the positions at the
+loop's midpoint. n = 1 is the step above, to the bit.
+
 Walls: particles reflect (y → −y or 2 n_y − y, v_y → −v_y); the normal acceleration is zero
 on the wall rows (the wall carries the load there), which is what lets a stratified fluid sit
 still against it.
@@ -33,15 +39,20 @@ kernels both use live in ``kernels.py``.
 
 from __future__ import annotations
 
+import dataclasses
+from typing import ClassVar
+
+import equinox as eqx
 import jax.numpy as jnp
 
-from .. import induction, neighbors
+from .. import induction
 from ..forces.pressure import PARITY as VECTOR_PARITY
 from ..interp import deposit, gather, stencil
 from .base import register
-from .kernels import (fluid_velocity, grid_acceleration, grid_smoothed, pair_accelerations,
-                      reflect_and_wrap, relaxation)
-from .particle import AbstractParticleScheme, AdiabaticParams, PICState
+from .kernels import (drift_substeps, fluid_velocity, grid_acceleration, grid_smoothed,
+                      pair_accelerations, pair_kick, reflect_and_wrap, relaxation)
+from .particle import (SR_SUBSTEPS_DOC, AbstractParticleScheme, AdiabaticParams, PICState,
+                       check_sr_substeps)
 
 __all__ = ["Adiabatic", "AdiabaticParams", "PICState", "fluid_velocity", "grid_acceleration",
            "grid_smoothed", "pair_accelerations", "reflect_and_wrap", "relaxation"]
@@ -49,12 +60,33 @@ __all__ = ["Adiabatic", "AdiabaticParams", "PICState", "fluid_velocity", "grid_a
 
 @register("adiabatic")
 class Adiabatic(AbstractParticleScheme):
-    """The paper's scheme, steps 1–12 (fields: ``AbstractParticleScheme``; knob ``nu_order``)."""
+    """The paper's scheme, steps 1–12 (fields: ``AbstractParticleScheme``; knobs ``nu_order`` and
+    ``sr_substeps``).
+
+    Args:
+        sr_substeps: n ≥ 1, substeps of the pair force per step (r-RESPA, module docstring);
+            1 without a pair force. Static: changing it recompiles.
+    """
+
+    sr_substeps: int = eqx.field(static=True, default=1)
+
+    KNOBS: ClassVar[dict] = {**AbstractParticleScheme.KNOBS, "sr_substeps": 1}
+    KNOB_DOCS: ClassVar[dict] = {**AbstractParticleScheme.KNOB_DOCS, "sr_substeps": SR_SUBSTEPS_DOC}
+
+    def __check_init__(self):
+        check_sr_substeps(self.sr_substeps, self.short_range)
+
+    @classmethod
+    def create(cls, setup, dtype, *, nu_order: int = 1, sr_substeps: int = 1):
+        """``AbstractParticleScheme.create``, and the pair force sub-cycled ``sr_substeps`` times."""
+        check_sr_substeps(sr_substeps, "none" if setup.pairs is None else setup.pairs.settings["short_range"])
+        scheme, params = super().create(setup, dtype, nu_order=nu_order)
+        return dataclasses.replace(scheme, sr_substeps=sr_substeps), params
 
     def step(self, state: PICState, params: AdiabaticParams) -> PICState:
         """One step ``(x^n, v^{n−1/2}, B^n) -> (x^{n+1}, v^{n+1/2}, B^{n+1})`` (module docstring)."""
         config, grid = self, self.grid
-        dt = params.dt
+        dt, n = params.dt, self.sr_substeps
         st = stencil(grid, state.x, config.shape)
         rho = deposit(grid, st)  # (1)
         if config.grid_forces:
@@ -63,12 +95,9 @@ class Adiabatic(AbstractParticleScheme):
         else:
             a_p = jnp.zeros_like(state.x)
         nbrs = state.neighbors
-        if config.has_short_range:  # (4), eq. 3
-            nbrs = neighbors.update(config.sr_neighbors, nbrs, state.x)
-            a_sr = pair_accelerations(config, params, state.x, nbrs, state.species)
-            if config.sr_coupling == "grid":
-                a_sr = grid_smoothed(config, st, rho, a_sr)
-            a_p = a_p + a_sr
+        if config.has_short_range:  # (4), eq. 3; with n substeps it kicks for τ = Δt/n here
+            a_sr, nbrs = pair_kick(config, params, state.x, nbrs, state.species, st, rho)
+            a_p = a_p + a_sr / n
         v_n = state.v + 0.5 * dt * a_p  # (5)
         v_new = v_n + 0.5 * dt * a_p  # (8), before relaxation
         b = state.b
@@ -78,11 +107,11 @@ class Adiabatic(AbstractParticleScheme):
                 v_new = v_new - params.nu * relaxation(config, st, v_n, rho, vf)  # (8)
             if config.field:
                 b_half = induction.lax_half_step(b, vf, config.field, dt)  # (7)
-        x_half, v_new = reflect_and_wrap(grid, state.x + 0.5 * dt * v_new, v_new)  # (9)
+        x_new, v_new, nbrs, (x_half, v_half) = drift_substeps(  # (9), (12): n drifts of Δt/n
+            config, params, state.x, v_new, nbrs, state.species, dt / n, n, midpoint=True)
         if config.field:
             st_half = stencil(grid, x_half, config.shape)
-            vf_half = fluid_velocity(config, st_half, v_new)  # (10)
+            vf_half = fluid_velocity(config, st_half, v_half)  # (10)
             b = induction.lax_full_step(b, b_half, vf_half, config.field, dt)  # (11)
-        x_new, v_new = reflect_and_wrap(grid, x_half + 0.5 * dt * v_new, v_new)  # (12)
         return PICState(x=x_new, v=v_new, b=b, t=state.t + dt, step=state.step + 1, neighbors=nbrs,
                         species=state.species)

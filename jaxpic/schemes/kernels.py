@@ -1,4 +1,5 @@
-"""Kernels the particle schemes share: walls, fluid velocity, ν-relaxation, pair forces.
+"""Kernels the particle schemes share: walls, fluid velocity, ν-relaxation, pair forces, and the
+drifts of a step with the pair force sub-cycled between them (r-RESPA).
 
 Neutral ground: every scheme file imports from here, none from another scheme. Each kernel
 takes the scheme (for its grid, shape, field components and pair law) and plain arrays.
@@ -7,6 +8,7 @@ takes the scheme (for its grid, shape, field components and pair law) and plain 
 from __future__ import annotations
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 
 from .. import neighbors
@@ -16,7 +18,7 @@ from ..forces.csf import csf_acceleration
 from ..forces.pressure import PARITY as VECTOR_PARITY
 from ..forces.pressure import inverse_density
 from ..grid import Grid
-from ..interp import Stencil, deposit, gather
+from ..interp import Stencil, deposit, gather, stencil
 
 FIELD_COMPONENTS = ("", "z", "xy", "xyz")
 SR_COUPLINGS = ("grid", "direct")
@@ -95,12 +97,96 @@ def pair_accelerations(config, params, x, nbrs, species=None):
                         "rebuild the scene's config with a larger sr_neighbors.r_cut.")
 
 
+def node_acceleration(config, st: Stencil, rho, a_p):
+    """Σ_q S a_q / ρ ``[2, nx, ny + 1]``: the mass-weighted node mean of particle accelerations
+    ``a_p`` ``[n, 2]``, normal component zero on the walls (the θ-scheme's A_s of its step 2)."""
+    return wall_normal_zero(deposit(config.grid, st, a_p) * inverse_density(rho)[None])
+
+
 def grid_smoothed(config, st: Stencil, rho, a_p):
     """The paper's anti-aliasing of step 4: Σ_v S (Σ_q S a_q / ρ), the mass-weighted node mean of
     the particle accelerations gathered back (normal component zero on the walls)."""
-    a_nodes = deposit(config.grid, st, a_p) * inverse_density(rho)[None]
-    a_nodes = a_nodes.at[1, :, 0].set(0.0).at[1, :, -1].set(0.0)
-    return gather(st, a_nodes, VECTOR_PARITY)
+    return gather(st, node_acceleration(config, st, rho, a_p), VECTOR_PARITY)
+
+
+def pair_kick(config, params, x, nbrs, species=None, st: Stencil | None = None, rho=None):
+    """``(a, nbrs)``: the pair acceleration a particle is kicked with at ``x`` ``[n, 2]`` (eq. 3;
+    smoothed through the grid for ``sr_coupling="grid"``, step 4), and the list brought up to
+    date at ``x`` (rebuilt only if a particle moved half the skin). ``st``, ``rho``: the stencil
+    and density at ``x`` if the caller has them (else deposited here, for the grid coupling)."""
+    nbrs = neighbors.update(config.sr_neighbors, nbrs, x)
+    a = pair_accelerations(config, params, x, nbrs, species)
+    if config.sr_coupling == "grid":
+        if st is None:
+            st = stencil(config.grid, x, config.shape)
+            rho = deposit(config.grid, st)
+        a = grid_smoothed(config, st, rho, a)
+    return a, nbrs
+
+
+def drift_substeps(config, params, x, v, nbrs, species, tau, n: int, *, midpoint: bool = False):
+    """The drifts of one step of Δt = n τ, with the pair force sub-cycled between them: the inner
+    loop of r-RESPA (Tuckerman, Berne & Martyna 1992, impulse splitting) in leapfrog form.
+
+    RESPA's step is K_slow(Δt/2) [K_fast(τ/2) D(τ) K_fast(τ/2)]^n K_slow(Δt/2): slow (grid)
+    half-kicks around n velocity-Verlet substeps of the fast pair force. Carried as leapfrog,
+    with ``v`` the velocity of a step's last drift, the kicks that meet at a step's start merge
+    into one (the scheme's own step: slow Δt, fast τ, at x^n), and those between substeps into
+    K_fast(τ); what is left is this loop, D(τ) [K_fast(τ) D(τ)]^{n−1}, the list updated before
+    each kick. With n = 1 it is one drift of Δt: the scheme's step as it was.
+
+    Args:
+        x, v: positions at t^n and the velocity after the step's merged kick ``[n, 2]``.
+        nbrs: the neighbour list (valid at ``x``), or ``None`` without a pair force (n = 1).
+        tau: the substep Δt/n.
+        n: substeps (``sr_substeps``), a Python int.
+        midpoint: also return ``(x, v)`` at t^{n+1/2} (the adiabatic scheme's steps 9–10:
+            ``x^{n+1/2}`` and the velocity there), else ``None``. The drift across the midpoint
+            is split in two halves (n odd), or the kick on it in two (n even).
+
+    Returns:
+        ``(x, v, nbrs, half)``: positions and velocity after the last drift (walls reflected,
+        x wrapped after each drift), the list, and the midpoint's ``(x, v)`` or ``None``.
+    """
+    grid = config.grid
+
+    def drift(x, v, h):
+        return reflect_and_wrap(grid, x + h * v, v)
+
+    def kick(x, v, nbrs):
+        a, nbrs = pair_kick(config, params, x, nbrs, species)
+        return v + tau * a, nbrs
+
+    def drift_kick(carry, _):
+        x, v, nbrs = carry
+        x, v = drift(x, v, tau)
+        return (x, *kick(x, v, nbrs)), None
+
+    def kick_drift(carry, _):
+        x, v, nbrs = carry
+        v, nbrs = kick(x, v, nbrs)
+        return (*drift(x, v, tau), nbrs), None
+
+    def repeat(body, carry, m):
+        return jax.lax.scan(body, carry, None, length=m)[0] if m > 0 else carry
+
+    if not midpoint:
+        x, v, nbrs = repeat(drift_kick, (x, v, nbrs), n - 1)
+        return (*drift(x, v, tau), nbrs, None)
+    m = n // 2
+    if n % 2:  # D(τ) [K D]^(m−1) K, then D(τ) split at the midpoint, then [K D]^m
+        x, v, nbrs = repeat(drift_kick, (x, v, nbrs), m)
+        half = drift(x, v, 0.5 * tau)
+        x, v = drift(*half, 0.5 * tau)
+    else:  # [D K]^(m−1) D, the kick on the midpoint (half of it there), D, [K D]^(m−1)
+        x, v, nbrs = repeat(drift_kick, (x, v, nbrs), m - 1)
+        x, v = drift(x, v, tau)
+        a, nbrs = pair_kick(config, params, x, nbrs, species)
+        half = (x, v + 0.5 * tau * a)
+        x, v = drift(x, v + tau * a, tau)
+        m -= 1
+    x, v, nbrs = repeat(kick_drift, (x, v, nbrs), m)
+    return x, v, nbrs, half
 
 
 def with_neighbors(config, state):

@@ -88,6 +88,20 @@ def check_nu(nu):
         raise ValueError(f"nu must lie in [0, 1] (eq. 6); got {nu!r}.")
 
 
+SR_SUBSTEPS_DOC = ("n >= 1: substeps of the pair force per step, each of dt/n (r-RESPA: the grid "
+                   "forces kick once per step, the pair force n times; 1 is the plain step)")
+
+
+def check_sr_substeps(sr_substeps, short_range: str) -> None:
+    """Refuse ``sr_substeps`` that is not an integer >= 1, or > 1 without a pair force."""
+    if not (isinstance(sr_substeps, int) and not isinstance(sr_substeps, bool) and sr_substeps >= 1):
+        raise ValueError(f"sr_substeps must be an integer >= 1 (substeps of the pair force per "
+                         f"step); got {sr_substeps!r}.")
+    if sr_substeps > 1 and short_range == "none":
+        raise ValueError(f"sr_substeps={sr_substeps} sub-cycles the pair force, and there is none: "
+                         "set short_range too, or leave sr_substeps at 1.")
+
+
 class AbstractParticleScheme(AbstractScheme):
     """Static choices of a particle scheme on an adiabatic gas: changing any field recompiles.
 
