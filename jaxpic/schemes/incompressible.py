@@ -9,16 +9,29 @@ equation of state and so no sound-speed limit on Δt. One step takes
    scheme's fluid velocity), or the state's carried grid velocity (``grid_velocity="carried"``)
 2. A_v^n = A_B^n + A_s^n − g ŷ                                                  (eq. 11)
    Gravity is *added* here: the paper's step (2) lists only the magnetic and short-range
-   accelerations, and the Rayleigh–Taylor run needs −g ŷ as well.
+   accelerations, and the Rayleigh–Taylor run needs −g ŷ as well. A_s^n = Σ_p S a_sp / ρ is
+   the pair force of eq. 3 deposited on the nodes (``sr_coupling="grid"``, the paper's), so the
+   projection of step 4 takes its compressive part into the pressure.
 3. Ũ_v^n = U_v^{n−θ} + A_v^n θΔt                                               (eq. 12)
 4. ∇·(ρ⁻¹∇ψ) = ∇·Ũ, U_v^n = Ũ − ρ⁻¹∇ψ, ψ = ρφ = p^{n+θ} θΔt              (eqs. 13–15)
 5. B* = ⟨B^n⟩ + (Δt/2) ∇×(U_v^n × B^n)                                          (eq. 16)
 6. U_v^{n+1−θ} = [U_v^n − (1 − θ) U_v^{n−θ}]/θ                                  (eq. 17)
 7. U_p^{n+1−θ} = U_p^{n−θ} + Σ_v (U_v^{n+1−θ} − U_v^{n−θ}) S_pv   (FLIP)          (eq. 18)
-   blended with the PIC value Σ_v U_v^{n+1−θ} S_pv by ν (ν = 0: the paper's pure FLIP)
+   blended with the PIC value Σ_v U_v^{n+1−θ} S_pv by ν (ν = 0: the paper's pure FLIP);
+   with ``sr_coupling="direct"`` + Δt a_sp, the pair force of eq. 3 on the particle itself
 8. B^{n+1} = B^n + Δt ∇×(U_v^{n+1−θ} × B*)                                      (eq. 19)
 9. x_p^{n+1} = x_p^n + Δt Σ_v S_pv U_v^{n+1−θ}  (eq. 20 as its Σ_v reads; ``push="particle"``
    uses Δt U_p^{n+1−θ} instead)                                                  (eq. 20)
+
+**The direct coupling** kicks the particles, not the grid, and so moves them with their own
+velocity U_p^{n+1−θ} (``push="particle"``): the pair force's sub-cell part lives only there
+(pushed with the grid velocity, a particle would never feel it, and its kicks would pile up in
+U_p). Its grid-scale part enters U_v^{n−θ} with the next deposit and is projected there: the
+grid velocity stays divergence-free with either coupling. With ``sr_substeps`` = n > 1 the
+direct pair force is sub-cycled (r-RESPA, ``kernels.drift_substeps``): step 7 kicks with
+τ = Δt/n, step 9 is n drifts of τ with a pair kick of τ between each two, the grid step (1–8)
+once per step. The grid coupling is projected with the grid forces, once per step, so it takes
+n = 1 only.
 
 In step 4 the density of ρ⁻¹∇ψ is smoothed by two (1, 2, 1) passes (``smooth``; 0 is the
 paper's): without it the grid's hourglass modes, which the projection cannot see, grow under
@@ -40,17 +53,19 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float, Int
 
-from .. import induction, solvers
+from .. import induction, neighbors, solvers
 from ..forces import lorentz_acceleration
+from ..forces import short_range as sr
 from ..forces.csf import CSFConfig, CSFParams, csf_acceleration, csf_force
 from ..forces.pressure import PARITY as VECTOR_PARITY
 from ..forces.pressure import inverse_density
 from ..grid import EVEN, ODD, Grid, ddx, ddy, pad_y
 from ..interp import Shape, deposit, gather, stencil
 from .base import AbstractScheme, Start, register
-from .kernels import FIELD_COMPONENTS, fluid_velocity, reflect_and_wrap
+from .kernels import (FIELD_COMPONENTS, SR_COUPLINGS, drift_substeps, fluid_velocity,
+                      node_acceleration, pair_accelerations, reflect_and_wrap, with_neighbors)
 from .kernels import wall_normal_zero as _wall_normal_zero
-from .particle import check_nu, check_positive
+from .particle import SR_SUBSTEPS_DOC, check_nu, check_positive, check_sr_substeps
 
 GRID_VELOCITIES = ("deposited", "carried")
 PUSHES = ("grid", "particle")
@@ -77,6 +92,12 @@ class Incompressible(AbstractScheme):
         csf: CSF surface tension (``CSFConfig``; ``iteration`` "explicit" or "implicit", the
             inner iteration of eq. 23 below), or ``None``: not compiled.
         csf_iterations: inner iterations of the implicit CSF (eq. 23).
+        short_range: the pair law (``jaxpic.forces.short_range.PAIR_LAWS``) or ``"none"``.
+        sr_coupling: ``"grid"`` (A_s of step 2, projected: the paper's) or ``"direct"`` (a
+            particle kick of step 7, with ``push="particle"``).
+        sr_neighbors: the neighbour list's geometry (``jaxpic.neighbors.NeighborSpec``),
+            required with a pair law.
+        sr_substeps: n ≥ 1, substeps of the direct pair force per step (r-RESPA).
     """
 
     grid: Grid = eqx.field(static=True)
@@ -91,6 +112,10 @@ class Incompressible(AbstractScheme):
     smooth: int = eqx.field(static=True, default=2)
     csf: CSFConfig | None = eqx.field(static=True, default=None)
     csf_iterations: int = eqx.field(static=True, default=3)
+    short_range: str = eqx.field(static=True, default="none")
+    sr_coupling: str = eqx.field(static=True, default="grid")
+    sr_neighbors: neighbors.NeighborSpec | None = eqx.field(static=True, default=None)
+    sr_substeps: int = eqx.field(static=True, default=1)
 
     def __check_init__(self):
         if self.field not in FIELD_COMPONENTS:
@@ -109,16 +134,33 @@ class Incompressible(AbstractScheme):
             raise ValueError(f"push must be one of {PUSHES}; got {self.push!r}.")
         if self.grid_velocity not in GRID_VELOCITIES:
             raise ValueError(f"grid_velocity must be one of {GRID_VELOCITIES}; got {self.grid_velocity!r}.")
+        if self.sr_coupling not in SR_COUPLINGS:
+            raise ValueError(f"sr_coupling must be one of {', '.join(SR_COUPLINGS)}; "
+                             f"got {self.sr_coupling!r}.")
+        check_sr_substeps(self.sr_substeps, self.short_range)
+        if self.short_range != "none":
+            sr.check_law(self.short_range)
+            if self.sr_neighbors is None:
+                raise ValueError("a short-range force needs sr_neighbors (a NeighborSpec).")
+            if self.sr_coupling == "direct" and self.push != "particle":
+                raise ValueError("sr_coupling='direct' kicks the particles, so they must move with "
+                                 "their own velocity: push='particle' (module docstring).")
+            if self.sr_coupling == "grid" and self.sr_substeps > 1:
+                raise ValueError(f"sr_substeps={self.sr_substeps} sub-cycles a pair force that kicks "
+                                 "the particles; under the incompressible scheme the grid coupling "
+                                 "is projected with the grid forces, once per step. Use "
+                                 "sr_coupling='direct' to sub-cycle it, or sr_substeps=1.")
 
     KNOBS: ClassVar[dict] = {"theta": 0.5, "solver": "cg", "tol": 1e-6, "max_iter": 200,
-                             "omega": 1.9, "grid_velocity": "deposited"}
+                             "omega": 1.9, "grid_velocity": "deposited", "sr_substeps": 1}
     KNOB_DOCS: ClassVar[dict] = {
         "theta": "θ of eqs. 12 and 17, in [1/2, 1] (the paper's 1/2)",
         "solver": "projection solver, ``\"cg\"`` or ``\"sor\"`` (``jaxpic.solvers.SOLVERS``)",
         "tol": "solver tolerance on max|∇·U|, 1/time, in (0, 1)",
         "max_iter": "solver iteration cap",
         "omega": "SOR over-relaxation ω, in (0, 2) (ignored by CG)",
-        "grid_velocity": "U^{n−θ} of eq. 12: ``\"deposited\"`` from the particles or ``\"carried\"``"}
+        "grid_velocity": "U^{n−θ} of eq. 12: ``\"deposited\"`` from the particles or ``\"carried\"``",
+        "sr_substeps": SR_SUBSTEPS_DOC + "; with sr_coupling='direct' only"}
     QUANTITIES: ClassVar[dict] = {"x": "particle positions", "v": "particle velocities",
                                   "b": "magnetic field", "u": "grid velocity",
                                   "pressure": "pressure", "residual": "solver residual"}
@@ -126,7 +168,7 @@ class Incompressible(AbstractScheme):
 
     @staticmethod
     def check_knobs(*, theta, solver, tol, max_iter=200, omega=1.9, grid_velocity="deposited",
-                    nu=0.0):
+                    nu=0.0, sr_substeps=1, short_range="none"):
         """Refuse bad values of the θ-scheme's knobs, naming the knob and what it allows."""
         if not 0.5 <= theta <= 1.0:
             raise ValueError(f"theta must lie in [0.5, 1] (0.5 is the paper's time-centred choice; "
@@ -143,24 +185,26 @@ class Incompressible(AbstractScheme):
             raise ValueError(f"grid_velocity must be one of {', '.join(GRID_VELOCITIES)}; "
                              f"got {grid_velocity!r}.")
         check_nu(nu)
+        check_sr_substeps(sr_substeps, short_range)
 
     @classmethod
     def create(cls, setup, dtype, *, theta=0.5, solver="cg", tol=1e-6, max_iter=200, omega=1.9,
-               grid_velocity="deposited"):
+               grid_velocity="deposited", sr_substeps=1):
         """``(scheme, IncompressibleParams)`` for a scene's ``Physics`` (its ``eos`` is unused:
-        the pressure is the projection's); CSF with ``csf_relax`` for the implicit iteration."""
+        the pressure is the projection's); CSF with ``csf_relax`` for the implicit iteration;
+        the pair law where the scene has one (the direct coupling with ``push="particle"``)."""
         tol = float(tol)
+        pairs = setup.pairs.config_fields if setup.pairs is not None else {}
         cls.check_knobs(theta=theta, solver=solver, tol=tol, max_iter=max_iter, omega=omega,
-                        grid_velocity=grid_velocity, nu=setup.nu)
-        if setup.pairs is not None:
-            raise ValueError(f"short_range={setup.pairs.settings['short_range']!r} runs in the "
-                             "adiabatic scheme (scheme='adiabatic'); the incompressible scheme has "
-                             "its slot but not the force yet.")
+                        grid_velocity=grid_velocity, nu=setup.nu, sr_substeps=sr_substeps,
+                        short_range=pairs.get("short_range", "none"))
         check_positive(dt=setup.dt)
         csf_config = None if setup.csf is None else setup.csf[0]
+        push = "particle" if pairs.get("sr_coupling") == "direct" else "grid"
         scheme = cls(grid=setup.grid, shape=Shape.parse(setup.shape), field=setup.field,
                      relax=setup.nu != 0, solver=solver, tol=tol, max_iter=max_iter,
-                     grid_velocity=grid_velocity, csf=csf_config)
+                     grid_velocity=grid_velocity, push=push, csf=csf_config,
+                     sr_substeps=sr_substeps, **pairs)
         a = lambda v: jnp.asarray(v, dtype)  # noqa: E731
         csf, csf_relax = None, None
         if setup.csf is not None:
@@ -169,12 +213,18 @@ class Incompressible(AbstractScheme):
             if csf_config.iteration == "implicit":
                 csf_relax = a(DEFAULT_CSF_RELAX)
         params = IncompressibleParams(dt=a(setup.dt), g=a(setup.g), theta=a(theta), nu=a(setup.nu),
-                                      omega=a(omega), csf=csf, csf_relax=csf_relax)
+                                      omega=a(omega), csf=csf, csf_relax=csf_relax,
+                                      sr=None if setup.pairs is None else setup.pairs.params)
         return scheme, params
+
+    @property
+    def has_short_range(self) -> bool:
+        return self.short_range != "none"
 
     def init(self, start, params) -> IncompressibleState:
         """A state at rest pressure-wise (p = 0 guess) from the start's particles; with
-        ``grid_velocity="carried"`` the grid velocity deposited from them."""
+        ``grid_velocity="carried"`` the grid velocity deposited from them; with a pair law its
+        neighbour list (and the fluid labels of a two-fluid law)."""
         grid, dtype = self.grid, start.dtype
         a = lambda q: None if q is None else jnp.asarray(q, dtype)  # noqa: E731
         x = a(start.x)
@@ -186,10 +236,12 @@ class Incompressible(AbstractScheme):
         u = None
         if self.grid_velocity == "carried":
             u = _wall_normal_zero(fluid_velocity(self, stencil(grid, x, self.shape), v))
-        return IncompressibleState(x=x, v=v, b=a(start.b), u=u,
-                                   pressure=jnp.zeros((grid.nx, grid.ny), dtype),
-                                   residual=jnp.zeros((), dtype), iterations=jnp.zeros((), jnp.int32),
-                                   t=jnp.zeros((), dtype), step=jnp.zeros((), jnp.int32))
+        state = IncompressibleState(x=x, v=v, b=a(start.b), u=u,
+                                    pressure=jnp.zeros((grid.nx, grid.ny), dtype),
+                                    residual=jnp.zeros((), dtype),
+                                    iterations=jnp.zeros((), jnp.int32), t=jnp.zeros((), dtype),
+                                    step=jnp.zeros((), jnp.int32), species=a(start.species))
+        return with_neighbors(self, state)
 
     def energies(self, params, state) -> dict:
         """``kinetic_energy``, ``magnetic_energy``, ``potential_energy`` (no thermal energy: no
@@ -215,7 +267,13 @@ class Incompressible(AbstractScheme):
             u_old = state.u
         else:
             u_old = _wall_normal_zero(fluid_velocity(config, st, state.v, rho))  # (1)
-        a = grid_acceleration(config, params, rho, state.b)  # (2)
+        nbrs, a_s = state.neighbors, None
+        if config.has_short_range:  # eq. 3 on the list
+            nbrs = neighbors.update(config.sr_neighbors, nbrs, state.x)
+            a_sr = pair_accelerations(config, params, state.x, nbrs, state.species)
+            if config.sr_coupling == "grid":
+                a_s = node_acceleration(config, st, rho, a_sr)  # A_s of eq. 11
+        a = grid_acceleration(config, params, rho, state.b, a_s)  # (2)
         if config.csf is not None and config.csf.iteration == "implicit":
             u_tilde = implicit_csf_velocity(config, params, rho, u_old, a)  # (3), eqs. 12, 23
         else:
@@ -231,18 +289,25 @@ class Incompressible(AbstractScheme):
             b_star = induction.lax_half_step(b, u_n, config.field, dt)  # (5), eq. 16
         u_new = (u_n - (1.0 - theta) * u_old) / theta  # (6), eq. 17
         v_new = state.v + gather(st, u_new - u_old, VECTOR_PARITY)  # (7), eq. 18 (FLIP)
+        n = config.sr_substeps
+        if config.has_short_range and config.sr_coupling == "direct":
+            v_new = v_new + (dt / n) * a_sr  # (7), the direct pair kick (τ = Δt/n)
         if config.relax or config.push == "grid":
             v_grid = gather(st, u_new, VECTOR_PARITY)  # the PIC value
         if config.relax:
             v_new = v_new + params.nu * (v_grid - v_new)
         if config.field:
             b = induction.lax_full_step(b, b_star, u_new, config.field, dt)  # (8), eq. 19
-        v_push = v_grid if config.push == "grid" else v_new
-        x_new, v_new = reflect_and_wrap(grid, state.x + dt * v_push, v_new)  # (9), eq. 20
+        if config.push == "grid":
+            x_new, v_new = reflect_and_wrap(grid, state.x + dt * v_grid, v_new)  # (9), eq. 20
+        else:  # (9), eq. 20 with U_p: n drifts of Δt/n, direct pair kicks between them
+            x_new, v_new, nbrs, _ = drift_substeps(config, params, state.x, v_new, nbrs,
+                                                   state.species, dt / n, n)
         return IncompressibleState(
             x=x_new, v=v_new, b=b, u=u_new if config.grid_velocity == "carried" else None,
             pressure=psi / (theta * dt), residual=residual.astype(rho.dtype),
-            iterations=iterations, t=state.t + dt, step=state.step + 1)
+            iterations=iterations, t=state.t + dt, step=state.step + 1, neighbors=nbrs,
+            species=state.species)
 
 
 class IncompressibleParams(eqx.Module):
@@ -256,6 +321,7 @@ class IncompressibleParams(eqx.Module):
         omega: SOR over-relaxation, in (0, 2) (ignored by CG).
         csf: σ, ε, [ρ] of the CSF force (``CSFParams``), or ``None``.
         csf_relax: under-relaxation ω of the implicit CSF iteration (eq. 23's last line), (0, 1].
+        sr: the pair law's parameters (``ShortRangeParams``), or ``None`` without the force.
     """
 
     dt: Float[Array, ""]
@@ -265,6 +331,7 @@ class IncompressibleParams(eqx.Module):
     omega: Float[Array, ""]
     csf: CSFParams | None = None
     csf_relax: Float[Array, ""] | None = None
+    sr: sr.ShortRangeParams | None = None
 
 
 class IncompressibleState(eqx.Module):
@@ -281,6 +348,8 @@ class IncompressibleState(eqx.Module):
         iterations: the last solve's iteration count.
         t: time t^n.
         step: step count n.
+        neighbors: the pair force's neighbour list (``jaxpic.neighbors.Neighbors``), or ``None``.
+        species: each particle's fluid label ``[n]`` for a two-fluid pair law, or ``None``.
     """
 
     x: Float[Array, "n 2"]
@@ -292,6 +361,8 @@ class IncompressibleState(eqx.Module):
     iterations: Int[Array, ""]
     t: Float[Array, ""]
     step: Int[Array, ""]
+    neighbors: neighbors.Neighbors | None = None
+    species: Float[Array, " n"] | None = None
 
 
 def initial_state(config: Incompressible, x, v, b=None, *, dtype=None) -> IncompressibleState:
@@ -300,12 +371,14 @@ def initial_state(config: Incompressible, x, v, b=None, *, dtype=None) -> Incomp
     return config.init(Start(x=x, v=v, b=b, dtype=x.dtype if dtype is None else dtype), None)
 
 
-def grid_acceleration(config, params: IncompressibleParams, rho, b):
-    """Step 2: A_v on the nodes ``[2, nx, ny + 1]``: Lorentz (eq. 11), gravity, and the slot."""
+def grid_acceleration(config, params: IncompressibleParams, rho, b, a_s=None):
+    """Step 2: A_v on the nodes ``[2, nx, ny + 1]``: Lorentz (eq. 11), gravity, and the pair
+    force ``a_s`` deposited on the nodes (A_s of eq. 11, the grid coupling; ``None``: none)."""
     a = jnp.zeros((2,) + config.grid.shape, rho.dtype).at[1].add(-params.g)
     if config.field:
         a = a + lorentz_acceleration(b, config.field, rho)  # A_B, eq. 11
-    # SLOT (issue 6): a = a + A_s (grid-smoothed short-range), [2, nx, ny + 1]
+    if a_s is not None:
+        a = a + a_s  # A_s, eq. 11
     if config.csf is not None and config.csf.iteration == "explicit":
         a = a + csf_acceleration(config.csf, params.csf, rho)  # A_σ, eq. 22, BKZ form
     return a
