@@ -42,6 +42,16 @@ continuum theory as the wavelength λ = nx/m shrinks to the grid scale, faster f
 shortest wavelength refused no longer (the error is at most 20 % there), ``MODE_WARN_CELLS``
 where the warning starts. NGP has no clean exponential phase at any m ≥ 8 (its noise) and takes
 CIC's bound.
+
+**The pair period** (``check_pair_time_step``): a pair force is kicked every τ = Δt/n
+(``sr_substeps`` = n), and its leapfrog is stable only while ω τ is small enough, ω the
+stiffest pair frequency of the start (the spectral radius of the pair force's Jacobian,
+``jaxpic.scenes._short_range.pair_frequency``). Linear theory says ω τ < 2; the warm crystal
+(``poly``, T = 0.01, 2000 steps; ``benchmarks/pair_limit.py``) stays bounded at ω τ = 1.5
+(energy error 61 % of its kinetic energy, 23 % at 1.0) and flies apart at 1.8 and 1.9 (energy
+error ~10⁶ of it): nonlinear pairs come closer than the start's. So ω τ is refused past
+``PAIR_LIMIT`` = 1.5 and warned about past ``WARN_FRACTION`` of it, and the message names the
+``sr_substeps`` that would bring ω τ inside.
 """
 
 from __future__ import annotations
@@ -62,6 +72,7 @@ INTERFACE_THICKNESSES = 1.25
 INTERFACE_WARN_CELLS = 8.0
 MODE_CELLS = {"ngp": 4.0, "cic": 4.0, "tsc": 5.0}
 MODE_WARN_CELLS = 10.0
+PAIR_LIMIT = 1.5  # ω τ of the pair force's kicks: the largest measured bounded (module docstring)
 FORCE_HINT = "force=True (--force) runs past this refusal"
 
 
@@ -165,6 +176,33 @@ def check_incompressible_time_step(dt: float, buoyancy_frequency: float, v_max: 
     return nd
 
 
+def check_pair_time_step(dt: float, omega: float, substeps: int = 1, force: bool = False) -> dict:
+    """Refuse a pair force kicked past ``PAIR_LIMIT``: ω τ > PAIR_LIMIT with τ = Δt/n the kick
+    interval (``sr_substeps`` = n) and ω the stiffest pair frequency of the start
+    (``jaxpic.scenes._short_range.pair_frequency``); warn past ``WARN_FRACTION`` of it. The
+    message gives the ``sr_substeps`` that would be stable, and the one that is safe.
+
+    Returns:
+        ``{"pair_frequency": ω, "pair_step": ω τ, "pair_limit": PAIR_LIMIT}`` for the settings.
+    """
+    tau = float(dt) / substeps
+    wt = float(omega) * tau
+    warn = WARN_FRACTION * PAIR_LIMIT
+    need = math.ceil(omega * dt / PAIR_LIMIT - 1e-9)
+    safe = math.ceil(omega * dt / warn - 1e-9)
+    what = (f"dt = {dt:g} with sr_substeps = {substeps} kicks the pair force every dt/n = {tau:.3g}, "
+            f"so omega dt/n = {wt:.2f} with the stiffest pair frequency omega = {omega:.3g} "
+            f"(period {2 * math.pi / omega:.3g})")
+    if wt > PAIR_LIMIT:
+        refuse(f"{what} > {PAIR_LIMIT:g}, the measured limit of the pair force's leapfrog. Use "
+               f"sr_substeps >= {need} (>= {safe} is safe), or dt <= {PAIR_LIMIT * substeps / omega:.3g}",
+               force)
+    elif wt > warn:
+        warnings.warn(f"{what} > {warn:.3g}, within {1 - WARN_FRACTION:.0%} of its measured limit "
+                      f"{PAIR_LIMIT:g}: sr_substeps >= {safe} is safe.", LimitWarning, stacklevel=3)
+    return {"pair_frequency": float(omega), "pair_step": wt, "pair_limit": PAIR_LIMIT}
+
+
 def check_interface(y_int: float, y_size: float, ny: int, force: bool = False) -> None:
     """Refuse an interface nearer a wall than ``max(INTERFACE_CELLS, INTERFACE_THICKNESSES ×
     y_size)``; warn nearer than ``INTERFACE_WARN_CELLS`` (module docstring)."""
@@ -208,10 +246,15 @@ def likely_cause(settings: dict) -> str:
     if c is not None and c > limit:
         return (f"the Courant number c_max dt = {c:.2f} is past its limit {limit:g} (the run was "
                 "forced past the refusal)")
+    pair, pair_limit = settings.get("pair_step"), settings.get("pair_limit")
+    if pair is not None and pair > pair_limit:
+        return (f"the pair force's omega dt/n = {pair:.2f} is past its limit {pair_limit:g} (the "
+                "run was forced past the refusal)")
     if settings.get("short_range", "none") != "none":
         return (f"the pair force short_range={settings['short_range']!r} (sr_amplitude = "
                 f"{settings.get('sr_amplitude')}, r_eq = {settings.get('r_eq')}): a stiff pair "
-                "oscillates faster than the step resolves; lower dt or sr_amplitude")
+                "oscillates faster than the step resolves; lower dt or sr_amplitude, or raise "
+                "sr_substeps")
     if c is not None and c > WARN_FRACTION * limit:
         return (f"the Courant number c_max dt = {c:.2f} is within {1 - WARN_FRACTION:.0%} of its "
                 f"limit {limit:g}, where long runs have gone non-finite")
@@ -224,11 +267,11 @@ def likely_cause(settings: dict) -> str:
 
 def retry_dt(settings: dict) -> float:
     """A dt to retry a non-finite run with: half its own, and no more than ``WARN_FRACTION`` of
-    its Courant limit (when the scene recorded one), so that a restart is not refused again;
-    rounded down to 3 significant digits."""
+    its Courant limit and of its pair limit (when the scene recorded them), so that a restart is
+    not refused again; rounded down to 3 significant digits."""
     dt = settings["dt"] / 2
-    c, limit = settings.get("courant_number"), settings.get("courant_limit")
-    if c is not None:
-        dt = min(dt, WARN_FRACTION * limit * settings["dt"] / c)
+    for number, limit in (("courant_number", "courant_limit"), ("pair_step", "pair_limit")):
+        if settings.get(number) is not None:
+            dt = min(dt, WARN_FRACTION * settings[limit] * settings["dt"] / settings[number])
     scale = 10.0 ** (math.floor(math.log10(dt)) - 2)
     return float(f"{math.floor(dt / scale + 1e-9) * scale:.3g}")

@@ -1,7 +1,7 @@
 """The short-range force's scene knobs, checked in one place: every scene with the force takes
 ``short_range``, ``sr_coupling``, ``sr_amplitude``, ``r_eq``, ``sr_cut``, ``sr_skin`` and
 ``sr_format`` (all reachable by ``--set``), and gets its config fields, params and neighbour list
-from here."""
+from here, and the check of its time step against the pair period (``check_pair_step``)."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ import dataclasses
 import functools
 import math
 
+import equinox as eqx
 import numpy as np
 
 from .. import neighbors
@@ -147,3 +148,59 @@ def node_force_density(config, params, x, species=None):
 
     return np.asarray(jax.jit(nodes)(params, x, species, neighbors.allocate(config.sr_neighbors, x)),
                       np.float64)
+
+
+POWER_ITERATIONS = 40
+
+
+def pair_frequency(config, params, x, species=None) -> float:
+    """ω_max = sqrt(ρ(J)), J = ∂a/∂x the Jacobian of the pair acceleration the scheme kicks with
+    (eq. 3, through the grid for ``sr_coupling="grid"``) at the positions ``x`` ``[n, 2]``, by
+    ``POWER_ITERATIONS`` power iterations of Jacobian-vector products (unit masses: J = −H, the
+    Hessian of the pair energy, whose largest eigenvalue is the stiffest normal mode's ω²).
+
+    The fastest pair oscillation of the start in rad per Δ/c_s: a leapfrog kick of τ is stable
+    for ω τ < 2 in the linear regime (``jaxpic.stability.check_pair_time_step`` holds the
+    measured limit).
+    """
+    nbrs = neighbors.allocate(config.sr_neighbors, x)
+    return math.sqrt(float(_spectral_radius(config, params, x, nbrs, species)))
+
+
+def _power_iteration(config, params, x, nbrs, species):
+    """|λ|_max of ∂a/∂x by power iteration from a fixed random start (compiled once per config)."""
+    import jax
+    import jax.numpy as jnp
+
+    from ..interp import deposit, stencil
+    from ..schemes.kernels import grid_smoothed, pair_accelerations
+
+    def kick(x):
+        a = pair_accelerations(config, params, x, nbrs, species)
+        if config.sr_coupling == "grid":
+            st = stencil(config.grid, x, config.shape)
+            a = grid_smoothed(config, st, deposit(config.grid, st), a)
+        return a
+
+    def power(_, u):
+        w = jax.jvp(kick, (x,), (u,))[1]
+        return w / jnp.maximum(jnp.linalg.norm(w), jnp.finfo(w.dtype).tiny)
+
+    u0 = jax.random.normal(jax.random.PRNGKey(0), x.shape, x.dtype)
+    u = jax.lax.fori_loop(0, POWER_ITERATIONS, power, u0 / jnp.linalg.norm(u0))
+    return jnp.linalg.norm(jax.jvp(kick, (x,), (u,))[1])
+
+
+_spectral_radius = eqx.filter_jit(_power_iteration)
+
+
+def check_pair_step(config, params, x, dt: float, species=None, force: bool = False) -> dict:
+    """The pair period's time-step check of a scene with a pair force, before anything runs:
+    ``pair_frequency`` at the loaded positions against ``jaxpic.stability.check_pair_time_step``
+    with the scheme's ``sr_substeps``. Returns the settings entries (``{}`` without the force)."""
+    from ..stability import check_pair_time_step
+
+    if not config.has_short_range:
+        return {}
+    omega = pair_frequency(config, params, x, species)
+    return check_pair_time_step(dt, omega, getattr(config, "sr_substeps", 1), force)

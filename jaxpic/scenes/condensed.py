@@ -29,7 +29,7 @@ from ..forces import short_range as sr
 from ..grid import Grid
 from ..schemes import Physics, Start
 from ._scene import Scene, check_dtype, check_positive, select_scheme
-from ._short_range import R_EQ_PAPER, short_range_setup
+from ._short_range import R_EQ_PAPER, check_pair_step, short_range_setup
 
 
 def _lattice_vectors(a: float, r_max: float):
@@ -93,32 +93,34 @@ def _thermal(n, temperature, seed, dtype):
     return v - v.mean(axis=0)
 
 
-def _pure_short_range(name, grid, force, dt, dtype_):
+def _pure_short_range(name, grid, pairs, dt, dtype_):
     check_positive(dt=dt)
-    if not force.on:
+    if not pairs.on:
         raise ValueError(f"{name} is pure short-range dynamics: short_range must be one of "
                          f"{', '.join(sr.LAWS)}; got 'none'.")
-    if not sr.pair_law(force.settings["short_range"]).cohesive:
+    if not sr.pair_law(pairs.settings["short_range"]).cohesive:
         raise ValueError(f"{name} needs a law with cohesion (an attractive well): "
-                         f"{force.settings['short_range']!r} is purely "
+                         f"{pairs.settings['short_range']!r} is purely "
                          "repulsive, its particles fly apart; use 'poly', 'lj' or 'paper'.")
     # gamma, p0, rho0 are unused without grid forces; g = 0
     return Physics(grid=grid, shape="cic", field="", dt=dt, g=0.0, nu=0.0,
-                   eos=(5.0 / 3.0, 1.0, 1.0), pairs=force, grid_forces=False)
+                   eos=(5.0 / 3.0, 1.0, 1.0), pairs=pairs, grid_forces=False)
 
 
-def _scheme(physics, x, v, dtype_):
-    """The adiabatic scheme (pure pair dynamics: no gas, no field), its params and state."""
-    config, params = select_scheme().create(physics, dtype_)
-    return config, params, config.init(Start(x=x, v=v, dtype=dtype_), params)
+def _scheme(physics, x, v, dtype_, sr_substeps, force):
+    """The adiabatic scheme (pure pair dynamics: no gas, no field), its params and state, and
+    the pair period's check of the time step (its settings entries)."""
+    config, params = select_scheme().create(physics, dtype_, sr_substeps=sr_substeps)
+    checked = check_pair_step(config, params, jnp.asarray(x, dtype_), physics.dt, force=force)
+    return config, params, config.init(Start(x=x, v=v, dtype=dtype_), params), checked
 
 
 def crystal(*, nx: int = 8, ny: int = 8, n_rows: int = 12, short_range: str = "poly",
             sr_amplitude: float = 1.0, r_eq: float = 0.4, sr_cut: float = 1.6,
             spacing: float = 0.0,
             sr_skin: float = 0.2, sr_format: str = "ordered", sr_coupling: str = "direct",
-            temperature: float = 0.0, seed: int = 0, dt: float = 0.02,
-            dtype: str = "float32") -> Scene:
+            temperature: float = 0.0, seed: int = 0, dt: float = 0.02, sr_substeps: int = 1,
+            dtype: str = "float32", force: bool = False) -> Scene:
     """A hexagonal crystal slab at the law's zero-pressure spacing (see the module docstring).
 
     Args:
@@ -132,42 +134,46 @@ def crystal(*, nx: int = 8, ny: int = 8, n_rows: int = 12, short_range: str = "p
         temperature: variance of the initial random velocities per component, c_s² (0: at rest).
         seed: random seed of the velocities.
         dt: time step, Δ/c_s (the default crystal's fastest mode has a period of about 0.35).
+        sr_substeps: n ≥ 1, pair-force substeps of dt/n per step (with no grid forces, n steps
+            of dt/n); dt/n must lie inside the pair period's limit (``jaxpic.stability``).
         dtype: ``"float32"`` or ``"float64"``.
+        force: run past the pair period's refusal with a loud warning.
     """
     dtype_ = check_dtype(dtype)
     grid = Grid(nx, ny)
-    force = short_range_setup(grid, dtype_, short_range=short_range, sr_coupling=sr_coupling,
+    pairs = short_range_setup(grid, dtype_, short_range=short_range, sr_coupling=sr_coupling,
                               sr_amplitude=sr_amplitude, r_eq=r_eq, sr_cut=sr_cut, sr_skin=sr_skin,
                               sr_format=sr_format)
-    physics = _pure_short_range("crystal", grid, force, dt, dtype_)
+    physics = _pure_short_range("crystal", grid, pairs, dt, dtype_)
     if not (isinstance(n_rows, int) and n_rows >= 2):
         raise ValueError(f"n_rows must be an integer >= 2; got {n_rows!r}.")
     if not (np.isfinite(temperature) and temperature >= 0):
         raise ValueError(f"temperature must be a finite number >= 0; got {temperature!r}.")
     if not (np.isfinite(spacing) and spacing >= 0):
         raise ValueError(f"spacing must be a finite number >= 0 (0: the law's own); got {spacing!r}.")
-    a_star = spacing if spacing > 0 else zero_pressure_spacing(short_range, force.params)
+    a_star = spacing if spacing > 0 else zero_pressure_spacing(short_range, pairs.params)
     n_col = max(3, round(grid.lx / a_star))
     a = grid.lx / n_col
     height = a * (math.sqrt(3.0) / 2.0) * (n_rows - 1)
-    if height + 2 * float(sr.cutoff(short_range, force.params)) > grid.ly:
+    if height + 2 * float(sr.cutoff(short_range, pairs.params)) > grid.ly:
         raise ValueError(f"n_rows = {n_rows} rows (height {height:.3g}) do not fit between the walls "
                          f"(ny = {ny}) with a cut-off to spare: lower n_rows or raise ny.")
     x = _hex_rows(n_col, n_rows, a, 0.5 * (grid.ly - height))
-    config, params, state = _scheme(physics, x, _thermal(len(x), temperature, seed, dtype), dtype_)
+    config, params, state, checked = _scheme(physics, x, _thermal(len(x), temperature, seed, dtype),
+                                             dtype_, sr_substeps, force)
     theory = {"lattice_spacing": a, "zero_pressure_spacing": a_star,
-              **harmonic_frequencies(short_range, force.params, a)}
-    settings = dict(nx=nx, ny=ny, n_rows=n_rows, spacing=spacing, **force.settings, temperature=temperature, seed=seed,
-                    dt=dt, dtype=dtype, n_col=n_col, lattice_spacing=a, strain=a / a_star - 1.0,
-                    n_particles=len(x))
+              **harmonic_frequencies(short_range, pairs.params, a)}
+    settings = dict(nx=nx, ny=ny, n_rows=n_rows, spacing=spacing, **pairs.settings, temperature=temperature, seed=seed,
+                    dt=dt, sr_substeps=sr_substeps, dtype=dtype, n_col=n_col, lattice_spacing=a,
+                    strain=a / a_star - 1.0, n_particles=len(x), force=force, **checked)
     return Scene("crystal", config, params, state, settings, theory)
 
 
 def liquid_drop(*, nx: int = 16, ny: int = 16, radius: float = 3.0, short_range: str = "poly",
                 sr_amplitude: float = 1.0, r_eq: float = R_EQ_PAPER, sr_cut: float = 1.6,
                 sr_skin: float = 0.2, sr_format: str = "ordered", sr_coupling: str = "direct",
-                temperature: float = 0.02, seed: int = 0, dt: float = 0.02,
-                dtype: str = "float32") -> Scene:
+                temperature: float = 0.02, seed: int = 0, dt: float = 0.02, sr_substeps: int = 1,
+                dtype: str = "float32", force: bool = False) -> Scene:
     """A drop: a disc of the law's hexagonal lattice, thermal velocities, held by cohesion alone.
 
     Args:
@@ -179,26 +185,28 @@ def liquid_drop(*, nx: int = 16, ny: int = 16, radius: float = 3.0, short_range:
             clump; at sr_cut ≥ 2 ∫U ≤ 0 and, like eq. 26, the law is catastrophic).
         temperature: variance of the random velocities per component, c_s² (the default 0.02 is
             about 1/14 of the well depth 2 A r_eq/π = 0.257: a liquid that does not boil).
-        seed, dt, dtype: as in ``crystal``.
+        seed, dt, sr_substeps, dtype, force: as in ``crystal``.
     """
     dtype_ = check_dtype(dtype)
     grid = Grid(nx, ny)
-    force = short_range_setup(grid, dtype_, short_range=short_range, sr_coupling=sr_coupling,
+    pairs = short_range_setup(grid, dtype_, short_range=short_range, sr_coupling=sr_coupling,
                               sr_amplitude=sr_amplitude, r_eq=r_eq, sr_cut=sr_cut, sr_skin=sr_skin,
                               sr_format=sr_format)
-    physics = _pure_short_range("liquid-drop", grid, force, dt, dtype_)
+    physics = _pure_short_range("liquid-drop", grid, pairs, dt, dtype_)
     check_positive(radius=radius)
     if not (np.isfinite(temperature) and temperature >= 0):
         raise ValueError(f"temperature must be a finite number >= 0; got {temperature!r}.")
     if 2 * radius + 2 > min(nx, ny):
         raise ValueError(f"radius = {radius} does not fit the {nx} x {ny} box with a cell to spare.")
-    a = sr.equilibrium_distance(short_range, force.params)  # a liquid: packed at the pair's r_eq
+    a = sr.equilibrium_distance(short_range, pairs.params)  # a liquid: packed at the pair's r_eq
     n = int(math.ceil(2 * radius / a)) + 2
     x = _hex_rows(2 * n, 2 * n, a, 0.0)
     x = x - x.mean(axis=0)
     x = x[np.hypot(x[:, 0], x[:, 1]) <= radius] + np.array([0.5 * grid.lx, 0.5 * grid.ly])
-    config, params, state = _scheme(physics, x, _thermal(len(x), temperature, seed, dtype), dtype_)
-    theory = {"lattice_spacing": a, **harmonic_frequencies(short_range, force.params, a)}
-    settings = dict(nx=nx, ny=ny, radius=radius, **force.settings, temperature=temperature, seed=seed,
-                    dt=dt, dtype=dtype, lattice_spacing=a, n_particles=len(x))
+    config, params, state, checked = _scheme(physics, x, _thermal(len(x), temperature, seed, dtype),
+                                             dtype_, sr_substeps, force)
+    theory = {"lattice_spacing": a, **harmonic_frequencies(short_range, pairs.params, a)}
+    settings = dict(nx=nx, ny=ny, radius=radius, **pairs.settings, temperature=temperature, seed=seed,
+                    dt=dt, sr_substeps=sr_substeps, dtype=dtype, lattice_spacing=a,
+                    n_particles=len(x), force=force, **checked)
     return Scene("liquid-drop", config, params, state, settings, theory)

@@ -34,7 +34,8 @@ from ..stability import (AdaptedDefaults, LimitWarning, check_incompressible_tim
                          check_interface, check_mode, check_time_step)
 from ._csf import csf_physics, csf_settings, mean_density_across
 from ._scene import Scene, check_dtype, check_positive, finish, scheme_knobs, scheme_settings, select_scheme
-from ._short_range import R_EQ_PAPER, SR_STARTS, relaxed_positions, row_force_density, short_range_setup
+from ._short_range import (R_EQ_PAPER, SR_STARTS, check_pair_step, relaxed_positions,
+                           row_force_density, short_range_setup)
 
 
 def tanh_density(y, rho1, rho2, y_int, y_size):
@@ -270,11 +271,12 @@ def rayleigh_taylor(
             discrete balance). Its defaults differ (``ENERGY_DEFAULTS``: TSC and ν = 0.5 of order
             3 where they are not set; the scene says so and records ``adapted``).
         force: run past a refusal of ``jaxpic.stability`` (a Courant number, the θ-scheme's
-            or CSF's time step, an interface too near a wall, a mode too short for the grid)
-            with a loud warning.
+            or CSF's time step, the pair period's, an interface too near a wall, a mode too
+            short for the grid) with a loud warning.
         knobs: the chosen scheme's own knobs (``--help-set`` lists them): ``nu_order`` (adiabatic
-            and energy), ``theta``, ``solver``, ``tol``, ``max_iter``, ``omega``,
-            ``grid_velocity`` (incompressible). Another scheme's knob must keep its default.
+            and energy), ``sr_substeps`` (adiabatic and incompressible), ``theta``, ``solver``,
+            ``tol``, ``max_iter``, ``omega``, ``grid_velocity`` (incompressible). Another
+            scheme's knob must keep its default.
 
     The equation of state uses ρ0 = ρ̄ (the mean density) and p0 = ρ̄/γ, so c_s = 1 at ρ̄.
     """
@@ -327,9 +329,14 @@ def rayleigh_taylor(
     if not cls.COMPRESSIBLE:  # the pressure is the projection's: no B_z, the incompressible theory
         if not (np.isfinite(g) and g != 0):
             raise ValueError(f"g must be a finite non-zero number (< 0: gravity along +y); got {g!r}.")
+        if pairs.on and sr_start != "paper":
+            raise ValueError(f"sr_start={sr_start!r} builds a B_z that balances the pair force; the "
+                             f"{scheme} scheme has no B_z, its projection's pressure balances the "
+                             "pair force itself: use sr_start='paper'.")
         physics = Physics(grid=grid, shape=shape, field="", dt=dt, g=g, nu=nu, csf=csf,
                           pairs=pairs if pairs.on else None)
         config, params = cls.create(physics, dt_, **knobs)
+        settings |= check_pair_step(config, params, x, dt, species, force)
         start = Start(x=x, v_nodes=v_nodes, species=species, dtype=dt_)
         state = config.init(start, params)
         check_incompressible_time_step(dt, theory.short_wave_limit(abs(g), profile, grid.ly),
@@ -366,6 +373,7 @@ def rayleigh_taylor(
         st, rho, p, (bz, P) = balance(x, np.asarray(row_force_density(config, params, x, species), np.float64))
     fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
     settings |= check_time_step(dt, float(fast.max()), scheme=config, layered=True, force=force)
+    settings |= check_pair_step(config, params, x, dt, species, force)
 
     start = Start(x=x, v_nodes=v_nodes, b=bz[None], species=species, dtype=dt_,
                   stratified={"x0": x0, "rho": rho, "c_max": float(fast.max()), "rho0": rho_mean,
