@@ -48,10 +48,14 @@ CIC's bound.
 stiffest pair frequency of the start (the spectral radius of the pair force's Jacobian,
 ``jaxpic.scenes._short_range.pair_frequency``). Linear theory says ω τ < 2; the warm crystal
 (``poly``, T = 0.01, 2000 steps; ``benchmarks/pair_limit.py``) stays bounded at ω τ = 1.5
-(energy error 61 % of its kinetic energy, 23 % at 1.0) and flies apart at 1.8 and 1.9 (energy
+(energy error 61 % of its kinetic energy, 23 % at 1.0) and flies apart at 1.8 and 2.1 (energy
 error ~10⁶ of it): nonlinear pairs come closer than the start's. So ω τ is refused past
 ``PAIR_LIMIT`` = 1.5 and warned about past ``WARN_FRACTION`` of it, and the message names the
-``sr_substeps`` that would bring ω τ inside.
+``sr_substeps`` that would bring ω τ inside. The scene first takes a cheap upper bound ω_G ≥ ω
+(``jaxpic.scenes._short_range.pair_frequency_bound``, Gershgorin's on the pair Hessian, one pass
+over the pairs: 1.22–1.27 ω with the direct coupling, 3–4 ω with the grid's on the measured
+scenes) and runs the power iteration only where ω_G τ is past the warning; the limit is in units
+of the power iteration's ω.
 """
 
 from __future__ import annotations

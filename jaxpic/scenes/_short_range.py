@@ -161,25 +161,46 @@ def pair_frequency(config, params, x, species=None) -> float:
 
     The fastest pair oscillation of the start in rad per Δ/c_s: a leapfrog kick of τ is stable
     for ω τ < 2 in the linear regime (``jaxpic.stability.check_pair_time_step`` holds the
-    measured limit).
+    measured limit, in units of this ω). Compiled once per pair law geometry, coupling, particle
+    count and list capacity (not per scheme, ``sr_substeps`` or dt).
     """
     nbrs = neighbors.allocate(config.sr_neighbors, x)
-    return math.sqrt(float(_spectral_radius(config, params, x, nbrs, species)))
+    key = _PairKick(grid=config.grid, shape=config.shape, short_range=config.short_range,
+                    sr_neighbors=config.sr_neighbors, sr_coupling=config.sr_coupling)
+    return math.sqrt(float(_spectral_radius(key, params.sr, x, nbrs, species)))
 
 
-def _power_iteration(config, params, x, nbrs, species):
-    """|λ|_max of ∂a/∂x by power iteration from a fixed random start (compiled once per config)."""
+@dataclasses.dataclass(frozen=True)
+class _PairKick:
+    """The static part of a scheme that its pair kick reads (hashable: the power iteration's
+    compile is keyed on it, not on the whole scheme)."""
+
+    grid: object
+    shape: object
+    short_range: str
+    sr_neighbors: neighbors.NeighborSpec
+    sr_coupling: str
+
+
+class _SRParams(eqx.Module):
+    sr: sr.ShortRangeParams
+
+
+def _power_iteration(key, sr_params, x, nbrs, species):
+    """|λ|_max of ∂a/∂x by power iteration from a fixed random start."""
     import jax
     import jax.numpy as jnp
 
     from ..interp import deposit, stencil
     from ..schemes.kernels import grid_smoothed, pair_accelerations
 
+    params = _SRParams(sr_params)
+
     def kick(x):
-        a = pair_accelerations(config, params, x, nbrs, species)
-        if config.sr_coupling == "grid":
-            st = stencil(config.grid, x, config.shape)
-            a = grid_smoothed(config, st, deposit(config.grid, st), a)
+        a = pair_accelerations(key, params, x, nbrs, species)
+        if key.sr_coupling == "grid":
+            st = stencil(key.grid, x, key.shape)
+            a = grid_smoothed(key, st, deposit(key.grid, st), a)
         return a
 
     def power(_, u):
@@ -194,13 +215,92 @@ def _power_iteration(config, params, x, nbrs, species):
 _spectral_radius = eqx.filter_jit(_power_iteration)
 
 
+def pair_frequency_bound(config, params, x, species=None) -> float:
+    """ω_G ≥ ω_max: a closed-form bound on the stiffest pair frequency at ``x`` ``[n, 2]``, from
+    one pass over the pairs within the law's cut-off (found on the host, ``scipy.spatial``).
+
+    The Hessian of the pair energy has blocks H_pq = −K_pq, H_pp = Σ_q K_pq with
+    K_pq = w_pq [U″ r̂r̂ᵀ + (U′/r)(1 − r̂r̂ᵀ)] at r = |x_p − x_q| (w_pq the two-fluid factor), and
+    ‖K_pq‖ = w_pq max(|U″|, |U′|/r). Its spectral radius is below any induced norm, here the
+    block ∞-norm (Gershgorin's bound, in 2 × 2 blocks):
+
+        ω_G² = max_p ( ‖Σ_q K_pq‖ + Σ_q ‖K_pq‖ ),
+
+    unit masses. Tight for a chain's zone-boundary mode; on a hexagonal crystal at zero pressure
+    it is (9/6)^½ = 1.22 times the exact ω. For ``sr_coupling="grid"`` it bounds the unsmoothed
+    kick: the grid's mass-weighted smoothing is a contraction, so ω_G is an upper bound there
+    too (up to the small term from the stencil moving with the particles), and a loose one
+    (``benchmarks/results/pair_limit.md`` gives ω_G / ω for the crystal and RT scenes).
+    """
+    import jax.numpy as jnp
+    from scipy.spatial import cKDTree
+
+    law, p = config.short_range, params.sr
+    grid = config.grid
+    xh = np.asarray(x, np.float64)
+    rc = float(sr.cutoff(law, p))
+    px = np.mod(xh[:, 0], grid.lx)
+    pts = np.stack([np.where(px >= grid.lx, 0.0, px), np.clip(xh[:, 1], 0.0, grid.ly)], axis=1)
+    tree = cKDTree(pts, boxsize=[grid.lx, grid.ly + 2.0 * rc + 1.0])  # periodic in x only
+    ij = tree.query_pairs(rc, output_type="ndarray")
+    if len(ij) == 0:
+        return 0.0
+    i, j = ij[:, 0], ij[:, 1]
+    d = pts[i] - pts[j]
+    d[:, 0] -= grid.lx * np.round(d[:, 0] / grid.lx)
+    r = np.hypot(d[:, 0], d[:, 1])
+    keep = r > 0
+    i, j, d, r = i[keep], j[keep], d[keep], r[keep]
+    size = 1 << max(int(len(r) - 1).bit_length(), 4)  # padded (r = r_c: no force), few compiles
+    rp = np.full(size, rc, np.float64)
+    rp[: len(r)] = r
+    d1, d2 = (np.asarray(a, np.float64)[: len(r)]
+              for a in _derivatives(law, p, jnp.asarray(rp, p.r_eq.dtype)))
+    w = np.ones_like(r)
+    if species is not None:
+        c = np.asarray(species, np.float64)
+        w = 1.0 + float(p.sr_cross) * (c[i] - c[j]) ** 2
+    along, across = w * d2, w * d1 / r  # K's eigenvalues: U″ along r̂, U′/r across it
+    norm = np.maximum(np.abs(along), np.abs(across))
+    rr = (d / r[:, None])[:, :, None] * (d / r[:, None])[:, None, :]
+    k = along[:, None, None] * rr + across[:, None, None] * (np.eye(2) - rr)
+    n = len(xh)
+    diag = np.zeros((n, 2, 2))
+    np.add.at(diag, i, k)
+    np.add.at(diag, j, k)
+    off = np.bincount(i, norm, n) + np.bincount(j, norm, n)
+    return math.sqrt(float(np.max(np.abs(np.linalg.eigvalsh(diag)).max(axis=1) + off)))
+
+
+def _derivatives_fn(law, p, r):
+    """(U′(r), U″(r)) of one law at distances ``r`` ``[m]``."""
+    import jax
+
+    du = jax.grad(lambda s: sr.pair_potential(law, s, p))
+    return jax.vmap(lambda s: jax.jvp(du, (s,), (1.0 + 0.0 * s,)))(r)
+
+
+_derivatives = eqx.filter_jit(_derivatives_fn)
+
+
 def check_pair_step(config, params, x, dt: float, species=None, force: bool = False) -> dict:
-    """The pair period's time-step check of a scene with a pair force, before anything runs:
-    ``pair_frequency`` at the loaded positions against ``jaxpic.stability.check_pair_time_step``
-    with the scheme's ``sr_substeps``. Returns the settings entries (``{}`` without the force)."""
-    from ..stability import check_pair_time_step
+    """The pair period's time-step check of a scene with a pair force, before anything runs.
+
+    First the cheap bound ``pair_frequency_bound`` ω_G ≥ ω: where ω_G Δt/n is inside the
+    warning (``WARN_FRACTION`` of ``PAIR_LIMIT``), so is ω Δt/n, and nothing more is done. Else
+    ``pair_frequency`` (the power iteration, in whose units the limit was measured) at the loaded
+    positions goes to ``jaxpic.stability.check_pair_time_step`` with the scheme's
+    ``sr_substeps``. Returns the settings entries (``{}`` without the force):
+    ``pair_frequency_bound``, ``pair_step`` (ω τ, or ω_G τ ≥ it where the bound sufficed),
+    ``pair_limit``, and ``pair_frequency`` where it was computed."""
+    from ..stability import PAIR_LIMIT, WARN_FRACTION, check_pair_time_step
 
     if not config.has_short_range:
         return {}
+    n = getattr(config, "sr_substeps", 1)
+    bound = pair_frequency_bound(config, params, x, species)
+    if bound * float(dt) / n <= WARN_FRACTION * PAIR_LIMIT:
+        return {"pair_frequency_bound": bound, "pair_step": bound * float(dt) / n,
+                "pair_limit": PAIR_LIMIT}
     omega = pair_frequency(config, params, x, species)
-    return check_pair_time_step(dt, omega, getattr(config, "sr_substeps", 1), force)
+    return {"pair_frequency_bound": bound, **check_pair_time_step(dt, omega, n, force)}
