@@ -153,7 +153,7 @@ def node_force_density(config, params, x, species=None):
 POWER_ITERATIONS = 40
 
 
-def pair_frequency(config, params, x, species=None) -> float:
+def pair_frequency(config, params, x, species=None, nbrs=None) -> float:
     """ω_max = sqrt(ρ(J)), J = ∂a/∂x the Jacobian of the pair acceleration the scheme kicks with
     (eq. 3, through the grid for ``sr_coupling="grid"``) at the positions ``x`` ``[n, 2]``, by
     ``POWER_ITERATIONS`` power iterations of Jacobian-vector products (unit masses: J = −H, the
@@ -162,9 +162,11 @@ def pair_frequency(config, params, x, species=None) -> float:
     The fastest pair oscillation of the start in rad per Δ/c_s: a leapfrog kick of τ is stable
     for ω τ < 2 in the linear regime (``jaxpic.stability.check_pair_time_step`` holds the
     measured limit, in units of this ω). Compiled once per pair law geometry, coupling, particle
-    count and list capacity (not per scheme, ``sr_substeps`` or dt).
+    count and list capacity (not per scheme, ``sr_substeps`` or dt). ``nbrs``: a list valid at
+    ``x`` (the state's; default: one allocated here, on the host).
     """
-    nbrs = neighbors.allocate(config.sr_neighbors, x)
+    if nbrs is None:
+        nbrs = neighbors.allocate(config.sr_neighbors, x)
     key = _PairKick(grid=config.grid, shape=config.shape, short_range=config.short_range,
                     sr_neighbors=config.sr_neighbors, sr_coupling=config.sr_coupling)
     return math.sqrt(float(_spectral_radius(key, params.sr, x, nbrs, species)))
@@ -283,7 +285,8 @@ def _derivatives_fn(law, p, r):
 _derivatives = eqx.filter_jit(_derivatives_fn)
 
 
-def check_pair_step(config, params, x, dt: float, species=None, force: bool = False) -> dict:
+def check_pair_step(config, params, x, dt: float, species=None, force: bool = False,
+                    nbrs=None) -> dict:
     """The pair period's time-step check of a scene with a pair force, before anything runs.
 
     First the cheap bound ``pair_frequency_bound`` ω_G ≥ ω: where ω_G Δt/n is inside the
@@ -292,7 +295,8 @@ def check_pair_step(config, params, x, dt: float, species=None, force: bool = Fa
     positions goes to ``jaxpic.stability.check_pair_time_step`` with the scheme's
     ``sr_substeps``. Returns the settings entries (``{}`` without the force):
     ``pair_frequency_bound``, ``pair_step`` (ω τ, or ω_G τ ≥ it where the bound sufficed),
-    ``pair_limit``, and ``pair_frequency`` where it was computed."""
+    ``pair_limit``, and ``pair_frequency`` where it was computed. ``nbrs``: the state's list at
+    ``x``, if built (saves allocating one for the power iteration)."""
     from ..stability import PAIR_LIMIT, WARN_FRACTION, check_pair_time_step
 
     if not config.has_short_range:
@@ -302,5 +306,5 @@ def check_pair_step(config, params, x, dt: float, species=None, force: bool = Fa
     if bound * float(dt) / n <= WARN_FRACTION * PAIR_LIMIT:
         return {"pair_frequency_bound": bound, "pair_step": bound * float(dt) / n,
                 "pair_limit": PAIR_LIMIT}
-    omega = pair_frequency(config, params, x, species)
+    omega = pair_frequency(config, params, x, species, nbrs)
     return {"pair_frequency_bound": bound, **check_pair_time_step(dt, omega, n, force)}

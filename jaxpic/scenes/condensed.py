@@ -111,8 +111,9 @@ def _scheme(physics, x, v, dtype_, sr_substeps, force):
     """The adiabatic scheme (pure pair dynamics: no gas, no field), its params and state, and
     the pair period's check of the time step (its settings entries)."""
     config, params = select_scheme().create(physics, dtype_, sr_substeps=sr_substeps)
-    checked = check_pair_step(config, params, jnp.asarray(x, dtype_), physics.dt, force=force)
-    return config, params, config.init(Start(x=x, v=v, dtype=dtype_), params), checked
+    state = config.init(Start(x=x, v=v, dtype=dtype_), params)
+    checked = check_pair_step(config, params, state.x, physics.dt, force=force, nbrs=state.neighbors)
+    return config, params, state, checked
 
 
 def crystal(*, nx: int = 8, ny: int = 8, n_rows: int = 12, short_range: str = "poly",

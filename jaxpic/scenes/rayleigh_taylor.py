@@ -336,9 +336,9 @@ def rayleigh_taylor(
         physics = Physics(grid=grid, shape=shape, field="", dt=dt, g=g, nu=nu, csf=csf,
                           pairs=pairs if pairs.on else None)
         config, params = cls.create(physics, dt_, **knobs)
-        settings |= check_pair_step(config, params, x, dt, species, force)
         start = Start(x=x, v_nodes=v_nodes, species=species, dtype=dt_)
         state = config.init(start, params)
+        settings |= check_pair_step(config, params, state.x, dt, state.species, force, state.neighbors)
         check_incompressible_time_step(dt, theory.short_wave_limit(abs(g), profile, grid.ly),
                                        float(jnp.max(jnp.abs(state.v))), force)
         linear = {"growth_rate_classical": theory.sharp(k, abs(g), rho1, rho2), **csf_extra}
@@ -373,12 +373,12 @@ def rayleigh_taylor(
         st, rho, p, (bz, P) = balance(x, np.asarray(row_force_density(config, params, x, species), np.float64))
     fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
     settings |= check_time_step(dt, float(fast.max()), scheme=config, layered=True, force=force)
-    settings |= check_pair_step(config, params, x, dt, species, force)
 
     start = Start(x=x, v_nodes=v_nodes, b=bz[None], species=species, dtype=dt_,
                   stratified={"x0": x0, "rho": rho, "c_max": float(fast.max()), "rho0": rho_mean,
                               "gamma": gamma})
     state = config.init(start, params)
+    settings |= check_pair_step(config, params, state.x, dt, state.species, force, state.neighbors)
     modes = theory.diffuse_compressible(k, g, profile, grid.ly, pm_top=pm_top, gamma=gamma,
                                         rho0=rho_mean, p0=rho_mean / gamma, sigma=sigma)
     linear = {"growth_rate": modes.interface_gamma, "growth_rate_other": modes.max_other_gamma,
