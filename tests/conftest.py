@@ -47,6 +47,30 @@ def small_rt():
                            dtype="float64")
 
 
+@pytest.fixture(scope="session")
+def run_steps():
+    """``run(config, state, params, length, record=None) -> (state, records)``: ``length`` steps
+    of ``config.step`` in one jitted ``lax.scan``, ``record(config, params, state)`` stacked after
+    each step (``None``: nothing). Compiled once per ``(config, length, record)`` for the whole
+    session, so the tests that share a static config share its compile (dt and the law's
+    numbers are params: changing them does not recompile)."""
+    cache = {}
+
+    def run(config, state, params, length, record=None):
+        key = (config, length, record)
+        if key not in cache:
+            def scan(state, params):
+                def body(s, _):
+                    s = config.step(s, params)
+                    return s, None if record is None else record(config, params, s)
+
+                return jax.lax.scan(body, state, None, length=length)
+
+            cache[key] = jax.jit(scan)
+        return cache[key](state, params)
+
+    return run
+
 
 def pytest_collection_modifyitems(config, items):
     # Longest first, for the two xdist workers (pyproject: --dist loadgroup), which take the

@@ -130,13 +130,18 @@ def test_restart_continues_to_the_bit(tmp_path, monkeypatch):
 def test_restart_with_the_short_range_force_continues_to_the_bit(tmp_path):
     # The neighbour list (idx, reference positions, rebuild count) is part of the state, so a
     # continued liquid drop rebuilds its list at the same steps and sums pairs in the same order.
+    # Sub-cycled (sr_substeps = 2: the list also updated between the substeps), which n = 1, the
+    # plain step to the bit (tests/test_substeps.py), is a special case of. Skin 0.04, so that
+    # the list is rebuilt after the restart (the default 0.2 is not, in 40 steps).
     whole, part = tmp_path / "whole.h5", tmp_path / "part.h5"
-    common = ["--set", "dtype=float64", "--snapshot-every", "20", "--no-progress"]
+    common = ["--set", "dtype=float64", "--set", "sr_substeps=2", "--set", "sr_skin=0.04",
+              "--snapshot-every", "20", "--no-progress"]
     assert cli.main(["run", "liquid-drop", "--out", str(whole), "--steps", "40", *common]) == 0
     assert cli.main(["run", "liquid-drop", "--out", str(part), "--steps", "20", *common]) == 0
     assert cli.main(["run", "liquid-drop", "--restart", str(part), "--steps", "40", "--no-progress"]) == 0
     a, b = io.read_run(whole), io.read_run(part)
-    assert "neighbors/idx" in a["snapshots"][-1]["state"]
+    assert "neighbors/idx" in a["snapshots"][-1]["state"] and a["attrs"]["settings"]["sr_substeps"] == 2
+    assert a["diagnostics"]["neighbor_rebuilds"][-1] > a["diagnostics"]["neighbor_rebuilds"][2]
     _same_run(a, b)
 
 

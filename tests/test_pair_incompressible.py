@@ -1,8 +1,13 @@
 """Pair forces under the incompressible θ-scheme: the grid coupling's A_s enters A_v before the
-projection (paper step 2), the direct coupling kicks the particles (eq. 18 + Δt a_s). Checked:
-momentum of the direct kick and max|∇·U| after every projection with the force on."""
+projection (paper step 2), the direct coupling kicks the particles (eq. 18 + Δt a_s),
+sub-cycled with ``sr_substeps``. Checked: momentum of the direct kick, max|∇·U| after every
+projection with the force on, and a restart to the bit (the list and labels in the state).
+
+Sizes: an 8 x 12 RT box (~400 particles), 10 steps. Every run is ``simulate`` with one step per
+diagnostic and per snapshot, so that one static config compiles once for all of them."""
 
 import dataclasses
+import warnings
 
 import jax
 import jax.numpy as jnp
@@ -10,38 +15,104 @@ import numpy as np
 import pytest
 
 import jaxpic
+from jaxpic import io
+from jaxpic.record import resume
 from jaxpic.scenes import rayleigh_taylor
+from jaxpic.stability import LimitWarning
 
-# 16 x 16 RT (ρ 2 / 6) with the purely repulsive soft law at r_eq = 0.7 (about 9 neighbours
-# in the heavy fluid, so the force acts everywhere), float64
-RT = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, dtype="float64",
-          short_range="soft", r_eq=0.7)
+# 8 x 12 RT (ρ 2 / 6) with the purely repulsive soft law at r_eq = 0.7 (about 9 neighbours
+# in the heavy fluid, so the force acts everywhere), float64; the 8-cell mode is warned about
+RT = dict(nx=8, ny=12, y_int=6.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, dtype="float64",
+          short_range="soft", r_eq=0.7, scheme="incompressible")
+# the direct coupling at Δt = 0.5 sub-cycled twice (ω Δt = 1.8 would be past the pair limit,
+# ω τ = 0.9); the grid coupling (projected once per step, n = 1) at Δt = 0.25
+COUPLINGS = {"direct": dict(sr_coupling="direct", dt=0.5, sr_substeps=2),
+             "grid": dict(sr_coupling="grid", dt=0.25)}
+SIM = dict(save_every=1, snapshot_every=1, progress=False)  # one compiled block of one step
+STEPS = 10
+# one worker for the file (--dist loadgroup): its module fixtures and compiles built once
+pytestmark = pytest.mark.xdist_group("pair_incompressible")
 
 
-def test_the_direct_pair_kick_keeps_momentum():
+def _scene(coupling):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", LimitWarning)
+        return rayleigh_taylor(**RT, **COUPLINGS[coupling])
+
+
+@pytest.fixture(scope="module")
+def scenes():
+    return {}
+
+
+def scene_of(scenes, coupling):
+    if coupling not in scenes:
+        scenes[coupling] = _scene(coupling)
+    return scenes[coupling]
+
+
+@pytest.fixture(scope="module")
+def direct_run(scenes):
+    return jaxpic.simulate(scene_of(scenes, "direct"), STEPS, **SIM)
+
+
+def test_the_direct_pair_kick_keeps_momentum(scenes):
     # One step from the same state with the force and with sr_amplitude = 0 (the same compiled
-    # step): the particle velocities differ by the pair kicks only, each of which sums to zero
-    # (each pair once on the ordered list, Newton's third law), so the pair force adds no
-    # x-momentum to the θ-scheme's books (in y the walls reflect particles and take momentum
-    # up). Tolerance 1e-12 of Σ|Δv_x|: float64 sums of O(1e3) terms.
-    # sr_substeps = 2: at Δt = 0.5 this law's ω Δt = 1.8 is past the pair limit (refused)
-    scene = rayleigh_taylor(**RT, scheme="incompressible", sr_coupling="direct", dt=0.5, sr_substeps=2)
-    assert scene.config.push == "particle"
-    step = jax.jit(scene.config.step)
+    # step): the particle velocities differ by the pair kicks only (two per step, n = 2), each
+    # of which sums to zero (each pair once on the ordered list, Newton's third law), so the
+    # pair force adds no x-momentum to the θ-scheme's books (in y the walls reflect particles
+    # and take momentum up). Tolerance 1e-12 of Σ|Δv_x|: float64 sums of O(1e3) terms.
+    scene = scene_of(scenes, "direct")
+    assert scene.config.push == "particle" and scene.config.sr_substeps == 2
     off = dataclasses.replace(scene.params, sr=dataclasses.replace(
         scene.params.sr, sr_amplitude=jnp.zeros((), jnp.float64)))
-    dv = step(scene.state, scene.params).v - step(scene.state, off).v
+    dv = (jaxpic.simulate(scene, 1, **SIM).state.v
+          - jaxpic.simulate(scene, 1, params=off, **SIM).state.v)
     assert float(jnp.max(jnp.abs(dv))) > 1e-3  # the force acts
     np.testing.assert_allclose(jnp.sum(dv[:, 0]), 0.0, atol=1e-12 * float(jnp.sum(jnp.abs(dv[:, 0]))))
 
 
-@pytest.mark.parametrize("coupling", ["grid", "direct"])
-def test_every_projection_is_divergence_free_with_the_force_on(coupling):
-    # 40 steps of Δt = 0.5, diagnosed after every step: the solver's residual, max|∇·U| of the
+def _residual(config, params, state):
+    return state.residual
+
+
+def test_every_projection_is_divergence_free_with_the_direct_force_on(direct_run):
+    # 10 steps of Δt = 0.5, diagnosed after every step: the solver's residual, max|∇·U| of the
     # projected grid velocity, stays below its tol (1e-6, the default) at every projection.
-    # The direct coupling sub-cycled twice (ω Δt = 1.8 is past the pair limit; ω τ = 0.9).
-    scene = rayleigh_taylor(**RT, scheme="incompressible", sr_coupling=coupling, dt=0.5,
-                            sr_substeps=2 if coupling == "direct" else 1)
-    d = jaxpic.simulate(scene, 40, save_every=1, progress=False).diagnostics
-    assert np.all(d["solver_residual"][1:] <= scene.config.tol)
+    d = direct_run.diagnostics
+    assert np.all(d["solver_residual"][1:] <= 1e-6)
     assert np.ptp(d["short_range_energy"]) > 0  # the pairs moved
+
+
+def test_the_grid_coupling_is_projected_divergence_free(scenes, run_steps):
+    # The grid coupling's A_s enters A_v before the projection: 10 steps of Δt = 0.25 with the
+    # force and with sr_amplitude = 0 (one compile): the residual max|∇·U| below tol (1e-6) at
+    # every projection, and the force moves the particles (final positions differ by > 1e-3).
+    scene = scene_of(scenes, "grid")
+    off = dataclasses.replace(scene.params, sr=dataclasses.replace(
+        scene.params.sr, sr_amplitude=jnp.zeros((), jnp.float64)))
+    on, residual = run_steps(scene.config, scene.state, scene.params, STEPS, _residual)
+    without, _ = run_steps(scene.config, scene.state, off, STEPS, _residual)
+    assert np.all(np.asarray(residual) <= scene.config.tol)
+    assert float(jnp.max(jnp.abs(on.x - without.x))) > 1e-3
+
+
+def test_a_sub_cycled_theta_run_restarts_to_the_bit(scenes, direct_run, tmp_path):
+    # The θ-scheme's state carries the pair force's list (idx, reference positions, rebuild
+    # count): a run stopped at step 5, written and resumed from its file (jaxpic.record.resume,
+    # the CLI's --restart) continues as the uninterrupted run does, every diagnostic and the
+    # final state's every leaf equal (np.array_equal), the list rebuilt after the restart.
+    scene = scene_of(scenes, "direct")
+    part = jaxpic.simulate(scene, STEPS // 2, **SIM)
+    path = io.write_run(tmp_path / "part.h5", scene, part,
+                        {"n_steps": STEPS, "save_every": 1, "snapshot_every": 1})
+    again, start, info = resume(path)
+    assert again.config == scene.config and info["step"] == STEPS // 2
+    cont = jaxpic.simulate(again, STEPS - STEPS // 2, start=start, **SIM)
+    rebuilds = direct_run.diagnostics["neighbor_rebuilds"]
+    assert rebuilds[-1] > rebuilds[STEPS // 2]  # the list was rebuilt after the restart
+    for key, value in direct_run.diagnostics.items():
+        assert np.array_equal(value, cont.diagnostics[key]), key
+    for a, b in zip(jax.tree_util.tree_leaves(direct_run.state), jax.tree_util.tree_leaves(cont.state),
+                    strict=True):
+        assert np.array_equal(np.asarray(a), np.asarray(b))

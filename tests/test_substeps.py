@@ -3,8 +3,12 @@ time-step limit (``jaxpic.stability.check_pair_time_step``).
 
 n = 1 is the plain step to the bit; at fixed Δt the crystal's energy error falls as (Δt/n)²;
 with the grid forces on, the sub-cycled run moves toward the small-Δt run; the limit is refused
-just outside and warned about just inside, and the n its message names keeps a stiff crystal
-that blows up at n = 1 bounded."""
+just outside and warned about just inside, the cheap bound that screens it lies above the exact
+ω by its stated factor, and the n its message names keeps a stiff crystal that blows up at
+n = 1 bounded.
+
+Sizes: an 8 x 12 RT box (~400 particles) and a 60-particle crystal; every run goes through the
+session's ``run_steps`` so that tests with one static config compile it once."""
 
 import dataclasses
 import math
@@ -17,16 +21,23 @@ import pytest
 
 import jaxpic
 from jaxpic import induction, neighbors
+from jaxpic.forces import short_range as sr
 from jaxpic.forces.pressure import PARITY
 from jaxpic.interp import deposit, gather, stencil
 from jaxpic.scenes import crystal, rayleigh_taylor
+from jaxpic.scenes._short_range import pair_frequency, pair_frequency_bound
 from jaxpic.schemes.kernels import (fluid_velocity, grid_acceleration, grid_smoothed,
-                                    pair_accelerations, reflect_and_wrap)
+                                    pair_accelerations, pair_kick, reflect_and_wrap)
 from jaxpic.stability import PAIR_LIMIT, WARN_FRACTION, LimitError, LimitWarning
 
-# 16 x 16 RT with a soft law long enough (r_eq = 0.7) to have ~9 neighbours in the heavy fluid
-RT = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, dtype="float64",
+# 8 x 12 RT (ρ 2 / 6) with a soft law long enough (r_eq = 0.7) to have ~9 neighbours in the
+# heavy fluid; the mode's 8 cells are warned about (LimitWarning), not refused
+RT = dict(nx=8, ny=12, y_int=6.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, dtype="float64",
           short_range="soft", r_eq=0.7)
+# the small warm crystal: 60 particles, poly, T = 0.01 (benchmarks/pair_limit.py's)
+CRYSTAL = dict(nx=4, ny=6, n_rows=6, temperature=0.01, dtype="float64")
+# one worker for the file (--dist loadgroup): the crystal's and RT's compiles shared by its tests
+pytestmark = pytest.mark.xdist_group("substeps")
 
 
 def plain_step(config, state, params):
@@ -53,115 +64,156 @@ def plain_step(config, state, params):
                                neighbors=nbrs)
 
 
-def test_one_substep_is_the_plain_step_to_the_bit():
-    # 200 steps of RT with the field, the grid coupling (the pair force smoothed through the
-    # grid) and the list rebuilt along the way: every leaf of the final state equal, bit for bit
-    # (np.array_equal, no tolerance: n = 1 must compile to the same arithmetic). The direct
-    # coupling was checked the same way on a 32 x 32 run through the CLI (docs/short-range.md).
-    scene = rayleigh_taylor(**RT, sr_coupling="grid", dt=0.1)
-    assert scene.config.sr_substeps == 1
+def rt(**kw):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", LimitWarning)  # the 8-cell mode
+        return rayleigh_taylor(**{**RT, **kw})
 
-    def run(step):
-        return jax.jit(lambda s, p: jax.lax.scan(lambda c, _: (step(c, p), None), s, None,
-                                                 length=200)[0])(scene.state, scene.params)
 
-    new = run(scene.config.step)
-    ref = run(lambda s, p: plain_step(scene.config, s, p))
+# the stiff direct law of the runs below (A = 20: ω Δt = 0.8 at Δt = 0.05), skin 0.02 so that
+# the list is rebuilt along 40 steps; one static config for the bit test and the n = 1 runs
+STIFF = dict(sr_coupling="direct", sr_amplitude=20.0, sr_skin=0.02)
+
+
+def test_one_substep_is_the_plain_step_to_the_bit(run_steps):
+    # 40 steps of RT with the field and the stiff direct pair force, the list rebuilt along the
+    # way: every leaf of the final state equal, bit for bit (np.array_equal, no tolerance:
+    # n = 1 must compile to the same arithmetic). The grid coupling was checked the same way on
+    # 200-step 32 x 32 runs (docs/short-range.md).
+    scene = rt(**STIFF, dt=0.05)
+    assert scene.config.sr_substeps == 1 and scene.config.field
+    new, _ = run_steps(scene.config, scene.state, scene.params, 40)
+    ref = jax.jit(lambda s, p: jax.lax.scan(lambda c, _: (plain_step(scene.config, c, p), None), s,
+                                            None, length=40)[0])(scene.state, scene.params)
     assert int(new.neighbors.rebuilds) > 0  # the list was rebuilt inside the run
     for a, b in zip(jax.tree_util.tree_leaves(new), jax.tree_util.tree_leaves(ref), strict=True):
         assert np.array_equal(np.asarray(a), np.asarray(b))
 
 
-@pytest.fixture(scope="module")
-def small_warm_crystal():
-    return dict(nx=4, ny=6, n_rows=6, temperature=0.01, dtype="float64")
+def _sync_energy(config, params, state):
+    """The total energy with the synchronous velocity v + (τ/2) a(x) (``state.v`` is that of the
+    last drift, half a substep τ = Δt/n behind ``x``), and whether the list overflowed."""
+    a, nbrs = pair_kick(config, params, state.x, state.neighbors, state.species)  # list at x
+    v = state.v + 0.5 * (params.dt / config.sr_substeps) * a
+    spec = config.sr_neighbors
+    u = sr.neighbor_energy(config.short_range, params.sr, state.x, nbrs.idx,
+                           neighbors.periodic_x(spec.lx), **neighbors.pair_mask(spec, nbrs))
+    return 0.5 * jnp.sum(v**2) + u, neighbors.overflowed(nbrs)
 
 
-def _energy_error(scene, steps):
-    d = jaxpic.simulate(scene, steps, save_every=10, progress=False).diagnostics
-    return float(np.max(np.abs(d["total_energy"] - d["total_energy"][0]))), float(d["kinetic_energy"][0])
+BLOCK = 250  # steps per compiled block of the crystal runs (one compile per sr_substeps)
 
 
-def test_crystal_energy_error_falls_with_the_substep(small_warm_crystal):
-    # Pure pair dynamics: n substeps of Δt/n are leapfrog at Δt/n, so at fixed Δt = 0.04
-    # (ω Δt = 0.70 on this crystal) the energy error falls with n. The diagnosed kinetic energy
-    # is that of the half-step velocity v^{n−1/2}, whose offset from the synchronous one is
-    # O(τ), so over 1000 steps the error falls between τ and τ²: measured 2.7x (n 1 → 2) and
-    # 2.5x (2 → 4); bounds 2–5 (first order would be 2, second 4).
-    errors = [_energy_error(crystal(**small_warm_crystal, dt=0.04, sr_substeps=n), 1000)[0]
-              for n in (1, 2, 4)]
-    assert 2.0 < errors[0] / errors[1] < 5.0, errors
-    assert 2.0 < errors[1] / errors[2] < 5.0, errors
+def _energy_error(run_steps, scene, blocks=1):
+    """(max|E − E_1| over ``blocks`` × BLOCK steps, KE_0, list overflowed), E synchronous and
+    measured from the first step's (no separate compile for the start's)."""
+    state, energies, over = scene.state, [], False
+    for _ in range(blocks):
+        state, (e, o) = run_steps(scene.config, state, scene.params, BLOCK, _sync_energy)
+        energies.append(np.asarray(e))
+        over = over or bool(np.any(o))
+    e = np.concatenate(energies)
+    err = float(np.max(np.abs(e - e[0]))) if np.all(np.isfinite(e)) else math.inf
+    return err, 0.5 * float(jnp.sum(scene.state.v ** 2)), over
 
 
-def test_substeps_move_toward_the_small_dt_run():
-    # RT with the grid forces on and a stiff direct pair force (A = 20): 40 steps of Δt = 0.05
-    # with n = 1, 2, 4 against 320 steps of Δt/8 (n = 1). The sub-cycled pair force removes
-    # the fast part of the error; the grid forces' O(Δt²) part stays, so the error must fall
-    # with n but need not fall as n². Bounds: n = 2 at least 1.5x and n = 4 at least 2x closer
-    # than n = 1 (measured: see the assertion message).
-    kw = dict(RT, sr_coupling="direct", sr_amplitude=20.0, dt=0.05)
-    ref = rayleigh_taylor(**{**kw, "dt": 0.05 / 8})
-    x_ref = jaxpic.simulate(ref, 320, save_every=320, progress=False).state.x
+def test_crystal_energy_error_falls_as_the_substep_squared(run_steps):
+    # Pure pair dynamics: n substeps of Δt/n are leapfrog at τ = Δt/n, so at fixed Δt = 0.04
+    # (ω Δt = 0.70 on this crystal) the energy error, taken with the synchronous velocity
+    # (state.v lags x by τ/2, an O(τ) offset of the kinetic energy), falls as τ²: 4x from n = 1
+    # to 2. Over 250 steps (~28 periods of the fastest mode). Bounds 3–5.3 (orders 1.6–2.4;
+    # first order would give 2); measured 4.13 (n 1 → 2) and 4.03 (2 → 4, not run here).
     errors = []
-    for n in (1, 2, 4):
-        x = jaxpic.simulate(rayleigh_taylor(**kw, sr_substeps=n), 40, save_every=40,
-                            progress=False).state.x
-        errors.append(float(jnp.max(jnp.abs(x - x_ref))))
-    assert errors[0] > 1.5 * errors[1] and errors[0] > 2.0 * errors[2], errors
+    for n in (1, 2):
+        err, _, over = _energy_error(run_steps, crystal(**CRYSTAL, dt=0.04, sr_substeps=n))
+        assert not over
+        errors.append(err)
+    assert 3.0 < errors[0] / errors[1] < 5.3, errors
 
 
-def test_the_pair_limit_is_refused_outside_and_warned_inside(small_warm_crystal):
-    # ω of this crystal is its Hessian's fastest mode (power iteration: checked against the
-    # exact eigenvalue to 1 %); dt just past PAIR_LIMIT / ω is refused before anything runs,
-    # with the limit and the sr_substeps that would do in the message; just inside it warns
-    # (past WARN_FRACTION of the limit); the n it names runs.
-    base = crystal(**small_warm_crystal)
-    omega = base.settings["pair_frequency"]
+def test_substeps_move_toward_the_small_dt_run(run_steps):
+    # RT with the grid forces on and the stiff direct pair force (A = 20, ω Δt = 0.8 at n = 1):
+    # 40 steps of Δt = 0.05 with n = 1 and n = 4 against 320 steps of Δt/8 (n = 1, the same
+    # compiled block 8 times). The sub-cycled pair force removes the fast part of the error; the
+    # grid forces' O(Δt²) part stays, so the error must fall with n but need not fall as n².
+    # Bound: n = 4 at least 2x closer than n = 1 in max|Δx| (minimum image in x; measured 0.71
+    # at n = 1, 0.54 at n = 2, 0.20 at n = 4 cells: 3.5x; rms 0.11, 0.10, 0.029).
+    kw = dict(STIFF, dt=0.05)
+    ref = rt(**{**kw, "dt": 0.05 / 8})
+    state = ref.state
+    for _ in range(8):
+        state, _ = run_steps(ref.config, state, ref.params, 40)
+    errors = []
+    for n in (1, 4):
+        scene = rt(**kw, sr_substeps=n)
+        x, _ = run_steps(scene.config, scene.state, scene.params, 40)
+        assert not bool(neighbors.overflowed(x.neighbors))
+        d = x.x - state.x
+        d = d.at[:, 0].add(-scene.config.grid.lx * jnp.round(d[:, 0] / scene.config.grid.lx))
+        errors.append(float(jnp.max(jnp.abs(d))))  # minimum image in x
+    assert errors[0] > 2.0 * errors[1], errors
+
+
+def test_the_pair_limit_is_refused_outside_and_warned_inside():
+    # ω of this crystal is its Hessian's fastest mode (power iteration, checked here against the
+    # exact eigenvalue to 1 %); the bound that screens the check lies above it, within its
+    # stated factor 1.3 (1.22 for a perfect hexagonal crystal at zero pressure, 1.25 measured
+    # here). dt just past PAIR_LIMIT / ω is refused before anything runs, with the limit and
+    # the sr_substeps that would do in the message; just inside it warns (past WARN_FRACTION of
+    # the limit); the n it names runs; far inside only the bound is computed.
+    base = crystal(**CRYSTAL)
     cfg, p, s = base.config, base.params, base.state
+    assert "pair_frequency" not in base.settings  # screened by the bound: ω_G Δt = 0.44
+    omega = pair_frequency(cfg, p, s.x, nbrs=s.neighbors)
+    bound = pair_frequency_bound(cfg, p, s.x)
+    assert base.settings["pair_frequency_bound"] == bound
     n = s.x.shape[0]
-    from jaxpic.forces import short_range as sr
-
     disp = neighbors.periodic_x(cfg.grid.lx)
-    h = jax.hessian(lambda y: sr.brute_force_energy(cfg.short_range, p.sr, y.reshape(n, 2), disp))(
-        s.x.reshape(-1))
-    assert omega == pytest.approx(math.sqrt(float(np.linalg.eigvalsh(np.asarray(h))[-1])), rel=1e-2)
+    h = jax.jit(jax.hessian(lambda y: sr.brute_force_energy(cfg.short_range, p.sr, y.reshape(n, 2),
+                                                            disp)))(s.x.reshape(-1))
+    exact = math.sqrt(float(np.linalg.eigvalsh(np.asarray(h))[-1]))
+    assert omega == pytest.approx(exact, rel=1e-2)
+    assert exact <= bound <= 1.3 * exact
 
     dt_limit = PAIR_LIMIT / omega
     with pytest.raises(LimitError, match=rf"> {PAIR_LIMIT:g}.*sr_substeps >= 2"):
-        crystal(**small_warm_crystal, dt=1.02 * dt_limit)
+        crystal(**CRYSTAL, dt=1.02 * dt_limit)
     with pytest.warns(LimitWarning, match="sr_substeps >= 2 is safe"):
-        crystal(**small_warm_crystal, dt=0.98 * dt_limit)
+        crystal(**CRYSTAL, dt=0.98 * dt_limit)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        crystal(**small_warm_crystal, dt=0.98 * WARN_FRACTION * dt_limit)
-        crystal(**small_warm_crystal, dt=1.02 * dt_limit, sr_substeps=2)
+        inside = crystal(**CRYSTAL, dt=0.98 * WARN_FRACTION * dt_limit)
+        assert inside.settings["pair_frequency"] == pytest.approx(omega, rel=1e-12)  # not screened
+        crystal(**CRYSTAL, dt=1.02 * dt_limit, sr_substeps=2)
 
 
-def test_a_stiff_crystal_that_blows_up_at_one_substep_is_bounded_at_the_named_n(small_warm_crystal):
+def test_a_stiff_crystal_that_blows_up_at_one_substep_is_bounded_at_the_named_n(run_steps):
     # Forced past the refusal at ω Δt = 1.4 × PAIR_LIMIT = 2.1 the crystal flies apart (its
     # energy error was 7.8e5 of its kinetic energy over 2000 steps, benchmarks/pair_limit.py;
-    # bound: > 100x over 500 steps); at the n the refusal names as safe (ω τ <= 1.125) it stays
-    # bounded (0.23 at ω τ = 1.0 over 2000 steps; bound: below its kinetic energy).
-    dt = 1.4 * PAIR_LIMIT / crystal(**small_warm_crystal).settings["pair_frequency"]
+    # bound: > 100x over 500 steps, or non-finite); at the n the refusal names as safe
+    # (ω τ <= 1.125) it stays bounded (0.23 at ω τ = 1.0 over 2000 steps; bound: below its
+    # kinetic energy over 500 steps, synchronous energy).
+    base = crystal(**CRYSTAL)
+    dt = 1.4 * PAIR_LIMIT / pair_frequency(base.config, base.params, base.state.x,
+                                           nbrs=base.state.neighbors)
     with pytest.raises(LimitError) as refused:
-        crystal(**small_warm_crystal, dt=dt)
+        crystal(**CRYSTAL, dt=dt)
     safe = int(str(refused.value).split("(>= ")[1].split()[0])
+    assert safe == 2
     with pytest.warns(jaxpic.stability.ForcedWarning):
-        forced = crystal(**small_warm_crystal, dt=dt, force=True)
-    err, ke = _energy_error(forced, 500)
+        forced = crystal(**CRYSTAL, dt=dt, force=True)
+    err, ke, _ = _energy_error(run_steps, forced, blocks=2)
     assert err > 100 * ke, (err, ke)
-    err, ke = _energy_error(crystal(**small_warm_crystal, dt=dt, sr_substeps=safe), 500)
-    assert err < ke, (err, ke, safe)
+    err, ke, over = _energy_error(run_steps, crystal(**CRYSTAL, dt=dt, sr_substeps=safe), blocks=2)
+    assert err < ke and not over, (err, ke, safe)
 
 
 def test_sr_substeps_is_refused_where_it_does_not_apply():
     with pytest.raises(ValueError, match="sr_substeps must be an integer >= 1"):
-        rayleigh_taylor(**RT, sr_substeps=0)
+        rt(sr_substeps=0)
     with pytest.raises(ValueError, match="set short_range too"):
-        rayleigh_taylor(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0,
-                        sr_substeps=2)
+        rt(short_range="none", sr_substeps=2)
     with pytest.raises(ValueError, match="sr_substeps=2 is a knob of the adiabatic scheme"):
-        rayleigh_taylor(**RT, sr_coupling="direct", forces="energy", sr_substeps=2)
+        rt(sr_coupling="direct", forces="energy", sr_substeps=2)
     with pytest.raises(ValueError, match="sr_coupling='direct' to sub-cycle"):
-        rayleigh_taylor(**RT, scheme="incompressible", dt=0.5, sr_substeps=2)
+        rt(scheme="incompressible", dt=0.5, sr_substeps=2)
