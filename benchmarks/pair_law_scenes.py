@@ -30,6 +30,7 @@ import time
 import numpy as np
 
 import jaxpic
+import jaxpic.diagnostics as dg
 from jaxpic.scenes import capillary_wave, laplace_drop
 from jaxpic.surface_tension import drop_pressure_jump
 
@@ -58,20 +59,6 @@ def write_md(rows, path):
                          f"against {r['omega_theory']:.4f} (λ = {r['damping']:.4f}, misfit {r['misfit']:.0%}) | "
                          f"{r['sigma_measured']:.3f} | {r['sigma_static']:.3f} | {r['wall_s']:.0f} |")
     path.write_text("\n".join(lines) + "\n")
-
-
-def fit_standing(t, a, omega0):
-    """|a(t)| ≈ |A cos(ωt + φ)| e^{−λt}: (ω, λ, rms misfit / max|a|) by least squares."""
-    from scipy.optimize import least_squares
-
-    best = None
-    for w0 in omega0 * np.array([0.5, 0.7, 1.0, 1.4, 2.0, 2.8]):
-        for ph in (0.0, 0.5, 1.0, 1.5):
-            r = least_squares(lambda q: np.abs(q[0] * np.cos(q[1] * t + q[2])) * np.exp(-q[3] * t) - a,
-                              [a[0], w0, ph, 0.0])
-            if best is None or r.cost < best.cost:
-                best = r
-    return float(abs(best.x[1])), float(best.x[3]), float(np.sqrt(2 * best.cost / len(t)) / np.max(a))
 
 
 def drop(radius, box):
@@ -104,7 +91,8 @@ def wave(mode):
     d = res.diagnostics
     t, a = np.asarray(d["t"]), np.asarray(d["mode_amplitude"])
     th = scene.theory
-    w, lam, mis = fit_standing(t, a, th["frequency"])
+    fit = dg.fit_standing_wave(t, a, th["frequency"])  # a = |mode| ≥ 0: the same misfit as before
+    w, lam, mis = fit["frequency"], fit["damping"], fit["residual"]
     k = 2 * math.pi * mode / 16
     sigma = th["density_jump"] * w**2 / (th["mu"] * k * k)
     return dict(route="wave", mode=mode, k=k, n_particles=int(scene.state.x.shape[0]),
