@@ -290,7 +290,8 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
         if "growth_rate_pair_sigma" in scene.theory:
             th_s = scene.theory["growth_rate_pair_sigma"]
             print(f"  theory at the pair law's static sigma {scene.theory['sigma_static']:.4f} : {th_s:.4f}  "
-                  f"(measured/theory - 1 = {attrs['growth_rate'] / th_s - 1:+.1%})")
+                  + (f"(measured/theory - 1 = {attrs['growth_rate'] / th_s - 1:+.1%})" if th_s > 0
+                     else "(a stable interface at this sigma: the mode should not grow)"))
         if attrs["growth_status"] != "clean":
             print(f"  caution: {attrs['growth_status']}")
     elif "growth_status" in attrs:
