@@ -11,6 +11,8 @@ Layout::
                  scheme has one: the incompressible scheme)
     /snapshots/<step>/state/<leaf>   every leaf of the state (x, v, b, t, step, …) for restarts;
                                      positions, velocities and b are hard links to state/x, v, b
+    /data/<step>/…   the same snapshots as an openPMD 1.1.0 series (``jaxpic.openpmd``), and
+                     NAME.pmd beside NAME.h5 for ParaView
 
 A write is whole or absent: the file is written beside the target and renamed into place.
 """
@@ -25,6 +27,8 @@ from collections.abc import Sequence
 
 import h5py
 import numpy as np
+
+from . import openpmd
 
 
 def _jsonable(tree) -> str:
@@ -105,6 +109,7 @@ def write_run(path, scene, result, attrs: dict | None = None) -> str:
             s = f.create_group("snapshots")
             for snap in result.snapshots:
                 _write_snapshot(s.create_group(f"{snap['step']:08d}"), snap)
+            openpmd.add_layout(f)  # the same snapshots as an openPMD series, stored once
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; a run file is not
@@ -113,6 +118,7 @@ def write_run(path, scene, result, attrs: dict | None = None) -> str:
         if os.path.exists(tmp):
             os.remove(tmp)
         raise
+    openpmd.write_pmd(path)
     return path
 
 
@@ -165,6 +171,8 @@ def read_run(path) -> dict:
     for key in ("settings", "params", "config", "theory"):
         if key in out["attrs"]:
             out["attrs"][key] = json.loads(out["attrs"][key])
+    if "complete" in out["attrs"]:  # stored as uint8 0/1 for openPMD readers (jaxpic.openpmd)
+        out["attrs"]["complete"] = bool(out["attrs"]["complete"])
     return out
 
 
