@@ -1,4 +1,4 @@
-"""Command line: ``jaxpic run SCENE …``, ``jaxpic plot FILE.h5``, ``jaxpic theory``,
+"""Command line: ``jaxpic run SCENE …``, ``jaxpic plot FILE.h5``, ``jaxpic convert FILE.h5``, ``jaxpic theory``,
 ``jaxpic sweep SCENE --vary NAME=V1,V2 …``, ``jaxpic fit SCENE --sigma-target S …``.
 
 ``--set NAME=VALUE`` reaches every keyword of the scene function (``jaxpic run SCENE --help-set``
@@ -91,10 +91,11 @@ def _steps(args, dt: float, default_t_end: float, step0: int = 0, t0: float = 0.
 
 
 def _help_set(fn) -> int:
+    from .openpmd import UNITS
     from .scenes import describe_parameters, scene_parameters
 
-    doc = describe_parameters(fn)
-    params = scene_parameters(fn)
+    doc = describe_parameters(fn) | {k: f"openPMD reference scale: {m}" for k, (_, m) in UNITS.items()}
+    params = scene_parameters(fn) | {k: d for k, (d, _) in UNITS.items()}
     width = max(len(f"{n} = {d!r}") for n, d in params.items())
     for name, default in params.items():
         print(f"  {f'{name} = {default!r}':<{width}}  {doc.get(name, '')}")
@@ -138,7 +139,8 @@ def _plan_run(args, fn) -> dict:
     checked; a ``ValueError`` names what is wrong."""
     from .scenes import scene_parameters
 
-    sets = parse_sets(args.scene, fn, args.set)
+    units, items = split_units(args.set)
+    sets = parse_sets(args.scene, fn, items)
     law = None
     if args.law_from is not None:
         if args.restart is not None:
@@ -170,6 +172,7 @@ def _plan_run(args, fn) -> dict:
                   "move particles a cell or more per step: the blow-up had begun)")
         restarts = info["restarts"] + [{"file": os.path.abspath(args.restart), "step": info["step"]}]
         out = args.out or args.restart
+        units = _file_units(args.restart) | units  # the file's scales unless --set changes them
     else:
         scene = fn(**(sets | {"force": True} if args.force else sets))
         if law is not None:
@@ -187,7 +190,40 @@ def _plan_run(args, fn) -> dict:
     check_writable(out)
     check_writable(figure, "--figure")
     return dict(scene=scene, n_steps=total, save_every=save_every, snapshot_every=snapshot_every,
-                out=out, figure=figure, start=start, restarts=restarts)
+                out=out, figure=figure, start=start, restarts=restarts, units=units)
+
+
+def split_units(items) -> tuple[dict, list]:
+    """``--set`` items → (the openPMD reference scales they set, the rest for the scene).
+
+    ``unit_length``, ``unit_time`` and ``unit_mass`` (``jaxpic.openpmd.UNITS``) are not scene
+    parameters: they label the file's numbers in SI and change nothing that runs."""
+    from .openpmd import UNITS
+
+    units, rest = {}, []
+    for item in items or []:
+        name, _, text = item.partition("=")
+        key = name.strip().replace("-", "_")
+        if key not in UNITS:
+            rest.append(item)
+            continue
+        try:
+            value = float(text)
+        except ValueError:
+            raise ValueError(f"{key} needs a float value; got {text!r}.") from None
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{key} must be a finite number > 0; got {text!r}.")
+        units[key] = value
+    return units, rest
+
+
+def _file_units(path) -> dict:
+    import h5py
+
+    from .openpmd import UNITS
+
+    with h5py.File(path, "r") as f:
+        return {k: float(f.attrs[k]) for k in UNITS if k in f.attrs}
 
 
 def _law_from(path: str, scene_name: str, sets: dict):
@@ -205,7 +241,7 @@ def _law_from(path: str, scene_name: str, sets: dict):
 
 
 def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=True, start=None,
-              restarts=(), checkpoint_every_s: float = 60.0) -> int:
+              restarts=(), checkpoint_every_s: float = 60.0, units: dict | None = None) -> int:
     """Run to step ``n_steps`` (from ``start`` if given), measure, write the HDF5 file and the
     figure, print a summary. While it runs, the file is rewritten (whole) at a snapshot once
     ``checkpoint_every_s`` seconds have passed since the last write, with ``complete = False``,
@@ -228,7 +264,7 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
           f"{n_steps - step0} steps of dt = {dt:g}"
           + (f", continuing from step {step0} of {restarts[-1]['file']}" if restarts else ""))
     attrs = {"n_steps": n_steps, "t_end": t_end, "save_every": save_every,
-             "snapshot_every": snapshot_every, "restarts": json.dumps(list(restarts))}
+             "snapshot_every": snapshot_every, "restarts": json.dumps(list(restarts)), **(units or {})}
     if restarts:
         attrs.update(restarted_from=restarts[-1]["file"], restart_step=restarts[-1]["step"])
     last_write = [time.perf_counter()]
@@ -363,6 +399,18 @@ def _plot(args) -> int:
 
     out = args.out or os.path.splitext(args.file)[0] + ".png"
     print(plot_run(io.read_run(args.file), out))
+    return 0
+
+
+def _convert(args) -> int:
+    from .openpmd import convert
+
+    try:
+        path = convert(args.file, args.out)
+    except (ValueError, OSError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    print(f"wrote the openPMD layout into {path} and {os.path.splitext(path)[0]}.pmd")
     return 0
 
 
@@ -565,6 +613,9 @@ def main(argv=None) -> int:
     p = sub.add_parser("plot", help="draw the figure of a run file")
     p.add_argument("file")
     p.add_argument("--out")
+    cv = sub.add_parser("convert", help="add the openPMD layout to a run file written before it")
+    cv.add_argument("file", metavar="FILE.h5")
+    cv.add_argument("--out", help="write the converted file here (default: FILE.h5 in place, atomically)")
     th = sub.add_parser("theory", help="print the linear-theory table of the paper's case")
     th.add_argument("--pm-top", type=float, help="magnetic pressure at the top wall (default 24)")
     sw = sub.add_parser("sweep", help="run a vmapped, device-sharded sweep of a scene's parameters")
@@ -603,7 +654,8 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if args.command in ("sweep", "fit") and args.save_every <= 0:
         parser.error("--save-every must be a positive integer")
-    return {"run": _run, "plot": _plot, "theory": _theory, "sweep": _sweep, "fit": _fit}[args.command](args)
+    return {"run": _run, "plot": _plot, "convert": _convert, "theory": _theory, "sweep": _sweep,
+            "fit": _fit}[args.command](args)
 
 
 if __name__ == "__main__":
