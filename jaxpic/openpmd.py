@@ -204,6 +204,7 @@ def add_layout(f: h5py.File, *, date: datetime.datetime | None = None) -> None:
     v_offset = -theta * dt if scheme == "incompressible" else -0.5 * dt
     p_offset = (theta - 1.0) * dt
     field = str(config.get("field", ""))
+    ids = {}  # species → its id dataset, stored once and hard-linked into every iteration
     nx, ny = int(config.get("nx", settings.get("nx"))), int(config.get("ny", settings.get("ny")))
     for name in sorted(f.get("snapshots", {})):
         snap = f["snapshots"][name]
@@ -235,7 +236,7 @@ def add_layout(f: h5py.File, *, date: datetime.datetime | None = None) -> None:
         labels = state["species"][()] if state is not None and "species" in state else None
         particles = it.create_group(PARTICLES)
         for species, index in fluids(settings, labels, x.shape[0]):
-            _species(particles.create_group(species), x, v, index, q, v_offset, (nx, ny))
+            _species(particles.create_group(species), x, v, index, q, v_offset, (nx, ny), ids)
 
 
 def _root(f, date):
@@ -274,7 +275,7 @@ def _mesh(obj, quantity, q, scales, offset=(0.0, 0.0), time_offset=0.0):
     obj.attrs["gridUnitSI"] = np.float64(scales["unit_length"])
 
 
-def _species(g, x, v, index, q, v_offset, extent):
+def _species(g, x, v, index, q, v_offset, extent, ids):
     n, runs = len(index), _runs(index)
     for record, source, quantity, offset in (("position", x, "length", 0.0),
                                              ("velocity", v, "velocity", v_offset)):
@@ -288,9 +289,14 @@ def _species(g, x, v, index, q, v_offset, extent):
         _constant(r, axis, 0.0, n, "length", q)
     _record(_constant(g, "weighting", 1.0, n, "none", q), "none", q)
     _record(_constant(g, "mass", 1.0, n, "mass", q), "mass", q)
-    ids = g.create_dataset("id", data=np.asarray(index, np.uint64))
-    _record(ids, "none", q)
-    _component(ids, "none", q)
+    name = g.name.rsplit("/", 1)[-1]
+    if name in ids and np.array_equal(ids[name][()], index):
+        g["id"] = ids[name]
+    else:
+        ids[name] = g.create_dataset("id", data=np.asarray(index, np.uint64), compression="gzip",
+                                     shuffle=True)
+        _record(ids[name], "none", q)
+        _component(ids[name], "none", q)
     patches = g.create_group("particlePatches")  # one patch: the whole domain
     for name, value in (("numParticles", n), ("numParticlesOffset", 0)):
         d = patches.create_dataset(name, data=np.array([value], np.uint64))
