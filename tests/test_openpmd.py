@@ -14,6 +14,8 @@ from jaxpic import cli, io, openpmd
 from jaxpic.record import Result, snapshot
 from jaxpic.simulate import simulate
 
+pytestmark = pytest.mark.xdist_group("openpmd")  # the module fixture's files, built once
+
 SMALL = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, dtype="float64")
 BACKENDS = ("h5py", "openpmd-api")
 SHIFT = 0.375  # a grid offset X of the energy scheme, put in its snapshot
