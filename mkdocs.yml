@@ -72,6 +72,7 @@ nav:
       - Sweeps: notebooks/sweeps.ipynb
       - Surface tension: notebooks/surface_tension.ipynb
       - Fitting a force law: notebooks/fit_force_law.ipynb
+      - openPMD-viewer: notebooks/openpmd.ipynb
   - Performance: performance.md
   - Limits: limits.md
   - Extending: extending.md
