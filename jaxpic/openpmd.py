@@ -205,6 +205,7 @@ def add_layout(f: h5py.File, *, date: datetime.datetime | None = None) -> None:
     p_offset = (theta - 1.0) * dt
     field = str(config.get("field", ""))
     ids = {}  # species → its id dataset, stored once and hard-linked into every iteration
+    loaded = None
     nx, ny = int(config.get("nx", settings.get("nx"))), int(config.get("ny", settings.get("ny")))
     for name in sorted(f.get("snapshots", {})):
         snap = f["snapshots"][name]
@@ -234,8 +235,13 @@ def add_layout(f: h5py.File, *, date: datetime.datetime | None = None) -> None:
         x = state["x"] if state is not None else snap["positions"]
         v = state["v"] if state is not None else snap["velocities"]
         labels = state["species"][()] if state is not None and "species" in state else None
+        if labels is not None:
+            split = fluids(settings, labels, x.shape[0])
+        else:  # the loaded fluids are the same in every snapshot
+            loaded = loaded or fluids(settings, None, x.shape[0])
+            split = loaded
         particles = it.create_group(PARTICLES)
-        for species, index in fluids(settings, labels, x.shape[0]):
+        for species, index in split:
             _species(particles.create_group(species), x, v, index, q, v_offset, (nx, ny), ids)
 
 
