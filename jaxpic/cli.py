@@ -1,5 +1,5 @@
-"""Command line: ``jaxpic run SCENE …``, ``jaxpic plot FILE.h5``, ``jaxpic convert FILE.h5``, ``jaxpic theory``,
-``jaxpic sweep SCENE --vary NAME=V1,V2 …``, ``jaxpic fit SCENE --sigma-target S …``.
+"""Command line: ``jaxpic run SCENE …``, ``jaxpic plot FILE.h5``, ``jaxpic convert FILE.h5``,
+``jaxpic theory``, ``jaxpic sweep SCENE --vary NAME=V1,V2 …``, ``jaxpic fit SCENE --sigma-target S …``.
 
 ``--set NAME=VALUE`` reaches every keyword of the scene function (``jaxpic run SCENE --help-set``
 lists them with their defaults). Unknown names and bad values are refused before anything runs.
