@@ -108,6 +108,23 @@ def cross_sigma(law: str, p, rho_label: float, n: int = 4000) -> float:
     return 2.0 * float(p.sr_cross) * rho_label**2 * float(np.sum(r**2 * u) * rc / n)
 
 
+def cross_sigma_k(law: str, p, rho_label: float, k: float, n: int = 4000) -> float:
+    """σ(k) of the two-fluid term at wavenumber ``k`` (1/cells): the excess unlike-pair energy of
+    a sharp label step corrugated as ξ cos kx, per unit of added arc length (k²ξ²/4 per unit x),
+    in mean field at uniform density ``rho_label``:
+
+        σ(k) = (4 χ ρ_L²/k²) ∫₀^{r_c} U(r) (1 − cos kr) dr,
+
+    from the step's self-energy (the pairs across the corrugated sheet: the 1D cosine transform
+    of U along the interface). It falls from ``cross_sigma`` at k → 0 as the wavelength nears the
+    range, σ(k)/σ(0) = 1 − (k²/12) ∫r⁴U/∫r²U + …: 1 − (k r_c)²/56 for ``cubic``, 1 − (k r_c)²/42
+    for ``soft`` (``cubic`` at k r_c = 1.18, m = 4 on 32 cells with range 1.5: 0.976)."""
+    rc = float(sr.cutoff(law, p))
+    r = (np.arange(n) + 0.5) * rc / n
+    u, _ = _u_and_du(law, p, jnp.asarray(r, p.r_eq.dtype))
+    return 4.0 * float(p.sr_cross) * rho_label**2 * float(np.sum(u * (1.0 - np.cos(k * r))) * rc / n) / k**2
+
+
 def virial_sigma_particles(law: str, p, x, lx: float, ly: float, y_cut: float | None = None,
                            species=None, y_mid: float | None = None) -> float:
     """(b) on particles: −(1/2 L_x) Σ_{p≠q} a_pq (U′(r)/r)(r_y² − r_x²) (ordered pairs, each unordered

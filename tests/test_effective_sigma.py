@@ -80,3 +80,32 @@ def test_particle_virial_route_counts_a_sharp_label_step_like_its_mean_field():
     without = surface_tension.virial_sigma_particles("soft", p, x, lx, ly, **kw)
     assert abs(without) < 1e-3 * with_labels
     assert with_labels == pytest.approx(surface_tension.cross_sigma("soft", p, 1.0 / a**2), rel=0.03)
+
+
+def test_cross_sigma_of_k_is_the_corrugated_steps_energy_by_direct_quadrature():
+    # Second route: the unlike-pair energy of the label step y = ξ cos kx itself. A pair at
+    # (x, y) below and (x, y) + s above counts for every y in a height max(0, s_y − Δh),
+    # Δh = h(x + s_x) − h(x); with s_y = t + Δh that is ∫dx ∫ds_x ∫₀ dt t U(|s|), smooth in t, by
+    # midpoint rules (8 points per wavelength, 0.02 cells in s_x and t). Its excess over the flat
+    # step at ξ = 0.01, per k²ξ²/4 of x, against the closed form's 1D cosine transform: measured
+    # within 2e-5; 1e-3 allowed. The flat step's own energy is cross_sigma (σ(0)), and σ(k) falls
+    # as 1 − (k r_c)²/56 for cubic (the next term makes it 0.7 % higher at k r_c = 2.4; 1 % allowed).
+    p = sr.make_short_range_params(jnp.float64, r_eq=1.5, sr_amplitude=0.05, sr_cross=2.0)
+    rho, rc, h = 2.0, 1.5, 0.02
+    sx = (np.arange(-rc / h, rc / h) + 0.5) * h
+    t = (np.arange(2 * rc / h) + 0.5) * h
+
+    def energy(k, xi):
+        xs = (np.arange(8) + 0.5) * (2 * np.pi / k) / 8
+        dh = xi * (np.cos(k * (xs[:, None] + sx[None])) - np.cos(k * xs[:, None]))
+        r = np.sqrt(sx[None, :, None] ** 2 + (t[None, None, :] + dh[..., None]) ** 2)
+        u = np.where(r < rc, np.asarray(sr.pair_potential("cubic", jnp.asarray(np.minimum(r, rc)), p)), 0.0)
+        return float(p.sr_cross) * rho**2 * float(np.mean(np.sum(u * t, axis=(1, 2)))) * h * h
+
+    sigma0 = surface_tension.cross_sigma("cubic", p, rho)
+    assert energy(1.0, 0.0) == pytest.approx(sigma0, rel=1e-3)
+    for k in (0.4, 0.8, 1.6):
+        quad = (energy(k, 0.01) - energy(k, 0.0)) / (k * k * 0.01**2 / 4.0)
+        closed = surface_tension.cross_sigma_k("cubic", p, rho, k)
+        assert quad == pytest.approx(closed, rel=1e-3)
+        assert closed == pytest.approx(sigma0 * (1.0 - (k * rc) ** 2 / 56.0), rel=0.01)
