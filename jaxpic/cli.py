@@ -299,6 +299,8 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
         print(f"  linear theory of this scene : {attrs['growth_rate_theory']:.4f}")
     for line in lines:
         print(line)
+    for caveat in scene.theory.get("caveats", ()):
+        print(f"  theory caveat: {caveat}")
     return 0
 
 

@@ -43,6 +43,34 @@ shortest wavelength refused no longer (the error is at most 20 % there), ``MODE_
 where the warning starts. NGP has no clean exponential phase at any m ≥ 8 (its noise) and takes
 CIC's bound.
 
+**Particles per cell** (``check_particles``; Rayleigh–Taylor 64², ρ1 = p, ρ2 = 4.1 p and
+pm_top = 8 p, the default scene at p = 3 and self-similar in p, so only the particle count
+moves; to t = 124): the paper's scheme (CIC) is within 1 % of theory from p = 1 to 64, −33 % at
+0.5 and has no exponential phase at 0.25; the θ-scheme is within 1.5 % from 2 to 16, −13 % at 1
+and has no exponential phase at 0.5.
+The row loader sets the light fluid's rows apart by n_row/(nx ρ1) cells (n_row by default
+from the heavy fluid's packing, so it grows as sqrt(2 ρ2)/ρ1), and that, more than the count,
+is what breaks first: the paper's scheme is within 1 % for rows up to 2.9 cells apart, −33 %
+at 4.1 and has no exponential phase at 5.8 and 9.9, while ρ1 = 0.5 with its rows 2 cells apart
+(n_row = nx) is −5.2 %. A row's particles more than a cell apart in x (n_row < nx) went
+non-finite (n_row = nx/2, t = 61). So ρ1 is refused below ``LIGHT_PPC``, rows past
+``LIGHT_ROWS`` and n_row < nx, and warned about below ``LIGHT_PPC_WARN`` and, for the
+θ-scheme, rows past ``LIGHT_ROWS_WARN``. The density ratio (ρ1 = 3, pm_top = 24): no
+exponential phase at ρ2/ρ1 = 1.1 with the paper's scheme (the interface mode, growing at 0.016,
+is no faster than the compressible layers' own interchange), +4.7 % at 1.5, within 1 % from 2
+to 10, −2.8 % at 30 and −4.6 % at 100 with the light rows a cell apart; the θ-scheme (no
+interchange) +0.4 % at 1.1, −1.4 % at 4.1, −4.7 % at 30. So the compressible schemes refuse a
+ratio below ``RATIO_MIN`` and warn below ``RATIO_WARN_LOW``, and each scheme warns past its
+``RATIO_WARN_HIGH``.
+
+**float32** (``check_precision``): the θ-scheme's projection in float32 on the paper's RT scene
+(to t = 126) meets tol = 10⁻⁶ (max|∇·U| at most 4.8·10⁻⁷, 23 CG iterations at most), but not
+10⁻⁸: the divergence it leaves rises to 7.2·10⁻⁷ as the flow grows, and late in the run the
+solve stops at max_iter = 200 (105 s against 8.6 s). So a float32 ``tol`` below
+``FLOAT32_TOL`` is warned about. The growth rate itself moves by less than 0.01 % between
+float32 and float64 (0.048025 and 0.048023 with the paper's scheme at Δt = 0.1; 0.047015 for
+both with the θ-scheme).
+
 **The pair period** (``check_pair_time_step``): a pair force is kicked every τ = Δt/n
 (``sr_substeps`` = n), and its leapfrog is stable only while ω τ is small enough, ω the
 stiffest pair frequency of the start (the spectral radius of the pair force's Jacobian,
@@ -63,6 +91,8 @@ from __future__ import annotations
 import math
 import warnings
 
+import numpy as np
+
 COURANT_LIMIT = 2.0  # leapfrog on a uniform background
 COURANT_WARN = 1.5
 # (scheme, shape) -> the largest C measured finite and meaningful on the layered RT scene.
@@ -76,6 +106,16 @@ INTERFACE_THICKNESSES = 1.25
 INTERFACE_WARN_CELLS = 8.0
 MODE_CELLS = {"ngp": 4.0, "cic": 4.0, "tsc": 5.0}
 MODE_WARN_CELLS = 10.0
+SUBCELL_INTERFACE = 1.0  # y_size below a cell: the theory's tanh profile is not on the grid
+# The light fluid (ρ1 particles per cell: the loader puts ρ particles in a cell of density ρ) and
+# its rows (the row loader keeps n_row particles a row, so its rows lie n_row/(nx ρ1) cells apart).
+LIGHT_PPC, LIGHT_PPC_WARN = 0.5, 1.0
+LIGHT_ROWS = 3.0  # cells between the light fluid's rows: refused past it
+LIGHT_ROWS_WARN = {"incompressible": 2.05}
+RATIO_MIN, RATIO_WARN_LOW = 1.5, 2.0  # the compressible schemes' (the θ-scheme is +0.4 % at 1.1)
+RATIO_WARN_HIGH = {"adiabatic": (30.0, "-2.8 % at 30 and -4.6 % at 100"),
+                   "incompressible": (10.0, "-1.4 % at 4.1 and -4.7 % at 30")}
+FLOAT32_TOL = 1e-6  # the smallest θ-scheme tol float32 was measured to meet (module docstring)
 PAIR_LIMIT = 1.5  # ω τ of the pair force's kicks: the largest measured bounded (module docstring)
 FORCE_HINT = "force=True (--force) runs past this refusal"
 
@@ -240,6 +280,86 @@ def check_mode(mode: int, nx: int, shape: str, force: bool = False) -> None:
                       f"{MODE_WARN_CELLS:g}): the grid lowers its measured rate (CIC −6.5 % at 8 "
                       "cells, −16 % at 4; TSC −10 % at 8, −20 % at 5).", LimitWarning,
                       stacklevel=3)
+
+
+def _cells(n: float) -> str:
+    return f"{n:.3g} cell" + ("" if f"{n:.3g}" == "1" else "s")
+
+
+def check_particles(rho1: float, rho2: float, nx: int, n_row: int, scheme: str,
+                    force: bool = False) -> None:
+    """Refuse a light fluid of fewer than ``LIGHT_PPC`` particles per cell, or loaded in rows more
+    than ``LIGHT_ROWS`` cells apart, or a density ratio ρ2/ρ1 below ``RATIO_MIN``; warn where
+    the measured rate degrades (module docstring). The energy scheme loads as the adiabatic one
+    and takes its limits (unmeasured); the θ-scheme has no lower ratio limit."""
+    scheme = "adiabatic" if scheme == "energy" else scheme
+    rows, ratio = n_row / (nx * rho1), rho2 / rho1
+    if rho1 < LIGHT_PPC:
+        refuse(f"rho1 = {rho1:g} loads {rho1:g} particles per cell in the light fluid, fewer than "
+               f"{LIGHT_PPC:g}: no measured rate is meaningful there (no exponential phase at 0.25). "
+               f"Raise rho1 to >= {LIGHT_PPC:g} (rho1, rho2 and pm_top times {LIGHT_PPC / rho1:.3g} "
+               "keep the physics and its theory)", force)
+    even = max(nx, 2 * round(nx * rho1 / 2))  # rows a cell apart, or 1/rho1 with rho1 < 1
+    if n_row < nx:
+        refuse(f"n_row = {n_row} on nx = {nx} puts a row's particles {nx / n_row:.3g} cells apart, "
+               "more than a cell: measured non-finite at t = 61 with 2 cells (rho1 = 0.5). Set "
+               f"n_row >= {nx}", force)
+    if rows > LIGHT_ROWS:
+        refuse(f"n_row = {n_row} particles a row on nx = {nx} puts the light fluid's rows "
+               f"{rows:.3g} cells apart (n_row/(nx rho1)), more than {LIGHT_ROWS:g}: the measured "
+               "rate is -33 % at 4.1 cells and has no exponential phase at 5.8 and 9.9 (within 1 % "
+               f"up to 2.9). Set n_row <= {2 * math.floor(LIGHT_ROWS * nx * rho1 / 2)} (n_row = "
+               f"{even} puts them {_cells(even / (nx * rho1))} apart), or raise rho1", force)
+    elif scheme in LIGHT_ROWS_WARN and rows > LIGHT_ROWS_WARN[scheme]:
+        warnings.warn(f"n_row = {n_row} puts the light fluid's rows {rows:.3g} cells apart (> "
+                      f"{LIGHT_ROWS_WARN[scheme]:g}): the {scheme} scheme's measured rate is -13 % "
+                      f"at 2.9 cells (rho1 = 1), -1.5 % at 2; n_row = {even} puts them {_cells(even / (nx * rho1))} apart.",
+                      LimitWarning, stacklevel=3)
+    if rho1 < LIGHT_PPC_WARN:
+        warnings.warn(f"rho1 = {rho1:g} loads {rho1:g} particles per cell in the light fluid (< "
+                      f"{LIGHT_PPC_WARN:g}): the measured rate is -5 % at 0.5 (rows 2 cells apart), "
+                      "within 1 % from 1 to 64.", LimitWarning, stacklevel=3)
+    if ratio < RATIO_MIN and scheme != "incompressible":
+        refuse(f"rho2/rho1 = {ratio:.3g} is below {RATIO_MIN:g}: the interface mode, this slow, has "
+               "no exponential phase of its own (measured at 1.1; +4.7 % at 1.5). Raise rho2 to "
+               f">= {RATIO_MIN * rho1:.3g}", force)
+    elif ratio < RATIO_WARN_LOW and scheme != "incompressible":
+        warnings.warn(f"rho2/rho1 = {ratio:.3g} (< {RATIO_WARN_LOW:g}): the measured rate is +4.7 % "
+                      "at 1.5, +0.8 % at 2.", LimitWarning, stacklevel=3)
+    elif ratio > RATIO_WARN_HIGH[scheme][0]:
+        most, measured = RATIO_WARN_HIGH[scheme]
+        warnings.warn(f"rho2/rho1 = {ratio:.3g} (> {most:g}): the {scheme} scheme's measured rate is "
+                      f"{measured} (with the light rows a cell apart).", LimitWarning, stacklevel=3)
+
+
+def check_precision(dtype, tol: float) -> None:
+    """Warn where the θ-scheme's projection is asked for a divergence ``tol`` below what float32
+    reaches, ``FLOAT32_TOL`` (module docstring)."""
+    if np.dtype(dtype) == np.float32 and tol < FLOAT32_TOL:
+        warnings.warn(f"tol = {tol:g} with dtype float32: float32 cannot reach it. Measured on the "
+                      "paper's RT scene to t = 126, max|div U| rises to 7e-7 as the flow grows, and "
+                      "at tol = 1e-8 the solve runs to max_iter = 200 every step late in the run (12 "
+                      "times the wall time of tol = 1e-6) without meeting it. Use dtype='float64' "
+                      f"for this tol, or tol >= {FLOAT32_TOL:g}; the growth rate moves by less than "
+                      "0.01 % between float32 and float64.", LimitWarning, stacklevel=3)
+
+
+def theory_caveats(y_size: float, mode: int, nx: int, shape: str) -> list[str]:
+    """Where the Rayleigh–Taylor scene's linear theory is outside its own assumptions on this grid,
+    one plain sentence each (the scene's ``theory["caveats"]``; empty inside them): the theory is
+    the continuum's, of a resolved tanh profile, while the particles deposit through ``shape``."""
+    out = []
+    if y_size < SUBCELL_INTERFACE:
+        out.append(f"y_size = {y_size:g} is thinner than a cell: the grid resolves no tanh profile "
+                   f"this thin, the deposit spreads it over the shape's width ({shape!r}), so the "
+                   "theory's profile is sharper than the simulated one and its rate an upper bound")
+    wavelength = nx / mode
+    if wavelength < MODE_WARN_CELLS:
+        out.append(f"mode = {mode} has a wavelength of {wavelength:.3g} cells (< {MODE_WARN_CELLS:g}): "
+                   "the continuum theory does not see the deposit's and the gather's filtering, "
+                   "measured to lower the rate (CIC -6.5 % at 8 cells, -16 % at 4; TSC -10 % at 8, "
+                   "-20 % at 5)")
+    return out
 
 
 def likely_cause(settings: dict) -> str:

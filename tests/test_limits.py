@@ -19,8 +19,10 @@ from jaxpic import cli, io, record
 from jaxpic.scenes import rayleigh_taylor, sound_wave
 from jaxpic.scenes.rayleigh_taylor import scheme_defaults
 from jaxpic.schemes import scheme_class
-from jaxpic.stability import (LAYERED_COURANT, MODE_CELLS, AdaptedDefaults, ForcedWarning, LimitError,
-                              LimitWarning, check_interface, check_time_step)
+from jaxpic.stability import (LAYERED_COURANT, LIGHT_PPC, MODE_CELLS, RATIO_MIN, AdaptedDefaults,
+                              FLOAT32_TOL, ForcedWarning,
+                              LimitError, LimitWarning, check_interface, check_particles,
+                              check_precision, check_time_step, theory_caveats)
 
 SMALL = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, dtype="float64")
 SMALL_ARGS = [a for k, v in SMALL.items() for a in ("--set", f"{k}={v}")] + ["--no-progress"]
@@ -81,6 +83,47 @@ def test_mode_too_short_for_the_grid(shape):
     with pytest.raises(LimitError, match=rf"mode = {longest_mode + 1} has a wavelength of .* shorter "
                                          rf"than the {shortest:g} cells .* Use mode <= {longest_mode}"):
         rayleigh_taylor(**SMALL, shape=shape, mode=longest_mode + 1)
+
+
+def test_the_light_fluids_particles_and_rows_and_the_density_ratio():
+    # SMALL (rho1 = 2, rho2 = 6): its rows lie n_row/(nx rho1) = n_row/32 cells apart; 3 is the
+    # limit. Just inside builds (the next test runs SMALL at half its density), just past is refused.
+    assert _quiet(n_row=96).settings["n_row"] == 96
+    with pytest.raises(LimitError, match=r"n_row = 98 particles a row on nx = 16 puts the light "
+                                         r"fluid's rows 3\.06 cells apart .* more than 3: .*Set "
+                                         r"n_row <= 96 \(n_row = 32 puts them 1 cell apart\)"):
+        rayleigh_taylor(**SMALL, n_row=98)
+    # fewer than LIGHT_PPC = 0.5 particles per cell (SMALL scaled down, rows 2 cells apart)
+    fewer = SMALL | dict(rho1=0.45, rho2=1.35, pm_top=1.35, n_row=16)
+    with pytest.raises(LimitError, match=r"rho1 = 0\.45 loads 0\.45 particles per cell in the light "
+                                         r"fluid, fewer than 0\.5: .*Raise rho1 to >= 0\.5 \(rho1, "
+                                         r"rho2 and pm_top times 1\.11 keep the physics"):
+        rayleigh_taylor(**fewer)
+    with pytest.warns(ForcedWarning, match=r"FORCED past a refusal: rho1 = 0\.45"):
+        assert rayleigh_taylor(**fewer, force=True).settings["force"]
+    # inside, warned (what the scene checks, without building one; the next test runs rho1 = 0.5)
+    with pytest.warns(LimitWarning, match=r"rho1 = 0\.5 loads .*\(< 1\): the measured rate is -5 %"):
+        check_particles(LIGHT_PPC, 1.5, 16, 16, "adiabatic")
+    # the density ratio: 1.5 is warned about, below it is refused
+    with pytest.warns(LimitWarning, match=r"rho2/rho1 = 1\.5 \(< 2\): the measured rate is \+4\.7 %"):
+        check_particles(2.0, 2.0 * RATIO_MIN, 16, 48, "adiabatic")
+    with pytest.raises(LimitError, match=r"rho2/rho1 = 1\.45 is below 1\.5: .*Raise rho2 to >= 3"):
+        rayleigh_taylor(**SMALL | dict(rho2=2.9))
+    # the θ-scheme's rate degrades with rows past 2.05 cells (what its scene checks, unbuilt)
+    with pytest.warns(LimitWarning, match=r"rows 2\.5 cells apart \(> 2\.05\): the incompressible "
+                                          r"scheme's measured rate is -13 %"):
+        check_particles(2.0, 6.0, 16, 80, "incompressible")
+
+
+def test_float32_at_a_tolerance_it_cannot_reach_warns():
+    # what the θ-scheme's create checks: float32 cannot bring max|div U| below ~7e-7 late in a run
+    with pytest.warns(LimitWarning, match=r"tol = 1e-08 with dtype float32: float32 cannot reach it\. "
+                                          r".* or tol >= 1e-06"):
+        check_precision(np.float32, 1e-8)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_precision(np.float32, FLOAT32_TOL)
+        check_precision(np.float64, 1e-12)
 
 
 def test_force_runs_past_a_refusal_with_a_loud_warning():
@@ -147,3 +190,22 @@ def test_a_non_finite_run_ends_in_one_line_and_restarts_with_a_smaller_dt(tmp_pa
     assert done["attrs"]["status"] == "complete" and done["attrs"]["restart_step"] == sound[-1]
     assert done["snapshots"][-1]["t"] == pytest.approx(30.0)  # the planned end, at the new dt
     assert all(np.all(np.isfinite(v)) for v in done["diagnostics"].values())
+
+
+def test_the_theory_says_where_it_is_outside_its_assumptions(tmp_path, capsys):
+    assert theory_caveats(2.0, 1, 16, "cic") == []  # SMALL's
+    [thin] = theory_caveats(0.5, 1, 16, "cic")
+    assert thin.startswith("y_size = 0.5 is thinner than a cell")
+    [short] = theory_caveats(2.0, 3, 16, "cic")  # 16/3 = 5.3 cells
+    assert short.startswith("mode = 3 has a wavelength of 5.33 cells (< 10)")
+    # the run file keeps them and the command line prints them; the light fluid at its least
+    # particles per cell (LIGHT_PPC = 0.5: SMALL at a quarter of its density, rows 2 cells apart)
+    # runs finite
+    out = str(tmp_path / "thin.h5")
+    assert cli.main(["run", "rayleigh-taylor", *SMALL_ARGS, "--set", "y_size=0.5", "--set", "rho1=0.5",
+                     "--set", "rho2=1.5", "--set", "pm_top=1.5", "--set", "n_row=16", "--steps", "10",
+                     "--snapshot-every", "10", "--out", out]) == 0
+    assert f"theory caveat: {thin}" in capsys.readouterr().out
+    run = io.read_run(out)
+    assert run["attrs"]["theory"]["caveats"] == [thin] and run["attrs"]["status"] == "complete"
+    assert np.isfinite(run["diagnostics"]["kinetic_energy"]).all()

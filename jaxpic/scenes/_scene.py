@@ -36,7 +36,9 @@ class Scene:
         theory: the scene's linear theory. Rayleigh–Taylor: ``growth_rate`` (the interface
             mode of the exact compressible theory, ``jaxpic.theory.diffuse_compressible``),
             ``growth_rate_other`` (the fastest other mode at the same k) and
-            ``growth_rate_classical`` (sqrt(A g k)), per unit time. Waves: ``frequency`` (rad per
+            ``growth_rate_classical`` (sqrt(A g k)), per unit time, and ``caveats`` (a list of
+            sentences) where the scene is outside the theory's assumptions
+            (``jaxpic.stability.theory_caveats``). Waves: ``frequency`` (rad per
             unit time; the Alfvén wave adds ``frequency_parallel`` = v_A k).
         equilibrium: gridded row profiles of the initial equilibrium (``y``, ``density``,
             ``pressure``, ``bz``), or ``None``.

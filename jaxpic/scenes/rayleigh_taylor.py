@@ -31,7 +31,8 @@ from ..interp import Shape, deposit, gather, stencil
 from ..schemes import Physics, Start
 from ..schemes.kernels import reflect_and_wrap
 from ..stability import (AdaptedDefaults, LimitWarning, check_incompressible_time_step,
-                         check_interface, check_mode, check_time_step)
+                         check_interface, check_mode, check_particles, check_time_step,
+                         theory_caveats)
 from ._csf import csf_physics, csf_settings, mean_density_across
 from ._scene import Scene, check_dtype, check_positive, finish, scheme_knobs, scheme_settings, select_scheme
 from ._short_range import (R_EQ_PAPER, SR_STARTS, check_pair_step, relaxed_positions,
@@ -310,6 +311,7 @@ def rayleigh_taylor(
     check_interface(y_int, y_size, ny, force)
     check_mode(mode, nx, Shape.parse(shape).value, force)
     x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
+    check_particles(rho1, rho2, nx, n_row, cls.NAME, force)
     species = jnp.asarray(x0[:, 1] > y_int, dt_) if sr_cross > 0 else None  # the fluid's label
     csf, csf_extra = csf_physics(sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
                                  csf_smoothing=csf_smoothing, jump=rho2 - rho1,
@@ -317,6 +319,8 @@ def rayleigh_taylor(
     v_nodes = seed_nodes(grid, mode=mode, amplitude=amplitude, y_int=y_int, y_size=y_size)
     profile = theory.TanhProfile(rho1, rho2, y_int, y_size)
     k = 2.0 * math.pi * mode / grid.lx
+    caveats = theory_caveats(y_size, mode, nx, Shape.parse(shape).value)
+    caveats = {"caveats": caveats} if caveats else {}
     settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt,
                     gamma=gamma, nu=nu, mode=mode, amplitude=amplitude, pm_top=pm_top,
                     dtype=dtype, n_row=n_row, n_particles=len(x0),
@@ -341,7 +345,7 @@ def rayleigh_taylor(
         settings |= check_pair_step(config, params, state.x, dt, state.species, force, state.neighbors)
         check_incompressible_time_step(dt, theory.short_wave_limit(abs(g), profile, grid.ly),
                                        float(jnp.max(jnp.abs(state.v))), force)
-        linear = {"growth_rate_classical": theory.sharp(k, abs(g), rho1, rho2), **csf_extra}
+        linear = {"growth_rate_classical": theory.sharp(k, abs(g), rho1, rho2), **csf_extra, **caveats}
         if g > 0:
             linear["growth_rate"] = theory.diffuse_incompressible(k, g, profile, grid.ly, sigma=sigma)
         else:
@@ -382,7 +386,8 @@ def rayleigh_taylor(
     modes = theory.diffuse_compressible(k, g, profile, grid.ly, pm_top=pm_top, gamma=gamma,
                                         rho0=rho_mean, p0=rho_mean / gamma, sigma=sigma)
     linear = {"growth_rate": modes.interface_gamma, "growth_rate_other": modes.max_other_gamma,
-              "growth_rate_classical": theory.sharp(k, g, rho1, rho2, sigma=sigma), **csf_extra}
+              "growth_rate_classical": theory.sharp(k, g, rho1, rho2, sigma=sigma), **csf_extra,
+              **caveats}
     if pairs.on and sr_cross > 0:  # two immiscible fluids: the theory also at the law's static σ
         from ..surface_tension import static_sigma
 

@@ -61,6 +61,7 @@ from ..forces.pressure import PARITY as VECTOR_PARITY
 from ..forces.pressure import inverse_density
 from ..grid import EVEN, ODD, Grid, ddx, ddy, pad_y
 from ..interp import Shape, deposit, gather, stencil
+from ..stability import check_precision
 from .base import AbstractScheme, Start, register
 from .kernels import (FIELD_COMPONENTS, SR_COUPLINGS, drift_substeps, fluid_velocity,
                       node_acceleration, pair_accelerations, reflect_and_wrap, with_neighbors)
@@ -198,6 +199,7 @@ class Incompressible(AbstractScheme):
         cls.check_knobs(theta=theta, solver=solver, tol=tol, max_iter=max_iter, omega=omega,
                         grid_velocity=grid_velocity, nu=setup.nu, sr_substeps=sr_substeps,
                         short_range=pairs.get("short_range", "none"))
+        check_precision(dtype, tol)
         check_positive(dt=setup.dt)
         csf_config = None if setup.csf is None else setup.csf[0]
         push = "particle" if pairs.get("sr_coupling") == "direct" else "grid"
