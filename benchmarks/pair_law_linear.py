@@ -18,9 +18,13 @@ cos(kx)-projection of v_y, Σ_p v_{y,p} cos(k x_p)/N (the seed's phase).
   static (mean-field) σ; and the Kirkwood–Buff σ summed over the particles of the unseeded run
   (``surface_tension.virial_sigma_particles``, pairs within 3 cells of the interface) at t = 0,
   20, 40, 60.
+* **What the law does to the growth.** The late rate (t ≥ 30) with χ = 0, 1.2, 2.4 against the
+  no-force run's: the γ² it takes off, the σ that would explain that in the theory, and the
+  label step's mean-field σ(k)/σ(0) (``surface_tension.cross_sigma_k``), which says whether the
+  range against the wavelength can explain a σ that falls with k.
 
 Usage: ``python benchmarks/pair_law_linear.py [--cache DIR]``; writes
-``benchmarks/results/pair_law_linear.{json,md}``. Runs are cached per key (JSON); about 25 runs of
+``benchmarks/results/pair_law_linear.{json,md}``. Runs are cached per key (JSON); about 30 runs of
 10–90 s each on two cores.
 """
 
@@ -47,7 +51,8 @@ from jaxpic.scenes import rayleigh_taylor  # noqa: E402
 from jaxpic.theory import TanhProfile  # noqa: E402
 
 OUT = pathlib.Path(__file__).parent / "results"
-NX, T_END, N_ROW, MODES = 32, 60.0, 128, (1, 2, 3, 4, 6)
+NX, T_END, N_ROW, MODES, CHIS = 32, 60.0, 128, (1, 2, 3, 4, 6), (0.0, 1.2, 2.4)
+LATE = 30.0  # the late rate: the mean of the 10-unit slopes of ln|a| from here on
 
 
 def cos_amplitude(state, mode, lx):
@@ -86,7 +91,7 @@ def plan():
             jobs[f"linear:{name}:{amp}"] = (name, 1.2, 4, amp, N_ROW)
     for m in MODES:
         jobs[f"rate:none:0:{m}"] = ("none", 0.0, m, 0.001, N_ROW)
-        for chi in (1.2, 2.4):
+        for chi in CHIS:
             jobs[f"rate:cubic:{chi}:{m}"] = ("cubic", chi, m, 0.001, N_ROW)
     jobs["kb:cubic:2.4"] = ("cubic", 2.4, 2, 0.0, N_ROW, True)
     return jobs
@@ -104,6 +109,28 @@ def slopes(t, a, window=10.0):
     n = int(round(window / (t[1] - t[0])))
     la = np.log(np.abs(a))
     return [float(np.polyfit(t[i:i + n + 1], la[i:i + n + 1], 1)[0]) for i in range(0, len(t) - n, n)]
+
+
+def sigma_for(k, gamma):
+    """The σ at which the scene's theory grows at ``gamma`` (None where no σ ≥ 0 does)."""
+    from scipy.optimize import brentq
+
+    f = lambda s: pt.theory_rate(k, s) - gamma  # noqa: E731
+    return float(brentq(f, 0.0, 5.0)) if f(0.0) > 0.0 > f(5.0) else None
+
+
+def response(t, a, t_none, a_none, k, chi):
+    """The late rate γ with the law and without it, the γ² it takes off, the σ that would explain
+    it, and the mean-field σ(k) of the label step (``surface_tension.cross_sigma_k``)."""
+    late = lambda t, a: float(np.mean(slopes(t[t >= LATE], a[t >= LATE])))  # noqa: E731
+    g, g0 = late(t, a), late(t_none, a_none)
+    out = dict(late=g, late_none=g0, dgamma2=g0**2 - g**2, sigma_implied=sigma_for(k, g))
+    if chi > 0:
+        p = sr.make_short_range_params(jnp.float64, sr_amplitude=0.05, r_eq=1.5, sr_cross=chi)
+        rho_l = float(TanhProfile(pt.SCENE["rho1"], pt.SCENE["rho2"], pt.SCENE["y_int"], pt.SCENE["y_size"])(
+            np.asarray(pt.SCENE["y_int"])))
+        out["sigma_k_ratio"] = surface_tension.cross_sigma_k("cubic", p, rho_l, k) / surface_tension.cross_sigma("cubic", p, rho_l)
+    return out
 
 
 def rate(t, a):
@@ -124,15 +151,16 @@ def assemble(got):
         _, a2 = arr(f"linear:{name}:0.001")
         ratio = 10.0 * a2 / a1
         linear[name] = dict(t=t[::20].tolist(), ratio=ratio[::20].tolist(), worst_t40=float(np.max(np.abs(ratio[t <= 40] - 1))))
-    sig = {chi: static_sigma(chi) for chi in (1.2, 2.4)}
+    sig = {chi: static_sigma(chi) for chi in CHIS}
     rows = []
     for m in MODES:
         k = 2 * math.pi * m / NX
         t, a0 = arr(f"rate:none:0:{m}")
         row = dict(mode=m, k=k, theory0=pt.theory_rate(k, 0.0), none=rate(t, a0))
-        for chi in (1.2, 2.4):
+        for chi in CHIS:
             t, a = arr(f"rate:cubic:{chi}:{m}")
-            row[chi] = dict(rate(t, a), theory=pt.theory_rate(k, sig[chi]), slopes=slopes(t, a))
+            row[chi] = dict(rate(t, a), theory=pt.theory_rate(k, max(sig[chi], 0.0)), slopes=slopes(t, a),  # χ = 0: σ < 0
+                            **response(t, a, *arr(f"rate:none:0:{m}"), k, chi))
         rows.append(row)
     return dict(static_sigma=sig, loader=loader, linear=linear, rates=rows, kb=sorted({round(t, 6): s for t, s in got["kb:cubic:2.4"]["kb"]}.items()),
                 walls={k: v["wall_s"] for k, v in got.items()})
@@ -162,6 +190,16 @@ def write_md(res, path):
         lines.append(f"| {r['mode']} | {r['k']:.3f} | {f(r['none'])} ({r['theory0']:.4f}) | {f(r[1.2])} | "
                      f"{r[1.2]['theory']:.4f} | {f(r[2.4])} | {r[2.4]['theory']:.4f} | "
                      + " ".join(f"{s:.3f}" for s in r[2.4]["slopes"]) + " |")
+    lines += ["", f"**What the law does to the growth** (late rate: the mean 10-unit slope of ln|a| from t = {LATE:.0f}; "
+              "Δγ² = γ²(no force) − γ²(law); σ implied: the σ at which the theory grows at the late rate; "
+              "σ(k)/σ(0): the mean-field label step's, `surface_tension.cross_sigma_k`):", "",
+              "| m | k | no force | χ = 0 | χ = 1.2: late, Δγ², σ implied | χ = 2.4: late, Δγ², σ implied | σ(k)/σ(0) |",
+              "|---|---|---|---|---|---|---|"]
+    opt = lambda v: "none" if v is None else f"{v:.3f}"  # noqa: E731
+    for r in res["rates"]:
+        c = lambda chi: f"{r[chi]['late']:.4f}, {r[chi]['dgamma2']:+.5f}, {opt(r[chi]['sigma_implied'])}"  # noqa: E731
+        lines.append(f"| {r['mode']} | {r['k']:.3f} | {r[0.0]['late_none']:.4f} | {r[0.0]['late']:.4f} | {c(1.2)} | {c(2.4)} | "
+                     f"{r[2.4]['sigma_k_ratio']:.3f} |")
     lines += ["", "**Kirkwood–Buff σ of the unseeded run's particles** (χ = 2.4, within 3 cells of the interface): "
               + ", ".join(f"t = {t:.0f}: {s:.3f}" for t, s in res["kb"]), ""]
     path.write_text("\n".join(lines))
