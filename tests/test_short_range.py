@@ -344,3 +344,10 @@ def test_two_fluid_knob_is_checked_and_labels_only_where_asked():
                                       p0=rho0 / (5.0 / 3.0), sigma=want["sigma_static"])
     assert s.theory["growth_rate_pair_sigma"] == pytest.approx(csf.interface_gamma, rel=1e-9)
     assert s.theory["growth_rate_pair_sigma"] < s.theory["growth_rate"]
+    # the θ-scheme: the same static σ, and its theory is the incompressible one at that σ
+    t = rayleigh_taylor(nx=8, ny=8, y_int=4.0, y_size=2.0, rho1=2.0, rho2=6.0, short_range="soft", sr_cross=0.5,
+                        scheme="incompressible", dt=0.25)
+    assert t.theory["sigma_static"] == pytest.approx(want["sigma_static"], rel=1e-12)
+    assert t.theory["growth_rate_pair_sigma"] == pytest.approx(
+        theory.diffuse_incompressible(2.0 * np.pi / 8.0, 0.05, prof, 8.0, sigma=want["sigma_static"]), rel=1e-9)
+    assert t.theory["growth_rate_pair_sigma"] < t.theory["growth_rate"]

@@ -182,6 +182,17 @@ def scheme_defaults(cls, shape, nu, knobs):
     return chosen["shape"], chosen["nu"], knobs | {"nu_order": chosen["nu_order"]}, adapted
 
 
+def _pair_sigma_theory(short_range, params, profile, ly, y_int, rate_at) -> dict:
+    """Two immiscible fluids: the law's static σ (``surface_tension.static_sigma``, its parts) and
+    ``growth_rate_pair_sigma``, the scheme's theory ``rate_at(σ_extra)`` with that σ added (a
+    negative static σ, a repulsive law's square gradient alone, counts as 0)."""
+    from ..surface_tension import static_sigma
+
+    static = static_sigma(short_range, params.sr, lambda y: np.asarray(profile(y)), ly,
+                          rho_label=float(profile(np.asarray(y_int))))
+    return static | {"growth_rate_pair_sigma": rate_at(max(static["sigma_static"], 0.0))}
+
+
 def rayleigh_taylor(
     *,
     nx: int = 64,
@@ -348,6 +359,9 @@ def rayleigh_taylor(
         linear = {"growth_rate_classical": theory.sharp(k, abs(g), rho1, rho2), **csf_extra, **caveats}
         if g > 0:
             linear["growth_rate"] = theory.diffuse_incompressible(k, g, profile, grid.ly, sigma=sigma)
+            if pairs.on and sr_cross > 0:
+                linear |= _pair_sigma_theory(short_range, params, profile, grid.ly, y_int, lambda s: (
+                    theory.diffuse_incompressible(k, g, profile, grid.ly, sigma=sigma + s)))
         else:
             linear["frequency"] = theory.interfacial_wave_frequency(k, -g, profile, grid.ly,
                                                                     reversed_gravity=True)
@@ -388,14 +402,10 @@ def rayleigh_taylor(
     linear = {"growth_rate": modes.interface_gamma, "growth_rate_other": modes.max_other_gamma,
               "growth_rate_classical": theory.sharp(k, g, rho1, rho2, sigma=sigma), **csf_extra,
               **caveats}
-    if pairs.on and sr_cross > 0:  # two immiscible fluids: the theory also at the law's static σ
-        from ..surface_tension import static_sigma
-
-        static = static_sigma(short_range, params.sr, lambda y: np.asarray(profile(y)), grid.ly,
-                              rho_label=float(profile(np.asarray(y_int))))
-        linear |= static | {"growth_rate_pair_sigma": theory.diffuse_compressible(
-            k, g, profile, grid.ly, pm_top=pm_top, gamma=gamma, rho0=rho_mean, p0=rho_mean / gamma,
-            sigma=sigma + max(static["sigma_static"], 0.0)).interface_gamma}
+    if pairs.on and sr_cross > 0:
+        linear |= _pair_sigma_theory(short_range, params, profile, grid.ly, y_int, lambda s: (
+            theory.diffuse_compressible(k, g, profile, grid.ly, pm_top=pm_top, gamma=gamma, rho0=rho_mean,
+                                        p0=rho_mean / gamma, sigma=sigma + s).interface_gamma))
     equilibrium = {
         "y": np.arange(ny + 1, dtype=float),
         "density": rho.mean(axis=0),
