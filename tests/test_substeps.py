@@ -217,3 +217,23 @@ def test_sr_substeps_is_refused_where_it_does_not_apply():
         rt(sr_coupling="direct", forces="energy", sr_substeps=2)
     with pytest.raises(ValueError, match="sr_coupling='direct' to sub-cycle"):
         rt(scheme="incompressible", dt=0.5, sr_substeps=2)
+
+
+def test_the_gradient_through_a_sub_cycled_run_matches_central_differences():
+    # d(KE after 10 steps)/d(sr_amplitude) through RT with the field and the stiff direct law
+    # sub-cycled twice (the r-RESPA inner loop inside the scanned step, the list updated in
+    # it), float64, central differences with h = 1e-6 of A = 20 (truncation ~h² ~ 1e-12, no
+    # rebuild is crossed: the skin is the default 0.3): agreement to 1e-6 relative.
+    scene = rt(sr_coupling="direct", sr_amplitude=20.0, dt=0.05, sr_substeps=2)
+    run = jaxpic.trajectory(jaxpic.make_step(scene.config), 10, save_every=10)
+
+    def ke(amplitude):
+        p = dataclasses.replace(scene.params, sr=dataclasses.replace(scene.params.sr, sr_amplitude=amplitude))
+        return 0.5 * jnp.sum(run(scene.state, p)[0].v ** 2)
+
+    a0, h = scene.params.sr.sr_amplitude, 1e-6
+    vg = jax.jit(jax.value_and_grad(ke))  # one compile: its values give the differences too
+    grad = float(vg(a0)[1])
+    fd = float((vg(a0 + h)[0] - vg(a0 - h)[0]) / (2 * h))
+    assert grad != 0.0
+    np.testing.assert_allclose(grad, fd, rtol=1e-6)
