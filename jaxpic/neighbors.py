@@ -15,6 +15,10 @@ failing: ``overflowed`` reads it, and the host reallocates with ``allocate`` and
 The list is an ordinary pytree field of the state (``Neighbors``: the index buffer, the
 reference positions of the last build, the error code and a rebuild counter are array leaves),
 so it is saved and restored with the rest of the state.
+
+jax-md itself is imported by the functions that build, update or read a list, not by this
+module: its package imports its neural-network and rigid-body modules, seconds of start-up
+that a scene without a pair force never needs (``tests/test_startup.py`` checks it stays so).
 """
 
 from __future__ import annotations
@@ -22,13 +26,16 @@ from __future__ import annotations
 import dataclasses
 import enum
 import functools
+from typing import TYPE_CHECKING
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
-from jax_md import partition
 from jaxtyping import Array, Float, Int
+
+if TYPE_CHECKING:
+    from jax_md import partition
 
 
 class Format(enum.Enum):
@@ -51,6 +58,8 @@ class Format(enum.Enum):
 
     @property
     def jax_md(self) -> partition.NeighborListFormat:
+        from jax_md import partition  # seconds to import: only where a list is made
+
         return {Format.DENSE: partition.Dense, Format.SPARSE: partition.Sparse,
                 Format.ORDERED: partition.OrderedSparse}[self]
 
@@ -143,6 +152,8 @@ def _fns(spec: NeighborSpec, capacity_multiplier: float = 1.25):
 def _cached_fns(spec: NeighborSpec, capacity_multiplier: float, x64: bool):
     # Made eagerly even when first asked inside a jit (``update``), so the cached closures hold
     # concrete constants, never a tracer of the trace that happened to ask first.
+    from jax_md import partition  # seconds to import: only where a list is made
+
     with jax.ensure_compile_time_eval():
         return partition.neighbor_list(periodic_x(spec.lx), spec.box, spec.r_cut,
                                        dr_threshold=spec.skin,
@@ -167,6 +178,8 @@ def allocate(spec: NeighborSpec, x: Float[Array, "n 2"], *, capacity_multiplier:
 def update(spec: NeighborSpec, nbrs: Neighbors, x: Float[Array, "n 2"]) -> Neighbors:
     """The list at ``x``: rebuilt if any particle moved more than skin/2 since the last build,
     else unchanged (pure; jit/scan-safe). A build that does not fit sets ``error``."""
+    from jax_md import partition  # seconds to import: only where a list is used
+
     fns = _fns(spec)
     cell_size = spec.r_list
     cl_fn = None
@@ -185,6 +198,8 @@ def update(spec: NeighborSpec, nbrs: Neighbors, x: Float[Array, "n 2"]) -> Neigh
 
 def overflowed(nbrs: Neighbors):
     """True (a JAX bool) when the list or its cell list ran out of room: pairs were dropped."""
+    from jax_md import partition  # seconds to import: only where a list is used
+
     code = nbrs.error.astype(jnp.int32)
     return (code & int(partition.PEC.NEIGHBOR_LIST_OVERFLOW | partition.PEC.CELL_LIST_OVERFLOW)) != 0
 
