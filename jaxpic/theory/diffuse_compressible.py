@@ -14,8 +14,6 @@ import dataclasses
 import math
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from ._checks import _check_n, _check_scalar
 from .equilibrium import BulkBound, Equilibrium, _equilibrium_fine, bulk_growth_bound
@@ -98,6 +96,8 @@ def _compressible_operator(k, g, h, rho_n, rho_m, c2_n, rc2_m, drive_n):
     ``W = ½ Σ_m h ρc²_m E_m² − ½ Σ_j drive_j ξ_j²`` with
     ``E_m = (ξ_{m+1} − ξ_m)/h − k X_m − g (ξ_m + ξ_{m+1})/(2 c²_m)`` (ξ_0 = ξ_n = 0).
     """
+    import scipy.sparse as sp  # part of a second of start-up: only where a theory is solved
+
     n = rho_m.size
     N = 2 * n - 1
     c2_m = rc2_m / rho_m
@@ -122,6 +122,8 @@ def _compressible_operator(k, g, h, rho_n, rho_m, c2_n, rc2_m, drive_n):
 
 def _top_eigenpairs(At, mass, bound, n_modes, v0):
     """The ``n_modes`` largest eigenvalues (desc.) of ``At``, all below ``bound``, and u = M^{-½}v."""
+    import scipy.sparse.linalg as spla  # part of a second of start-up: only where it is solved
+
     shift = bound + 1e-3 * abs(bound)
     vals, vecs = spla.eigsh(At, k=n_modes, sigma=shift, which="LM", v0=v0 * np.sqrt(mass),
                             tol=1e-12)

@@ -28,8 +28,6 @@ import dataclasses
 import math
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from ._checks import _check_n, _check_scalar
 from .paper import DEFAULT_N, PAPER_LY
@@ -145,6 +143,9 @@ def diffuse_incompressible_mode(k: float, g: float, profile, Ly: float = PAPER_L
                          "(its fundamental mode is then well defined); use "
                          "diffuse_compressible for a general profile")
     sign = 1.0 if dr.sum() > 0 else -1.0
+
+    import scipy.sparse as sp  # part of a second of start-up: only where a theory is solved
+    import scipy.sparse.linalg as spla
 
     # B = k² ρ h (diagonal) + (ρ w')' stencil / h, on interior nodes 1..n-1.
     diag_b = k * k * r_node[1:-1] * h + (r_mid[:-1] + r_mid[1:]) / h

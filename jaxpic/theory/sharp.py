@@ -15,7 +15,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import scipy.optimize
 
 from ._checks import _check_k, _check_scalar, _coth, _scalar_or_array
 from .paper import PAPER_LX
@@ -177,6 +176,8 @@ def fastest_growing_wavenumber(g: float, rho1: float, rho2: float, sigma: float,
     h2 = _check_scalar("h2", h2, lo=0.0, allow_inf=True)
     if math.isinf(h1) and math.isinf(h2):
         return kc / math.sqrt(3.0)
+
+    import scipy.optimize  # half a second of start-up: only where it is used
 
     def neg(k):
         return -sharp_gamma2(k, g, rho1, rho2, h1, h2, sigma)

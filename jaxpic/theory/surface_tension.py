@@ -28,7 +28,6 @@ import dataclasses
 import math
 
 import numpy as np
-import scipy.sparse.linalg as spla
 
 from .diffuse_compressible import _compressible_operator, diffuse_compressible
 from .diffuse_incompressible import diffuse_incompressible_mode
@@ -123,6 +122,8 @@ def capillary_wave_compressible(k: float, sigma: float, rho1: float, rho2: float
     g_eff = g - sigma * k * k / float(rho_n[-1] - rho_n[0])
     drive = g_eff * np.diff(rho_m) + h * rho_n[1:-1] * g * g / c2_n[1:-1]
     At, _ = _compressible_operator(k, g, h, rho_n, rho_m, c2_n, e["rc2"][1::2], drive)
+    import scipy.sparse.linalg as spla  # part of a second of start-up: only where it is solved
+
     shift = -inc.frequency**2
     vals = spla.eigsh(At, k=1, sigma=shift, which="LM", return_eigenvectors=False, tol=1e-12)
     return math.sqrt(max(-float(vals[0]), 0.0))
