@@ -23,6 +23,33 @@ DEFAULT_T_END = {"rayleigh-taylor": 100.0, "uniform-gas": 20.0, "sound-wave": 70
 
 
 
+def compilation_cache() -> str | None:
+    """Switch on JAX's persistent compilation cache for this process; returns its directory
+    (``None``: off).
+
+    A new process otherwise compiles every executable again, the scene build's eager ops and
+    the run's scan, which is most of a short run's start (``benchmarks/results/startup.md``).
+    The cache lives in ``$JAXPIC_COMPILATION_CACHE`` if that names a directory, else in
+    ``$XDG_CACHE_HOME/jaxpic/xla`` (``~/.cache/jaxpic/xla``); ``JAXPIC_COMPILATION_CACHE=0``
+    (or ``off``) turns it off. A ``JAX_COMPILATION_CACHE_DIR`` already set (the user's own, or
+    the test suite's) is kept: JAX reads it itself. Every executable is kept, however quick its
+    compile (the small ones are most of the count), unless
+    ``JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS`` says otherwise. A cached executable is the one
+    XLA compiled for the same program, so results are unchanged."""
+    import jax
+
+    setting = os.environ.get("JAXPIC_COMPILATION_CACHE", "").strip()
+    if setting.lower() in ("0", "off", "false", "no"):
+        jax.config.update("jax_enable_compilation_cache", False)
+        return None
+    path = os.environ.get("JAX_COMPILATION_CACHE_DIR") or setting or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "jaxpic", "xla")
+    jax.config.update("jax_compilation_cache_dir", path)
+    if "JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS" not in os.environ:
+        jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    return path
+
+
 def _annotation(fn, name) -> str:
     param = inspect.signature(fn).parameters.get(name)  # a scheme knob is not in the signature
     return "" if param is None else str(param.annotation)
@@ -656,6 +683,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if args.command in ("sweep", "fit") and args.save_every <= 0:
         parser.error("--save-every must be a positive integer")
+    compilation_cache()
     return {"run": _run, "plot": _plot, "convert": _convert, "theory": _theory, "sweep": _sweep,
             "fit": _fit}[args.command](args)
 
