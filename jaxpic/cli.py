@@ -31,9 +31,9 @@ def compilation_cache() -> str | None:
     the run's scan, which is most of a short run's start (``benchmarks/results/startup.md``).
     The cache lives in ``$JAXPIC_COMPILATION_CACHE`` if that names a directory, else in
     ``$XDG_CACHE_HOME/jaxpic/xla`` (``~/.cache/jaxpic/xla``); ``JAXPIC_COMPILATION_CACHE=0``
-    (or ``off``) turns it off. A ``JAX_COMPILATION_CACHE_DIR`` already set (the user's own, or
-    the test suite's) is kept: JAX reads it itself. Every executable is kept, however quick its
-    compile (the small ones are most of the count), unless
+    (or ``off``) turns it off. A cache directory already set, by ``JAX_COMPILATION_CACHE_DIR``
+    (the user's own, or the test suite's) or ``jax.config``, is kept. Every executable is kept,
+    however quick its compile (the small ones are most of the count), unless
     ``JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS`` says otherwise. A cached executable is the one
     XLA compiled for the same program, so results are unchanged."""
     import jax
@@ -42,8 +42,10 @@ def compilation_cache() -> str | None:
     if setting.lower() in ("0", "off", "false", "no"):
         jax.config.update("jax_enable_compilation_cache", False)
         return None
-    path = os.environ.get("JAX_COMPILATION_CACHE_DIR") or setting or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "jaxpic", "xla")
+    default = os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"),
+                           "jaxpic", "xla")
+    path = (os.environ.get("JAX_COMPILATION_CACHE_DIR") or jax.config.jax_compilation_cache_dir
+            or setting or default)
     jax.config.update("jax_compilation_cache_dir", path)
     if "JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS" not in os.environ:
         jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
