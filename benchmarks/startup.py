@@ -1,0 +1,219 @@
+"""Start-up cost of jaxpic: ``import jaxpic`` and a short run of the paper's scene, stage by stage.
+
+Every number is taken in a fresh process (``python -c …`` or ``python -m jaxpic.cli …``), since
+what is measured is what a new process pays. For each case it records the wall time and the
+CPU time (user + sys of the child, ``resource.getrusage``), and reports the median of
+``--repeats`` runs (default 3), with the load average beside it: the cores are shared.
+
+Cases, for this checkout ("after") and for ``--before REF`` (default ``38a2337``, the commit
+before the start-up work, unpacked with ``git archive`` into a temporary directory), both run
+in the same invocation so they share the machine's load:
+
+* ``import jax``, ``import jax_md`` (after jax), ``import jaxpic``;
+* the stages of ``jaxpic run rayleigh-taylor --steps 10`` timed in one process: import, scene
+  build, the first ``simulate`` (compile + run), a second one (run only: the difference is the
+  compile), ``io.write_run``, ``plot.plot_run``; and whether ``jax_md`` was imported;
+* the CLI itself, ``jaxpic run rayleigh-taylor --steps 10``: "before" as it was, and "after"
+  with the persistent compilation cache off (``JAXPIC_COMPILATION_CACHE=0``), on a cold cache
+  (a fresh empty directory: the first run on a machine) and warm (the runs after it).
+
+A pair-force run (``--set short_range=soft``) is timed too, since it must still import jax-md.
+
+Run: ``python benchmarks/startup.py`` (≈10 minutes on 2 busy cores); ``--quick`` for a smoke
+run (one of each, to ``results/quick/``). Writes ``benchmarks/results/startup.md`` and
+``startup.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+BEFORE = "38a2337"  # main before the start-up work (issue 21, item 6)
+
+# The stages of ``jaxpic run rayleigh-taylor --steps 10``, in one process, as the CLI does them.
+STAGES = r"""
+import json, sys, time
+t = {}
+t0 = time.perf_counter()
+import jaxpic
+t["import"] = time.perf_counter() - t0
+from jaxpic import cli, io, plot
+getattr(cli, "compilation_cache", lambda: None)()  # as the CLI does (not in "before")
+from jaxpic.simulate import simulate
+from jaxpic.scenes import rayleigh_taylor
+t1 = time.perf_counter()
+scene = rayleigh_taylor(SETS)
+t["scene build"] = time.perf_counter() - t1
+t1 = time.perf_counter()
+result = simulate(scene, 10, save_every=10, progress=False)
+t["simulate, first (compile + run)"] = time.perf_counter() - t1
+t["started: import + build + first simulate"] = time.perf_counter() - t0
+t1 = time.perf_counter()
+simulate(scene, 10, save_every=10, progress=False)
+t["simulate, again (run)"] = time.perf_counter() - t1
+t1 = time.perf_counter()
+path = io.write_run(OUT, scene, result, {"n_steps": 10})
+t["write"] = time.perf_counter() - t1
+t1 = time.perf_counter()
+plot.plot_run(io.read_run(path), OUT[:-3] + ".png")
+t["read + plot"] = time.perf_counter() - t1
+t["total"] = time.perf_counter() - t0
+t["jax_md imported"] = "jax_md" in sys.modules
+print("STAGES " + json.dumps(t))
+"""
+
+
+def timed(cmd: list[str], env: dict, cwd: str) -> dict:
+    """Run ``cmd``; its wall time, CPU time (user + sys) and stdout."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, env=env, cwd=cwd, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode:
+        raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr[-3000:]}")
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return {"wall": wall, "cpu": cpu, "stdout": proc.stdout, "load": os.getloadavg()[0]}
+
+
+def environment(code: Path, cache: str | None) -> dict:
+    """The child's environment: ``code`` first on the path; ``cache`` the persistent cache
+    directory, ``"off"`` to turn jaxpic's off, or ``None`` to leave none set."""
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("JAX_COMPILATION_CACHE_DIR", "JAXPIC_COMPILATION_CACHE",
+                        "JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS")}
+    env["PYTHONPATH"] = str(code)
+    if cache == "off":
+        env["JAXPIC_COMPILATION_CACHE"] = "0"
+    elif cache is not None:
+        env["JAXPIC_COMPILATION_CACHE"] = cache
+    return env
+
+
+def median_of(runs: list[dict]) -> dict:
+    return {"wall": statistics.median(r["wall"] for r in runs),
+            "cpu": statistics.median(r["cpu"] for r in runs),
+            "walls": [r["wall"] for r in runs], "load": statistics.median(r["load"] for r in runs)}
+
+
+def measure(before: Path, repeats: int, work: Path) -> dict:
+    py = sys.executable
+    out = {}
+
+    def case(name, code, cmd, cache="off", fresh_cache=False):
+        runs = []
+        for i in range(repeats):
+            c = cache
+            if fresh_cache:  # a new empty directory each time: the first run on a machine
+                c = tempfile.mkdtemp(prefix="cold-", dir=work)
+            runs.append(timed(cmd, environment(code, c), str(work)))
+            print(f"  {name} [{i + 1}/{repeats}]: {runs[-1]['wall']:.2f} s wall, "
+                  f"{runs[-1]['cpu']:.2f} s CPU, load {runs[-1]['load']:.1f}", flush=True)
+        out[name] = median_of(runs) | {"runs": runs}
+        return runs
+
+    cli = ["-m", "jaxpic.cli", "run", "rayleigh-taylor", "--steps", "10", "--no-progress"]
+    warm = str(work / "warm-cache")
+
+    def stages(label, code, cache="off"):
+        runs = case(label, code, [py, "-c", STAGES.replace("SETS", "").replace(
+            "OUT", repr(str(work / "stages.h5")))], cache=cache)
+        each = [json.loads(r["stdout"].split("STAGES ", 1)[1]) for r in runs]
+        out[label]["stages"] = {k: (statistics.median(s[k] for s in each)
+                                    if k != "jax_md imported" else each[0][k]) for k in each[0]}
+
+    for label, code in (("before", before), ("after", ROOT)):
+        case(f"{label}: import jax", code, [py, "-c", "import jax"])
+        case(f"{label}: import jaxpic", code, [py, "-c", "import jaxpic"])
+        stages(f"{label}: stages", code, cache=None if label == "before" else "off")
+    timed([py, *cli, "--out", str(work / "w.h5")], environment(ROOT, warm), str(work))  # fills it
+    stages("after: stages, warm cache", ROOT, cache=warm)
+    case("import jax_md (after jax)", ROOT,
+         [py, "-c", "import jax, time; t = time.perf_counter(); import jax_md; "
+                    "print('T', time.perf_counter() - t)"])
+    out["import jax_md (after jax)"]["self"] = statistics.median(
+        float(r["stdout"].split("T ", 1)[1]) for r in out["import jax_md (after jax)"]["runs"])
+    case("before: cli run --steps 10", before, [py, *cli, "--out", str(work / "b.h5")], cache=None)
+    case("after: cli run --steps 10, cache off", ROOT, [py, *cli, "--out", str(work / "a.h5")])
+    case("after: cli run --steps 10, cold cache", ROOT, [py, *cli, "--out", str(work / "c.h5")],
+         fresh_cache=True)
+    case("after: cli run --steps 10, warm cache", ROOT, [py, *cli, "--out", str(work / "w.h5")],
+         cache=warm)
+    pair = [*cli[:-1], "--set", "short_range=soft", "--no-progress"]
+    case("before: cli run --steps 10, short_range=soft", before,
+         [py, *pair, "--out", str(work / "bp.h5")], cache=None)
+    case("after: cli run --steps 10, short_range=soft, cache off", ROOT,
+         [py, *pair, "--out", str(work / "ap.h5")])
+    return out
+
+
+def report(res: dict, meta: dict) -> str:
+    def row(name):
+        r = res[name]
+        return f"| {name} | {r['wall']:.2f} | {r['cpu']:.2f} | {', '.join(f'{w:.1f}' for w in r['walls'])} | {r['load']:.1f} |"
+
+    lines = ["# Start-up: `import jaxpic` and `jaxpic run rayleigh-taylor --steps 10`", "",
+             f"`python benchmarks/startup.py` on {meta['machine']}; \"before\" is `{meta['before']}`, "
+             f"\"after\" this checkout (`{meta['after']}`), measured in the same run. Each figure is "
+             f"the median of {meta['repeats']} fresh processes; CPU = user + sys of the process. "
+             "The cores are shared with other sessions (load average beside each case), so wall "
+             "times run above CPU times.", "",
+             "| case | wall s | CPU s | runs, wall s | load |", "|---|---|---|---|---|"]
+    lines += [row(name) for name in res if "stages" not in name]
+    lines += ["", f"`import jax_md` alone, after `import jax`: {res['import jax_md (after jax)']['self']:.2f} s "
+              "(median, timed inside the process).", "",
+              "Stages of the run in one process (median wall s; the compile is the first "
+              "`simulate` minus the second; \"warm\": the CLI's cache, filled by one run before):", "",
+              "| stage | before | after, no cache | after, warm cache |", "|---|---|---|---|"]
+    cols = [res[k]["stages"] for k in ("before: stages", "after: stages", "after: stages, warm cache")]
+    for k in cols[0]:
+        fmt = (lambda v: str(v)) if k == "jax_md imported" else (lambda v: f"{v:.2f}")
+        lines.append(f"| {k} | " + " | ".join(fmt(c[k]) for c in cols) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--before", default=BEFORE, help="git ref of the code to compare against")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--quick", action="store_true",
+                    help="one run per case, written to results/quick/ (a smoke test, ≈4 minutes)")
+    args = ap.parse_args(argv)
+    if args.quick:
+        args.repeats = 1
+    with tempfile.TemporaryDirectory(prefix="jaxpic-startup-") as tmp:
+        work = Path(tmp)
+        before = work / "before"
+        before.mkdir()
+        archive = subprocess.run(["git", "-C", str(ROOT), "archive", args.before, "jaxpic"],
+                                 check=True, capture_output=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(before)], input=archive, check=True)
+        res = measure(before, args.repeats, work)
+    after = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+                           capture_output=True, text=True).stdout.strip()
+    meta = {"machine": f"{os.cpu_count()} CPU cores", "before": args.before, "after": after,
+            "repeats": args.repeats}
+    results = HERE / "results" / ("quick" if args.quick else "")
+    results.mkdir(parents=True, exist_ok=True)
+    for r in res.values():
+        for run in r.pop("runs", []):
+            run.pop("stdout", None)
+    (results / "startup.json").write_text(json.dumps({"meta": meta, "results": res}, indent=1))
+    (results / "startup.md").write_text(report(res, meta))
+    print(report(res, meta))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
