@@ -69,7 +69,9 @@ def test_growth_rate_gradient_matches_central_differences(small_rt):
     for name in ("g", "dt", "gamma", "p0", "rho0"):
         v0 = float(getattr(s.params, name))
         h = 1e-6 * v0
-        at = lambda v, name=name: eqx.tree_at(lambda p: getattr(p, name), s.params, jnp.asarray(v))  # noqa: E731
+        # the leaf's own dtype, not a weak-typed scalar: one compiled ``value`` for every probe
+        at = lambda v, name=name: eqx.tree_at(lambda p: getattr(p, name), s.params,  # noqa: E731
+                                              jnp.asarray(v, getattr(s.params, name).dtype))
         fd = (float(value(at(v0 + h))) - float(value(at(v0 - h)))) / (2 * h)
         assert float(getattr(grad, name)) == pytest.approx(fd, rel=1e-4), name
     assert float(grad.g) == pytest.approx(float(value(s.params)) / (2 * 0.05), rel=0.1)  # γ ∝ √g
