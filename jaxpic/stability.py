@@ -290,9 +290,10 @@ def check_particles(rho1: float, rho2: float, nx: int, n_row: int, scheme: str,
                     force: bool = False) -> None:
     """Refuse a light fluid of fewer than ``LIGHT_PPC`` particles per cell, or loaded in rows more
     than ``LIGHT_ROWS`` cells apart, or a density ratio ρ2/ρ1 below ``RATIO_MIN``; warn where
-    the measured rate degrades (module docstring). The energy scheme loads as the adiabatic one
-    and takes its limits (unmeasured); the θ-scheme has no lower ratio limit."""
-    scheme = "adiabatic" if scheme == "energy" else scheme
+    the measured rate degrades (module docstring). A scheme measured in neither map, the energy
+    scheme or one added beside them, loads as the adiabatic one and takes its limits; the
+    θ-scheme has no lower ratio limit."""
+    scheme = scheme if scheme in RATIO_WARN_HIGH else "adiabatic"
     rows, ratio = n_row / (nx * rho1), rho2 / rho1
     if rho1 < LIGHT_PPC:
         refuse(f"rho1 = {rho1:g} loads {rho1:g} particles per cell in the light fluid, fewer than "
