@@ -22,13 +22,13 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import tempfile
 from collections.abc import Sequence
 
 import h5py
 import numpy as np
 
 from . import openpmd
+from ._atomic import replaced
 
 
 def _jsonable(tree) -> str:
@@ -85,39 +85,26 @@ def write_run(path, scene, result, attrs: dict | None = None) -> str:
     from . import __version__
 
     path = os.fspath(path)
-    directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=".h5.tmp", dir=directory)
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
-            f.attrs["scene"] = scene.name
-            f.attrs["jaxpic_version"] = __version__
-            f.attrs["settings"] = json.dumps(scene.settings, sort_keys=True)
-            f.attrs["params"] = _jsonable(params_dict(scene.params))
-            f.attrs["config"] = json.dumps(config_dict(scene.config), sort_keys=True)
-            f.attrs["theory"] = _jsonable(scene.theory)
-            for key, value in (attrs or {}).items():
-                f.attrs[key] = value
-            d = f.create_group("diagnostics")
-            for key, value in result.diagnostics.items():
-                d.create_dataset(key, data=np.asarray(value))
-            if scene.equilibrium is not None:
-                e = f.create_group("equilibrium")
-                for key, value in scene.equilibrium.items():
-                    e.create_dataset(key, data=np.asarray(value))
-            s = f.create_group("snapshots")
-            for snap in result.snapshots:
-                _write_snapshot(s.create_group(f"{snap['step']:08d}"), snap)
-            openpmd.add_layout(f)  # the same snapshots as an openPMD series, stored once
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; a run file is not
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+    with atomic_h5(path) as f:
+        f.attrs["scene"] = scene.name
+        f.attrs["jaxpic_version"] = __version__
+        f.attrs["settings"] = json.dumps(scene.settings, sort_keys=True)
+        f.attrs["params"] = _jsonable(params_dict(scene.params))
+        f.attrs["config"] = json.dumps(config_dict(scene.config), sort_keys=True)
+        f.attrs["theory"] = _jsonable(scene.theory)
+        for key, value in (attrs or {}).items():
+            f.attrs[key] = value
+        d = f.create_group("diagnostics")
+        for key, value in result.diagnostics.items():
+            d.create_dataset(key, data=np.asarray(value))
+        if scene.equilibrium is not None:
+            e = f.create_group("equilibrium")
+            for key, value in scene.equilibrium.items():
+                e.create_dataset(key, data=np.asarray(value))
+        s = f.create_group("snapshots")
+        for snap in result.snapshots:
+            _write_snapshot(s.create_group(f"{snap['step']:08d}"), snap)
+        openpmd.add_layout(f)  # the same snapshots as an openPMD series, stored once
     openpmd.write_pmd(path)
     return path
 
@@ -180,22 +167,8 @@ def read_run(path) -> dict:
 def atomic_h5(path):
     """``with atomic_h5(path) as f:`` an open ``h5py.File`` that appears at ``path`` only when the
     block completes; on any error nothing is left behind (the ``write_run`` contract)."""
-    path = os.fspath(path)
-    directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=".h5.tmp", dir=directory)
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
-            yield f
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+    with replaced(path, ".h5") as tmp, h5py.File(tmp, "w") as f:
+        yield f
 
 
 def write_sweep(path, result, varied: Sequence[str], attrs: dict | None = None) -> str:

@@ -50,10 +50,11 @@ import getpass
 import json
 import os
 import shutil
-import tempfile
 
 import h5py
 import numpy as np
+
+from ._atomic import replaced
 
 VERSION = "1.1.0"
 BASE_PATH = "/data/%T/"
@@ -319,19 +320,8 @@ def write_pmd(h5_path) -> str:
     ParaView's openPMD reader takes it; whole or absent, like every write. Returns its path."""
     h5_path = os.fspath(h5_path)
     path = os.path.splitext(h5_path)[0] + ".pmd"
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(suffix=".pmd.tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "w") as out:
-            out.write(os.path.basename(h5_path) + "\n")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+    with replaced(path, ".pmd") as tmp, open(tmp, "w") as out:
+        out.write(os.path.basename(h5_path) + "\n")
     return path
 
 
@@ -349,20 +339,9 @@ def convert(path, out=None) -> str:
         if "snapshots" not in f or "settings" not in f.attrs:
             raise ValueError(f"{path} is not a jaxpic run file (no /snapshots and settings); "
                              "sweep and fit files have no particles to convert.")
-    directory = os.path.dirname(os.path.abspath(out))
-    fd, tmp = tempfile.mkstemp(suffix=".h5.tmp", dir=directory)
-    os.close(fd)
-    try:
+    with replaced(out, ".h5") as tmp:
         shutil.copyfile(path, tmp)
         with h5py.File(tmp, "r+") as f:
             add_layout(f)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, out)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
     write_pmd(out)
     return out
