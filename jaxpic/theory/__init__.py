@@ -28,6 +28,8 @@ Each reads top to bottom; every public name is re-exported here (``jaxpic.theory
 * :mod:`~jaxpic.theory.equilibrium` — the magnetohydrostatic balance of the compressible scene.
 * :mod:`~jaxpic.theory.diffuse_compressible` — continuous density, compressible, with a
   frozen-in B_z: the adiabatic scheme's physics and its target.
+* :mod:`~jaxpic.theory.pair_mean_field` — the same, with a two-fluid pair law as a nonlocal
+  mean-field body force (balanced B_z, frozen-in labels, the grid's smoothing), not a σ.
 * :mod:`~jaxpic.theory.waves` — the stable side: interfacial gravity and capillary waves.
 * :mod:`~jaxpic.theory.surface_tension` — CSF surface tension: the Laplace jump σ/R of a 2D
   drop, capillary(-gravity) waves of the diffuse interface between walls, RT with σ, k_c.
@@ -84,6 +86,7 @@ from .equilibrium import (
     bulk_growth_bound as bulk_growth_bound,
 )
 from .diffuse_compressible import RTModes as RTModes, diffuse_compressible as diffuse_compressible
+from .pair_mean_field import PairModes as PairModes, pair_mean_field as pair_mean_field
 from .table import (
     TableRow as TableRow,
     paper_table as paper_table,
@@ -124,6 +127,8 @@ __all__ = [
     "bulk_growth_bound",
     "RTModes",
     "diffuse_compressible",
+    "PairModes",
+    "pair_mean_field",
     "TableRow",
     "paper_table",
     "format_table",
