@@ -26,6 +26,9 @@ from __future__ import annotations
 import dataclasses
 import enum
 import functools
+import importlib
+import importlib.util
+import sys
 from typing import TYPE_CHECKING
 
 import equinox as eqx
@@ -36,6 +39,21 @@ from jaxtyping import Array, Float, Int
 
 if TYPE_CHECKING:
     from jax_md import partition
+
+
+def _partition():
+    """jax-md's ``partition`` module (cell and neighbour lists), imported where a list is first
+    made or used. jax-md's package ``__init__`` imports every module it has, and its rigid-body
+    and neural-network modules compile arrays eagerly on import: 5–9 s of start-up, for modules
+    jaxpic never uses. Where jax-md is not imported yet, its package is entered without running
+    that ``__init__`` (``module_from_spec`` sets its ``__path__``), and an attribute it lacks
+    (``jax_md.energy``) imports that submodule on first use (PEP 562), so a later
+    ``import jax_md`` elsewhere still reaches every module."""
+    if "jax_md" not in sys.modules:
+        package = importlib.util.module_from_spec(importlib.util.find_spec("jax_md"))
+        package.__getattr__ = lambda name: importlib.import_module(f"jax_md.{name}")
+        sys.modules["jax_md"] = package
+    return importlib.import_module("jax_md.partition")
 
 
 class Format(enum.Enum):
@@ -58,7 +76,7 @@ class Format(enum.Enum):
 
     @property
     def jax_md(self) -> partition.NeighborListFormat:
-        from jax_md import partition  # seconds to import: only where a list is made
+        partition = _partition()
 
         return {Format.DENSE: partition.Dense, Format.SPARSE: partition.Sparse,
                 Format.ORDERED: partition.OrderedSparse}[self]
@@ -152,7 +170,7 @@ def _fns(spec: NeighborSpec, capacity_multiplier: float = 1.25):
 def _cached_fns(spec: NeighborSpec, capacity_multiplier: float, x64: bool):
     # Made eagerly even when first asked inside a jit (``update``), so the cached closures hold
     # concrete constants, never a tracer of the trace that happened to ask first.
-    from jax_md import partition  # seconds to import: only where a list is made
+    partition = _partition()
 
     with jax.ensure_compile_time_eval():
         return partition.neighbor_list(periodic_x(spec.lx), spec.box, spec.r_cut,
@@ -178,7 +196,7 @@ def allocate(spec: NeighborSpec, x: Float[Array, "n 2"], *, capacity_multiplier:
 def update(spec: NeighborSpec, nbrs: Neighbors, x: Float[Array, "n 2"]) -> Neighbors:
     """The list at ``x``: rebuilt if any particle moved more than skin/2 since the last build,
     else unchanged (pure; jit/scan-safe). A build that does not fit sets ``error``."""
-    from jax_md import partition  # seconds to import: only where a list is used
+    partition = _partition()
 
     fns = _fns(spec)
     cell_size = spec.r_list
@@ -198,7 +216,7 @@ def update(spec: NeighborSpec, nbrs: Neighbors, x: Float[Array, "n 2"]) -> Neigh
 
 def overflowed(nbrs: Neighbors):
     """True (a JAX bool) when the list or its cell list ran out of room: pairs were dropped."""
-    from jax_md import partition  # seconds to import: only where a list is used
+    partition = _partition()
 
     code = nbrs.error.astype(jnp.int32)
     return (code & int(partition.PEC.NEIGHBOR_LIST_OVERFLOW | partition.PEC.CELL_LIST_OVERFLOW)) != 0

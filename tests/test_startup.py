@@ -66,16 +66,22 @@ scene = rayleigh_taylor(**{{k: float(v) for k, v in (s.split("=") for s in {smal
 spec, state = scene.config.sr_neighbors, scene.state
 moved = state.x.at[:, 1].add(spec.skin)  # every particle past skin/2: a rebuild
 nbrs = neighbors.update(spec, state.neighbors, moved)
-print("RESULT", json.dumps({{"jax_md": "jax_md" in sys.modules, "rebuilds": int(nbrs.rebuilds),
+unused = sorted(m for m in ("jax_md.rigid_body", "jax_md.nn", "jax_md.energy") if m in sys.modules)
+import jax_md  # a user's own import after jaxpic's still reaches every module
+print("RESULT", json.dumps({{"jax_md": "jax_md.partition" in sys.modules, "rebuilds": int(nbrs.rebuilds),
                              "overflowed": bool(neighbors.overflowed(nbrs)),
-                             "pairs": int(np.sum(np.asarray(nbrs.idx) < len(moved)))}}))
+                             "pairs": int(np.sum(np.asarray(nbrs.idx) < len(moved))), "unused": unused,
+                             "energy": callable(jax_md.energy.soft_sphere_pair)}}))
 """
 
 
 def test_a_pair_force_scene_imports_jax_md_where_it_needs_it(tmp_path):
-    # The functions that make, update and read a list import jax-md themselves, from nothing.
+    # The functions that make, update and read a list import jax-md's partition themselves, from
+    # nothing, and none of the modules its package __init__ would (rigid bodies and networks
+    # compile on import); a later `import jax_md` still reaches them.
     out = _python(_PAIRS.format(small=SMALL), tmp_path)
     assert out["jax_md"] and out["rebuilds"] == 1 and not out["overflowed"] and out["pairs"] > 0
+    assert out["unused"] == [] and out["energy"]
 
 
 _CACHE = """
