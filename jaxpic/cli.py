@@ -215,9 +215,12 @@ def _plan_run(args, fn) -> dict:
             raise ValueError(f"--snapshot-every ({snapshot_every}) must be a positive multiple "
                              f"of --save-every ({save_every}).")
         out = args.out or os.path.join("runs", f"{scene.name}.h5")
-    figure = args.figure or os.path.splitext(out)[0] + ".png"
+    if args.no_figure and args.figure:
+        raise ValueError("--no-figure and --figure ask for opposite things; give one.")
+    figure = None if args.no_figure else args.figure or os.path.splitext(out)[0] + ".png"
     check_writable(out)
-    check_writable(figure, "--figure")
+    if figure is not None:
+        check_writable(figure, "--figure")
     return dict(scene=scene, n_steps=total, save_every=save_every, snapshot_every=snapshot_every,
                 out=out, figure=figure, start=start, restarts=restarts, units=units)
 
@@ -272,7 +275,8 @@ def _law_from(path: str, scene_name: str, sets: dict):
 def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=True, start=None,
               restarts=(), checkpoint_every_s: float = 60.0, units: dict | None = None) -> int:
     """Run to step ``n_steps`` (from ``start`` if given), measure, write the HDF5 file and the
-    figure, print a summary. While it runs, the file is rewritten (whole) at a snapshot once
+    figure (none where ``figure`` is ``None``), print a summary. While it runs, the file is
+    rewritten (whole) at a snapshot once
     ``checkpoint_every_s`` seconds have passed since the last write, with ``complete = False``,
     so a stopped run can be continued with ``--restart``. A run that goes non-finite keeps its
     file up to the last finite chunk, marked ``status = "incomplete: non-finite at step N (…)"``,
@@ -337,9 +341,10 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
                          growth_status="; ".join(fit["warnings"]) or "clean")
     lines = _surface_tension_lines(scene, result, attrs)
     path = io.write_run(out, scene, result, attrs)
-    plot_run(io.read_run(path), figure)
+    if figure is not None:
+        plot_run(io.read_run(path), figure)
     print(f"  wall time {wall:.1f} s ({wall / max(1, n_steps - step0) * 1e3:.2f} ms/step); "
-          f"wrote {path} and {figure}")
+          f"wrote {path}" + (f" and {figure}" if figure is not None else ""))
     if "growth_rate" in attrs:
         th = attrs["growth_rate_theory"]
         print(f"  growth rate, mode amplitude : {attrs['growth_rate']:.4f} ± "
@@ -618,6 +623,8 @@ def main(argv=None) -> int:
                    "capillary-wave, laplace-drop")
     r.add_argument("--out", help="HDF5 file (default runs/SCENE.h5)")
     r.add_argument("--figure", help="PNG file (default: beside --out)")
+    r.add_argument("--no-figure", action="store_true",
+                   help="write no PNG (batch runs; `jaxpic plot FILE.h5` draws it later)")
     r.add_argument("--t-end", type=float, help="simulated time (default per scene; RT: 100)")
     r.add_argument("--steps", type=int, help="number of steps instead of --t-end")
     r.add_argument("--set", action="append", metavar="NAME=VALUE", help="scene/physics parameter")

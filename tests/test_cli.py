@@ -24,6 +24,11 @@ def test_bad_values_name_the_parameter(capsys, item, words):
     assert words in capsys.readouterr().err
 
 
+def test_no_figure_and_figure_together_are_refused(capsys):
+    assert cli.main(["run", "rayleigh-taylor", "--no-figure", "--figure", "rt.png"]) == 2
+    assert "--no-figure and --figure" in capsys.readouterr().err
+
+
 def test_run_writes_the_file_contract(tmp_path, capsys):
     out = tmp_path / "rt.h5"
     # to t = 30 (dt = 0.1): the seeded mode grows by e^1.6, a measurable exponential phase
@@ -53,7 +58,7 @@ def test_run_writes_the_file_contract(tmp_path, capsys):
 
 SMALL = ["--set", "nx=16", "--set", "ny=16", "--set", "y_int=8", "--set", "y_size=2",
          "--set", "rho1=2", "--set", "rho2=6", "--set", "pm_top=6", "--set", "dtype=float64",
-         "--no-progress"]
+         "--no-progress", "--no-figure"]
 
 
 def test_help_set_gives_meaning_and_unit_of_every_parameter(capsys):
@@ -99,7 +104,7 @@ def test_restart_continues_to_the_bit(tmp_path, monkeypatch):
     assert cli.main(["run", "rayleigh-taylor", "--out", str(part), "--steps", "100", *common]) == 0
     cont = tmp_path / "cont.h5"
     assert cli.main(["run", "rayleigh-taylor", "--restart", str(part), "--steps", "200",
-                     "--out", str(cont), "--no-progress"]) == 0
+                     "--out", str(cont), "--no-progress", "--no-figure"]) == 0
     a, b = io.read_run(whole), io.read_run(cont)
     _same_run(a, b)
     assert b["attrs"]["restart_step"] == 100 and b["attrs"]["complete"]
@@ -120,7 +125,8 @@ def test_restart_continues_to_the_bit(tmp_path, monkeypatch):
     monkeypatch.setattr(io, "write_run", real_write)
     partial = io.read_run(stopped)
     assert not partial["attrs"]["complete"] and partial["snapshots"][-1]["step"] == 100
-    assert cli.main(["run", "rayleigh-taylor", "--restart", str(stopped), "--no-progress"]) == 0
+    assert cli.main(["run", "rayleigh-taylor", "--restart", str(stopped), "--no-progress",
+                     "--no-figure"]) == 0
     _same_run(a, io.read_run(stopped))
     assert cli.main(["run", "rayleigh-taylor", "--restart", str(stopped), "--no-progress"]) == 2
     assert cli.main(["run", "rayleigh-taylor", "--restart", str(stopped), "--steps", "300",
@@ -135,10 +141,10 @@ def test_restart_with_the_short_range_force_continues_to_the_bit(tmp_path):
     # the list is rebuilt after the restart (the default 0.2 is not, in 40 steps).
     whole, part = tmp_path / "whole.h5", tmp_path / "part.h5"
     common = ["--set", "dtype=float64", "--set", "sr_substeps=2", "--set", "sr_skin=0.04",
-              "--snapshot-every", "20", "--no-progress"]
+              "--snapshot-every", "20", "--no-progress", "--no-figure"]
     assert cli.main(["run", "liquid-drop", "--out", str(whole), "--steps", "40", *common]) == 0
     assert cli.main(["run", "liquid-drop", "--out", str(part), "--steps", "20", *common]) == 0
-    assert cli.main(["run", "liquid-drop", "--restart", str(part), "--steps", "40", "--no-progress"]) == 0
+    assert cli.main(["run", "liquid-drop", "--restart", str(part), "--steps", "40", "--no-progress", "--no-figure"]) == 0
     a, b = io.read_run(whole), io.read_run(part)
     assert "neighbors/idx" in a["snapshots"][-1]["state"] and a["attrs"]["settings"]["sr_substeps"] == 2
     assert a["diagnostics"]["neighbor_rebuilds"][-1] > a["diagnostics"]["neighbor_rebuilds"][2]
@@ -152,20 +158,22 @@ def test_restart_after_a_list_reallocation_continues_to_the_bit(tmp_path):
     whole, part = tmp_path / "whole.h5", tmp_path / "part.h5"
     common = ["--set", "nx=16", "--set", "ny=16", "--set", "y_int=8.0", "--set", "y_size=2.0",
               "--set", "pm_top=6.0", "--set", "short_range=paper", "--set", "dtype=float64",
-              "--save-every", "10", "--snapshot-every", "10", "--no-progress"]
+              "--save-every", "10", "--snapshot-every", "10", "--no-progress", "--no-figure"]
     assert cli.main(["run", "rayleigh-taylor", "--out", str(whole), "--steps", "40", *common]) == 0
     assert cli.main(["run", "rayleigh-taylor", "--out", str(part), "--steps", "30", *common]) == 0
     stored = io.read_run(part)["snapshots"][-1]["state"]
     assert stored["neighbors/idx"].shape[1] > 55  # reallocated before the snapshot
-    assert cli.main(["run", "rayleigh-taylor", "--restart", str(part), "--steps", "40", "--no-progress"]) == 0
+    assert cli.main(["run", "rayleigh-taylor", "--restart", str(part), "--steps", "40",
+                     "--no-progress", "--no-figure"]) == 0
     _same_run(io.read_run(whole), io.read_run(part))
+    assert not list(tmp_path.glob("*.png"))  # --no-figure: the files, no figure
 
 
 def test_a_run_without_exponential_phase_says_so(tmp_path, capsys):
     # A seed of 4 c_s on the small scene is past the linear range from the start: the mode never
     # grows. The CLI reports no rate (not a "-100 %"), says why, and the file records it.
     out = tmp_path / "nl.h5"
-    args = ["run", "rayleigh-taylor", "--out", str(out), "--steps", "200", "--no-progress"]
+    args = ["run", "rayleigh-taylor", "--out", str(out), "--steps", "200", "--no-progress", "--no-figure"]
     for item in ("nx=16", "ny=16", "y_int=8", "y_size=2", "rho1=2", "rho2=6", "pm_top=6", "mode=1",
                  "dtype=float64", "amplitude=4"):
         args += ["--set", item]

@@ -255,7 +255,7 @@ def test_cli_runs_the_energy_scheme_and_refuses_in_plane_b(tmp_path, capsys):
     out = tmp_path / "gas.h5"
     assert cli.main(["run", "uniform-gas", "--set", "forces=energy", "--set", "nu=0.1",
                      "--set", "load=random", "--set", "dtype=float64", "--steps", "40",
-                     "--out", str(out), "--no-progress"]) == 0
+                     "--out", str(out), "--no-progress", "--no-figure"]) == 0
     run = io.read_run(out)
     assert run["attrs"]["config"]["forces"] == "energy"
     d = run["diagnostics"]

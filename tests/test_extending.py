@@ -79,11 +79,11 @@ def test_the_toy_scheme_runs_the_rayleigh_taylor_scene_through_simulate():
 def test_the_toy_scheme_runs_from_the_command_line_and_restarts_to_the_bit(tmp_path, capsys):
     whole, part = tmp_path / "whole.h5", tmp_path / "part.h5"
     common = [*SMALL, "--set", "scheme=euler", "--set", "substeps=2", "--save-every", "5",
-              "--snapshot-every", "10", "--no-progress"]
+              "--snapshot-every", "10", "--no-progress", "--no-figure"]
     assert cli.main(["run", "rayleigh-taylor", "--out", str(whole), "--steps", "20", *common]) == 0
     assert cli.main(["run", "rayleigh-taylor", "--out", str(part), "--steps", "10", *common]) == 0
     assert cli.main(["run", "rayleigh-taylor", "--restart", str(part), "--steps", "20",
-                     "--no-progress"]) == 0
+                     "--no-progress", "--no-figure"]) == 0
     a, b = io.read_run(whole), io.read_run(part)
     assert a["attrs"]["config"]["scheme"] == "euler" and a["attrs"]["config"]["substeps"] == 2
     for key, value in a["diagnostics"].items():

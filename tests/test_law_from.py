@@ -57,7 +57,7 @@ def _planned(monkeypatch, args):
     """The scene ``jaxpic run`` would run (``run_scene`` replaced: nothing is stepped)."""
     got = {}
     monkeypatch.setattr(cli, "run_scene", lambda scene, **kw: got.setdefault("scene", scene) and 0)
-    assert cli.main(["run", *args, "--no-progress", "--steps", "1"]) == 0
+    assert cli.main(["run", *args, "--no-progress", "--no-figure", "--steps", "1"]) == 0
     return got["scene"]
 
 

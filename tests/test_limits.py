@@ -25,7 +25,8 @@ from jaxpic.stability import (LAYERED_COURANT, LIGHT_PPC, MODE_CELLS, RATIO_MIN,
                               check_precision, check_time_step, theory_caveats)
 
 SMALL = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, dtype="float64")
-SMALL_ARGS = [a for k, v in SMALL.items() for a in ("--set", f"{k}={v}")] + ["--no-progress"]
+SMALL_ARGS = [a for k, v in SMALL.items() for a in ("--set", f"{k}={v}")] + ["--no-progress",
+                                                                            "--no-figure"]
 
 
 def _quiet(**kw):
@@ -184,7 +185,7 @@ def test_a_non_finite_run_ends_in_one_line_and_restarts_with_a_smaller_dt(tmp_pa
     # only --set dt may change on a restart; the refusal names what is allowed
     assert cli.main(["run", "rayleigh-taylor", "--restart", out, "--set", "mode=2", "--no-progress"]) == 2
     assert "may change only dt" in capsys.readouterr().err
-    assert cli.main(["run", "rayleigh-taylor", "--restart", out, "--set", "dt=0.2", "--no-progress"]) == 0
+    assert cli.main(["run", "rayleigh-taylor", "--restart", out, "--set", "dt=0.2", "--no-progress", "--no-figure"]) == 0
     assert f"continuing from step {sound[-1]}" in capsys.readouterr().out
     done = io.read_run(out)
     assert done["attrs"]["status"] == "complete" and done["attrs"]["restart_step"] == sound[-1]
