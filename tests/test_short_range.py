@@ -30,20 +30,33 @@ def crowded():
     return x, sr.make_short_range_params(jnp.float64)
 
 
+@pytest.fixture(scope="module")
+def all_pairs(crowded):
+    """Each law's all-pairs accelerations and energy on ``crowded``, made once for the formats."""
+    x, p = crowded
+    disp = nb.periodic_x(LX)
+    return {law: jax.jit(lambda x, law=law: (sr.brute_force_accelerations(law, p, x, disp),
+                                             sr.brute_force_energy(law, p, x, disp)))(x)
+            for law in sr.LAWS}
+
+
+@pytest.mark.xdist_group("all_pairs")  # one worker builds the fixture, for the three formats
 @pytest.mark.parametrize("fmt", list(nb.Format))
-def test_neighbor_forces_equal_all_pairs(crowded, fmt):
+def test_neighbor_forces_equal_all_pairs(crowded, all_pairs, fmt):
     x, p = crowded
     disp = nb.periodic_x(LX)
     for law in sr.LAWS:
         spec = nb.NeighborSpec(lx=LX, ly=LY, r_cut=float(sr.cutoff(law, p)), skin=0.2, format=fmt)
         nbrs = nb.allocate(spec, x)
         assert not nb.overflowed(nbrs)
-        a = sr.neighbor_accelerations(law, p, x, nbrs.idx, disp, **nb.pair_mask(spec, nbrs))
-        ref = sr.brute_force_accelerations(law, p, x, disp)
+        mask = nb.pair_mask(spec, nbrs)
+        # one compile per law and format, not one per eager op
+        a, e = jax.jit(lambda x, idx: (sr.neighbor_accelerations(law, p, x, idx, disp, **mask),
+                                       sr.neighbor_energy(law, p, x, idx, disp, **mask)))(x, nbrs.idx)
+        ref, ref_e = all_pairs[law]
         scale = float(jnp.max(jnp.abs(ref)))
         np.testing.assert_allclose(a, ref, rtol=0, atol=ROUND_OFF * scale)
-        e = sr.neighbor_energy(law, p, x, nbrs.idx, disp, **nb.pair_mask(spec, nbrs))
-        np.testing.assert_allclose(e, sr.brute_force_energy(law, p, x, disp), rtol=ROUND_OFF)
+        np.testing.assert_allclose(e, ref_e, rtol=ROUND_OFF)
 
 
 def test_two_fluid_weights_on_the_list_equal_all_pairs_and_keep_newtons_third_law(crowded):
