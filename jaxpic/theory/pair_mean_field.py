@@ -26,7 +26,8 @@ part assumed ``−ρg``), per unit volume:
 
 * y: ``Σ_s n_s [Y a_s0' + k X a_s0 + δa_{s,y}]``;   x (on X): ``k f0 Y − Σ_s n_s S_s``,
 
-with ``δa_s`` the Eulerian change of the acceleration field, ``δa_{s,y} = −∂_y δΦ_s`` and
+with ``δa_s`` the change of the acceleration field at a fixed point (not following the
+fluid), ``δa_{s,y} = −∂_y δΦ_s`` and
 ``δa_{s,x} = S_s sin kx``, ``S_s = k δΦ_s``, and ``δΦ_s = Σ_s' w_ss' ∫ U_k(y − y') δn_s'(y') dy'``,
 ``δn_s = −(n_s Y)' + k n_s X`` (the label step's jump makes the interface's displacement a
 delta of δn: the cross term's tension), with the kernel
