@@ -150,9 +150,10 @@ def test_grad_of_growth_wrt_sigma_matches_finite_differences(small_rt):
         return jnp.log(amp[1] / amp[0]) / (10 * params.dt)
 
     s0 = jnp.asarray(0.3)
-    grad = jax.jit(jax.grad(rate))(s0)
-    h, rate_j = 1e-6, jax.jit(rate)
-    fd = (rate_j(s0 + h) - rate_j(s0 - h)) / (2 * h)
+    rate_and_grad = jax.jit(jax.value_and_grad(rate))  # one compile for the gradient and the probes
+    grad = rate_and_grad(s0)[1]
+    h = 1e-6
+    fd = (rate_and_grad(s0 + h)[0] - rate_and_grad(s0 - h)[0]) / (2 * h)
     assert float(grad) < 0  # tension slows the growth
     np.testing.assert_allclose(grad, fd, rtol=1e-4)
 
