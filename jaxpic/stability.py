@@ -71,6 +71,30 @@ solve stops at max_iter = 200 (105 s against 8.6 s). So a float32 ``tol`` below
 float32 and float64 (0.048025 and 0.048023 with the paper's scheme at Δt = 0.1; 0.047015 for
 both with the θ-scheme).
 
+**The growth per step of the θ-scheme** (``check_growth_step``; ``benchmarks/stability_map.py``,
+RT to t ≥ 100): the θ-scheme has no Courant limit, and inside its N Δt < 2 and one cell per
+step a Δt so large that the seeded mode grows by e^(γ Δt) with γ Δt ≈ 0.5 a step leaves the
+measured rate no exponential phase, without a word: γ Δt = 0.48 (32², Δt = 8), 0.72 (32²,
+Δt = 12), 0.76 (g = 0.2, Δt = 8), 0.85 (g = 1, Δt = 4), while up to γ Δt = 0.46 (y_size = 12,
+Δt = 12) every point is within 2.5 % of theory (and a seed ten times smaller, with more e-folds
+before saturation, within 1.5 % at 0.57). So γ Δt, γ the scene theory's rate, is refused past
+``GROWTH_STEP``.
+
+**The relaxation's damping** (``check_relaxation``; the stability map): eq. 6's relaxation,
+v ← v − ν (1 − P)^n v, damps a smooth flow of wave number k at about d = ν (k²/4)^n per step
+(``docs/energy.md``), so a mode that grows at γ grows at about γ − d/(2 Δt). On the paper's
+scene (CIC, m = 1) ν = 0.5 of order 1 at Δt = 0.1 predicts −12.5 % and measured −13.8 %, with
+no warning before (TSC, ν = 0.3: −7.5 % predicted, −12.6 % measured, ``docs/energy.md``); order 3
+predicts nothing measurable (measured −0.5 %). So a predicted shift past
+``RELAX_WARN`` is warned about, with the number.
+
+**The seed's amplitude** (``check_amplitude``; the stability map, the paper's scene): a seed of
+amplitude 1 c_s stays within 3.2 % of theory at Δt = 0.1 (it went non-finite at t = 43 at
+Δt = 0.2, inside the Courant warning); one of 5 c_s is nonlinear from the start, has no
+linear phase, and went non-finite at t = 110 at Δt = 0.1 (C = 0.65) without a word before
+(on the 16² scene it stays finite). So a compressible scene's seed faster than sound,
+amplitude > ``SEED_MACH`` c_s, is warned about.
+
 **The pair period** (``check_pair_time_step``): a pair force is kicked every τ = Δt/n
 (``sr_substeps`` = n), and its leapfrog is stable only while ω τ is small enough, ω the
 stiffest pair frequency of the start (the spectral radius of the pair force's Jacobian,
@@ -116,6 +140,9 @@ RATIO_MIN, RATIO_WARN_LOW = 1.5, 2.0  # the compressible schemes' (the θ-scheme
 RATIO_WARN_HIGH = {"adiabatic": (30.0, "-2.8 % at 30 and -4.6 % at 100"),
                    "incompressible": (10.0, "-1.4 % at 4.1 and -4.7 % at 30")}
 FLOAT32_TOL = 1e-6  # the smallest θ-scheme tol float32 was measured to meet (module docstring)
+SEED_MACH = 1.0  # the seed's speed over c_s (= 1 at the mean density) past which it is warned about
+RELAX_WARN = 0.05  # the relaxation's predicted shift of the seeded mode's rate, warned past it
+GROWTH_STEP = 0.45  # γ Δt of the θ-scheme's seeded mode: the largest measured meaningful (docstring)
 PAIR_LIMIT = 1.5  # ω τ of the pair force's kicks: the largest measured bounded (module docstring)
 FORCE_HINT = "force=True (--force) runs past this refusal"
 
@@ -218,6 +245,59 @@ def check_incompressible_time_step(dt: float, buoyancy_frequency: float, v_max: 
         refuse(f"dt = {dt:g} moves the fastest particle (|v| = {v_max:.3g}) {vd:.2f} >= 1 cell "
                f"per step; use dt < {1.0 / v_max:.3g}", force)
     return nd
+
+
+def check_growth_step(dt: float, growth_rate: float, force: bool = False) -> float:
+    """Refuse a θ-scheme ``dt`` over which the theory's seeded mode grows by more than
+    e^GROWTH_STEP a step, γ Δt > ``GROWTH_STEP`` (module docstring); returns γ Δt.
+
+    Args:
+        dt: the time step, Δ/c_s.
+        growth_rate: the scene theory's growth rate γ of the seeded mode, 1/time (≤ 0: none).
+        force: run past the refusal with a ``ForcedWarning``.
+    """
+    gd = max(float(growth_rate), 0.0) * float(dt)
+    if gd > GROWTH_STEP:
+        refuse(f"dt = {dt:g} gives gamma dt = {gd:.2f} > {GROWTH_STEP:g} with the theory's growth "
+               f"rate gamma = {growth_rate:.3g} of the seeded mode: it grows by e^{gd:.2f} a step, "
+               "and the measured rate had no exponential phase past it (the stability map). Use "
+               f"dt <= {GROWTH_STEP / growth_rate:.3g}", force)
+    return gd
+
+
+def check_amplitude(amplitude: float) -> None:
+    """Warn where a compressible scene's seed is faster than sound, amplitude > ``SEED_MACH``
+    (c_s = 1 at the mean density; module docstring)."""
+    if amplitude > SEED_MACH:
+        warnings.warn(f"amplitude = {amplitude:g} seeds a flow faster than sound (> {SEED_MACH:g} c_s): "
+                      "it is nonlinear from the start, with no linear phase to compare with theory; "
+                      "on the paper's scene amplitude 5 went non-finite at t = 110 (dt = 0.1), while "
+                      f"1 was within 3.2 %. Use amplitude <= {SEED_MACH:g} (the paper's is 0.1).",
+                      LimitWarning, stacklevel=3)
+
+
+def check_relaxation(nu: float, nu_order: int, k: float, dt: float, growth_rate: float) -> float:
+    """Warn where the ν-relaxation of order ``nu_order`` is predicted to lower the seeded mode's
+    rate by more than ``RELAX_WARN`` (module docstring); returns that predicted fraction.
+
+    Args:
+        nu, nu_order: eq. 6's ν and the order n of v ← v − ν (1 − P)^n v.
+        k: the seeded mode's wave number, 1/Δ.
+        dt: the time step, Δ/c_s.
+        growth_rate: the theory's rate γ of the mode, 1/time (≤ 0: nothing to compare).
+    """
+    if not (nu > 0 and growth_rate > 0):
+        return 0.0
+    shift = nu * (k * k / 4.0) ** nu_order / float(dt) / (2.0 * growth_rate)
+    if shift > RELAX_WARN:
+        need = math.ceil(math.log(2.0 * growth_rate * float(dt) * RELAX_WARN / nu) / math.log(k * k / 4.0))
+        warnings.warn(f"nu = {nu:g} of order {nu_order} at dt = {dt:g} damps the seeded mode (k = "
+                      f"{k:.3g}) by about nu (k^2/4)^n/dt = {2 * shift * growth_rate:.3g} a unit time: "
+                      f"expect its rate about {shift:.0%} below theory ({growth_rate:.3g}; measured "
+                      f"-13.8 % where -12.5 % was predicted with CIC, -12.6 % where -7.5 % with TSC). "
+                      f"nu_order >= {max(need, nu_order + 1)} or a smaller nu damps it less.",
+                      LimitWarning, stacklevel=3)
+    return shift
 
 
 def check_pair_time_step(dt: float, omega: float, substeps: int = 1, force: bool = False) -> dict:
@@ -392,11 +472,12 @@ def likely_cause(settings: dict) -> str:
 
 def retry_dt(settings: dict) -> float:
     """A dt to retry a non-finite run with: half its own, and no more than ``WARN_FRACTION`` of
-    its Courant limit and of its pair limit (when the scene recorded them), so that a restart is
-    not refused again; rounded down to 3 significant digits."""
+    its Courant limit, its pair limit and its growth-step limit (when the scene recorded them), so
+    that a restart is not refused again; rounded down to 3 significant digits."""
     dt = settings["dt"] / 2
-    for number, limit in (("courant_number", "courant_limit"), ("pair_step", "pair_limit")):
-        if settings.get(number) is not None:
+    for number, limit in (("courant_number", "courant_limit"), ("pair_step", "pair_limit"),
+                          ("growth_step", "growth_limit")):
+        if settings.get(number):  # recorded, and not 0 (a mode that does not grow)
             dt = min(dt, WARN_FRACTION * settings[limit] * settings["dt"] / settings[number])
     scale = 10.0 ** (math.floor(math.log10(dt)) - 2)
     return float(f"{math.floor(dt / scale + 1e-9) * scale:.3g}")

@@ -16,3 +16,61 @@ def test_courant_number_two_is_refused_naming_dt():
 def test_courant_number_above_one_and_a_half_warns():
     with pytest.warns(UserWarning, match="Courant number 1.70"):
         sound_wave(nx=8, ny=4, ppc_side=1, dt=1.7)
+
+
+def test_the_theta_schemes_growth_per_step():
+    # The θ-scheme has no Courant limit; a dt over which the seeded mode grows by more than
+    # e^GROWTH_STEP a step leaves no exponential phase (benchmarks/stability_map.py). On the small
+    # RT scene just inside runs finite over the map's horizon (t = 100), just outside is refused.
+    import numpy as np
+
+    from jaxpic import simulate, theory
+    from jaxpic.scenes import rayleigh_taylor
+    from jaxpic.stability import GROWTH_STEP, LimitError
+
+    small = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, scheme="incompressible")
+    gamma = theory.diffuse_incompressible(2 * np.pi / 16, 0.05, theory.TanhProfile(2.0, 6.0, 8.0, 2.0), 16)
+    inside = rayleigh_taylor(**small, dt=0.99 * GROWTH_STEP / gamma)
+    assert inside.theory["growth_rate"] == pytest.approx(gamma)
+    assert inside.settings["growth_step"] < GROWTH_STEP == inside.settings["growth_limit"]
+    d = simulate(inside, int(np.ceil(100 / inside.settings["dt"])), save_every=1, progress=False).diagnostics
+    assert np.all(np.isfinite(d["kinetic_energy"]))
+    with pytest.raises(LimitError, match=rf"gamma dt = .* > {GROWTH_STEP:g} with the theory's growth "
+                                         rf"rate gamma = .*Use dt <= {GROWTH_STEP / gamma:.3g}"):
+        rayleigh_taylor(**small, dt=1.01 * GROWTH_STEP / gamma)
+
+
+def test_relaxation_that_damps_the_seeded_mode_warns():
+    # eq. 6's relaxation damps a smooth flow at about nu (k^2/4)^n a step: on the paper's scene
+    # nu = 0.5 of order 1 at dt = 0.1 was -13.8 % without a word (benchmarks/stability_map.py)
+    import math
+    import warnings
+
+    from jaxpic.scenes import rayleigh_taylor
+    from jaxpic.stability import RELAX_WARN, LimitWarning, check_relaxation
+
+    k = 2 * math.pi / 64
+    with pytest.warns(LimitWarning, match=r"nu = 0\.5 of order 1 at dt = 0\.1 damps the seeded mode .*"
+                                          r"about 12% below theory .* nu_order >= 2"):
+        assert check_relaxation(0.5, 1, k, 0.1, 0.0484) == pytest.approx(0.1245, abs=1e-3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert check_relaxation(0.5, 3, k, 0.1, 0.0484) < RELAX_WARN  # the energy scheme's default
+        assert check_relaxation(0.1, 1, k, 0.1, 0.0484) < RELAX_WARN
+    with pytest.warns(LimitWarning, match="damps the seeded mode"):  # the scene makes the check
+        rayleigh_taylor(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, nu=0.5,
+                        dt=0.1)
+
+
+def test_a_seed_faster_than_sound_warns():
+    # amplitude 5 on the paper's scene went non-finite at t = 110 (dt = 0.1) without a word
+    import warnings
+
+    from jaxpic.stability import SEED_MACH, LimitWarning, check_amplitude
+
+    with pytest.warns(LimitWarning, match=r"amplitude = 5 seeds a flow faster than sound .* Use "
+                                          r"amplitude <= 1"):
+        check_amplitude(5.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_amplitude(SEED_MACH)

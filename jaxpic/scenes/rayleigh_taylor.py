@@ -30,8 +30,9 @@ from ..grid import Grid
 from ..interp import Shape, deposit, gather, stencil
 from ..schemes import Physics, Start
 from ..schemes.kernels import reflect_and_wrap
-from ..stability import (AdaptedDefaults, LimitWarning, check_incompressible_time_step,
-                         check_interface, check_mode, check_particles, check_time_step,
+from ..stability import (GROWTH_STEP, AdaptedDefaults, LimitWarning, check_amplitude,
+                         check_growth_step, check_incompressible_time_step, check_interface,
+                         check_mode, check_particles, check_relaxation, check_time_step,
                          theory_caveats)
 from ._csf import csf_physics, csf_settings, mean_density_across
 from ._scene import Scene, check_dtype, check_positive, finish, scheme_knobs, scheme_settings, select_scheme
@@ -359,6 +360,8 @@ def rayleigh_taylor(
         linear = {"growth_rate_classical": theory.sharp(k, abs(g), rho1, rho2), **csf_extra, **caveats}
         if g > 0:
             linear["growth_rate"] = theory.diffuse_incompressible(k, g, profile, grid.ly, sigma=sigma)
+            settings |= {"growth_step": check_growth_step(dt, linear["growth_rate"], force),
+                         "growth_limit": GROWTH_STEP}
             if pairs.on and sr_cross > 0:
                 linear |= _pair_sigma_theory(short_range, params, profile, grid.ly, y_int, lambda s: (
                     theory.diffuse_incompressible(k, g, profile, grid.ly, sigma=sigma + s)))
@@ -399,6 +402,8 @@ def rayleigh_taylor(
     settings |= check_pair_step(config, params, state.x, dt, state.species, force, state.neighbors)
     modes = theory.diffuse_compressible(k, g, profile, grid.ly, pm_top=pm_top, gamma=gamma,
                                         rho0=rho_mean, p0=rho_mean / gamma, sigma=sigma)
+    check_relaxation(nu, knobs.get("nu_order", 1), k, dt, modes.interface_gamma)
+    check_amplitude(amplitude)
     linear = {"growth_rate": modes.interface_gamma, "growth_rate_other": modes.max_other_gamma,
               "growth_rate_classical": theory.sharp(k, g, rho1, rho2, sigma=sigma), **csf_extra,
               **caveats}
