@@ -88,12 +88,12 @@ no warning before (TSC, ν = 0.3: −7.5 % predicted, −12.6 % measured, ``docs
 predicts nothing measurable (measured −0.5 %). So a predicted shift past
 ``RELAX_WARN`` is warned about, with the number.
 
-**The seed's amplitude** (``check_amplitude``; the stability map, the paper's scene): a seed of
-amplitude 1 c_s stays within 3.2 % of theory at Δt = 0.1 (it went non-finite at t = 43 at
-Δt = 0.2, inside the Courant warning); one of 5 c_s is nonlinear from the start, has no
-linear phase, and went non-finite at t = 110 at Δt = 0.1 (C = 0.65) without a word before
-(on the 16² scene it stays finite). So a compressible scene's seed faster than sound,
-amplitude > ``SEED_MACH`` c_s, is warned about.
+**The seed's amplitude** (``check_amplitude``; the stability map, the paper's scene): with the
+paper's scheme a seed of amplitude 1 c_s stays within 3.2 % of theory at Δt = 0.1 (it went
+non-finite at t = 43 at Δt = 0.2, inside the Courant warning); one of 5 c_s is nonlinear from
+the start, has no linear phase, and went non-finite at t = 110 at Δt = 0.1 (C = 0.65) without a
+word before (on the 16² scene it stays finite). The energy scheme is within 1.6 % at 0.3 but
+−23.6 % at 1 (Δt = 0.1). So a seed past ``SEED_MACH`` of its scheme is warned about.
 
 **The pair period** (``check_pair_time_step``): a pair force is kicked every τ = Δt/n
 (``sr_substeps`` = n), and its leapfrog is stable only while ω τ is small enough, ω the
@@ -140,7 +140,12 @@ RATIO_MIN, RATIO_WARN_LOW = 1.5, 2.0  # the compressible schemes' (the θ-scheme
 RATIO_WARN_HIGH = {"adiabatic": (30.0, "-2.8 % at 30 and -4.6 % at 100"),
                    "incompressible": (10.0, "-1.4 % at 4.1 and -4.7 % at 30")}
 FLOAT32_TOL = 1e-6  # the smallest θ-scheme tol float32 was measured to meet (module docstring)
-SEED_MACH = 1.0  # the seed's speed over c_s (= 1 at the mean density) past which it is warned about
+# the seed's speed over c_s (= 1 at the mean density) past which it is warned about, per scheme,
+# and what was measured (the stability map)
+SEED_MACH = {"adiabatic": (1.0, "amplitude 1 was within 3.2 % at dt = 0.1 and 5 went non-finite at "
+                                "t = 110"),
+             "energy": (0.3, "amplitude 0.3 was within 1.6 %, 1 was -23.6 % at dt = 0.1 and 5 had no "
+                             "linear phase")}
 RELAX_WARN = 0.05  # the relaxation's predicted shift of the seeded mode's rate, warned past it
 GROWTH_STEP = 0.45  # γ Δt of the θ-scheme's seeded mode: the largest measured meaningful (docstring)
 PAIR_LIMIT = 1.5  # ω τ of the pair force's kicks: the largest measured bounded (module docstring)
@@ -265,15 +270,16 @@ def check_growth_step(dt: float, growth_rate: float, force: bool = False) -> flo
     return gd
 
 
-def check_amplitude(amplitude: float) -> None:
-    """Warn where a compressible scene's seed is faster than sound, amplitude > ``SEED_MACH``
-    (c_s = 1 at the mean density; module docstring)."""
-    if amplitude > SEED_MACH:
-        warnings.warn(f"amplitude = {amplitude:g} seeds a flow faster than sound (> {SEED_MACH:g} c_s): "
-                      "it is nonlinear from the start, with no linear phase to compare with theory; "
-                      "on the paper's scene amplitude 5 went non-finite at t = 110 (dt = 0.1), while "
-                      f"1 was within 3.2 %. Use amplitude <= {SEED_MACH:g} (the paper's is 0.1).",
-                      LimitWarning, stacklevel=3)
+def check_amplitude(amplitude: float, scheme: str = "adiabatic") -> None:
+    """Warn where a compressible scene's seed is faster than its scheme's ``SEED_MACH`` (c_s = 1
+    at the mean density; module docstring). A scheme measured in neither takes the adiabatic
+    scheme's."""
+    most, measured = SEED_MACH.get(scheme, SEED_MACH["adiabatic"])
+    if amplitude > most:
+        warnings.warn(f"amplitude = {amplitude:g} seeds a flow faster than {most:g} c_s: it is "
+                      "nonlinear from the start, with no linear phase to compare with theory (the "
+                      f"{scheme} scheme on the paper's scene: {measured}). Use amplitude <= {most:g} "
+                      "(the paper's is 0.1).", LimitWarning, stacklevel=3)
 
 
 def check_relaxation(nu: float, nu_order: int, k: float, dt: float, growth_rate: float) -> float:

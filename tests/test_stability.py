@@ -68,9 +68,12 @@ def test_a_seed_faster_than_sound_warns():
 
     from jaxpic.stability import SEED_MACH, LimitWarning, check_amplitude
 
-    with pytest.warns(LimitWarning, match=r"amplitude = 5 seeds a flow faster than sound .* Use "
+    with pytest.warns(LimitWarning, match=r"amplitude = 5 seeds a flow faster than 1 c_s: .* Use "
                                           r"amplitude <= 1"):
-        check_amplitude(5.0)
+        check_amplitude(5.0, "adiabatic")
+    with pytest.warns(LimitWarning, match=r"amplitude = 1 seeds .* energy scheme .* -23\.6 %"):
+        check_amplitude(1.0, "energy")
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        check_amplitude(SEED_MACH)
+        for scheme, (most, _) in SEED_MACH.items():
+            check_amplitude(most, scheme)

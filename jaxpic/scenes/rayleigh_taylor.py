@@ -403,7 +403,7 @@ def rayleigh_taylor(
     modes = theory.diffuse_compressible(k, g, profile, grid.ly, pm_top=pm_top, gamma=gamma,
                                         rho0=rho_mean, p0=rho_mean / gamma, sigma=sigma)
     check_relaxation(nu, knobs.get("nu_order", 1), k, dt, modes.interface_gamma)
-    check_amplitude(amplitude)
+    check_amplitude(amplitude, cls.NAME)
     linear = {"growth_rate": modes.interface_gamma, "growth_rate_other": modes.max_other_gamma,
               "growth_rate_classical": theory.sharp(k, g, rho1, rho2, sigma=sigma), **csf_extra,
               **caveats}
