@@ -95,6 +95,15 @@ the start, has no linear phase, and went non-finite at t = 110 at Δt = 0.1 (C =
 word before (on the 16² scene it stays finite). The energy scheme is within 1.6 % at 0.3 but
 −23.6 % at 1 (Δt = 0.1). So a seed past ``SEED_MACH`` of its scheme is warned about.
 
+**The pair period on the layered scene** (``check_layered_pair_step``; the stability map, RT 16²
+of ``benchmarks/pair_limit.py``, eq. 26, to t = 60): the paper's scheme with the grid-coupled
+pair force went non-finite far inside ``PAIR_LIMIT``: at ω τ = 0.68 (A = 3, Δt = 0.2), 0.88
+(A = 3, Δt = 0.26) and 0.93 (r_eq = 0.8, Δt = 0.26), with nothing said; it stayed finite at
+0.51 and below. The θ-scheme stayed finite past the limit (ω τ = 1.96 and 3.4). So the paper's
+scheme with the grid coupling on that scene is warned about past ``LAYERED_PAIR_WARN``; not
+refused, since why it breaks there (the pair period, or the pair pressure's own sound speed,
+which the Courant number does not count) is not yet known.
+
 **The pair period** (``check_pair_time_step``): a pair force is kicked every τ = Δt/n
 (``sr_substeps`` = n), and its leapfrog is stable only while ω τ is small enough, ω the
 stiffest pair frequency of the start (the spectral radius of the pair force's Jacobian,
@@ -148,6 +157,11 @@ SEED_MACH = {"adiabatic": (1.0, "amplitude 1 was within 3.2 % at dt = 0.1 and 5 
                              "linear phase")}
 RELAX_WARN = 0.05  # the relaxation's predicted shift of the seeded mode's rate, warned past it
 GROWTH_STEP = 0.45  # γ Δt of the θ-scheme's seeded mode: the largest measured meaningful (docstring)
+# ω τ past which the paper's scheme with the grid-coupled pair force on the layered RT scene is
+# warned about, and what was measured there (the stability map, RT 16², eq. 26)
+LAYERED_PAIR_WARN = {("adiabatic", "grid"): (0.55, "non-finite at omega dt/n = 0.68 (t = 23), 0.88 "
+                                                   "(t = 16) and 0.93 (t = 11); finite to t = 60 up "
+                                                   "to 0.51")}
 PAIR_LIMIT = 1.5  # ω τ of the pair force's kicks: the largest measured bounded (module docstring)
 FORCE_HINT = "force=True (--force) runs past this refusal"
 
@@ -331,6 +345,21 @@ def check_pair_time_step(dt: float, omega: float, substeps: int = 1, force: bool
         warnings.warn(f"{what} > {warn:.3g}, within {1 - WARN_FRACTION:.0%} of its measured limit "
                       f"{PAIR_LIMIT:g}: sr_substeps >= {safe} is safe.", LimitWarning, stacklevel=3)
     return {"pair_frequency": float(omega), "pair_step": wt, "pair_limit": PAIR_LIMIT}
+
+
+def check_layered_pair_step(pair_step: float, scheme: str, coupling: str) -> None:
+    """Warn where the layered Rayleigh–Taylor scene's pair force is kicked past
+    ``LAYERED_PAIR_WARN`` of its scheme and coupling (ω τ, as ``check_pair_time_step``): far below
+    ``PAIR_LIMIT`` the paper's scheme with the grid coupling went non-finite (module docstring)."""
+    if (scheme, coupling) not in LAYERED_PAIR_WARN:
+        return
+    most, measured = LAYERED_PAIR_WARN[scheme, coupling]
+    if pair_step > most:
+        warnings.warn(f"the pair force's omega dt/n = {pair_step:.2f} > {most:g}: on the layered "
+                      f"Rayleigh-Taylor scene the {scheme} scheme with sr_coupling={coupling!r} went "
+                      f"{measured}, far inside the pair limit {PAIR_LIMIT:g}. Lower dt by "
+                      f"{most / pair_step:.2g}x or raise sr_substeps to >= {math.ceil(pair_step / most)}.",
+                      LimitWarning, stacklevel=3)
 
 
 def check_interface(y_int: float, y_size: float, ny: int, force: bool = False) -> None:

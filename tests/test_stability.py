@@ -77,3 +77,25 @@ def test_a_seed_faster_than_sound_warns():
         warnings.simplefilter("error")
         for scheme, (most, _) in SEED_MACH.items():
             check_amplitude(most, scheme)
+
+
+def test_the_grid_coupled_pair_force_on_the_layered_scene_warns_far_inside_the_pair_limit():
+    # The paper's scheme with the grid-coupled eq. 26 on RT 16² went non-finite at omega dt/n =
+    # 0.68-0.93 without a word (benchmarks/stability_map.py; finite to t = 60 at 0.51, a run too
+    # long for this suite). The map's own non-finite point warns when built; just inside the
+    # threshold the check says nothing, and neither does a scheme and coupling not measured.
+    import warnings
+
+    from jaxpic.scenes import rayleigh_taylor
+    from jaxpic.stability import LAYERED_PAIR_WARN, check_layered_pair_step
+
+    most = LAYERED_PAIR_WARN["adiabatic", "grid"][0]
+    with pytest.warns(UserWarning, match=rf"omega dt/n = 0\.68 > {most:g}: on the layered .* went "
+                                         r"non-finite at omega dt/n = 0\.68"):
+        scene = rayleigh_taylor(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0,
+                                short_range="paper", sr_amplitude=3.0, dt=0.2)
+    assert scene.settings["pair_step"] == pytest.approx(0.68, abs=0.005)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_layered_pair_step(0.98 * most, "adiabatic", "grid")
+        check_layered_pair_step(2 * most, "adiabatic", "direct")

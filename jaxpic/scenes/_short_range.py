@@ -286,7 +286,7 @@ _derivatives = eqx.filter_jit(_derivatives_fn)
 
 
 def check_pair_step(config, params, x, dt: float, species=None, force: bool = False,
-                    nbrs=None) -> dict:
+                    nbrs=None, layered: bool = False) -> dict:
     """The pair period's time-step check of a scene with a pair force, before anything runs.
 
     First the cheap bound ``pair_frequency_bound`` ω_G ≥ ω: where ω_G Δt/n is inside the
@@ -296,15 +296,25 @@ def check_pair_step(config, params, x, dt: float, species=None, force: bool = Fa
     ``sr_substeps``. Returns the settings entries (``{}`` without the force):
     ``pair_frequency_bound``, ``pair_step`` (ω τ, or ω_G τ ≥ it where the bound sufficed),
     ``pair_limit``, and ``pair_frequency`` where it was computed. ``nbrs``: the state's list at
-    ``x``, if built (saves allocating one for the power iteration)."""
-    from ..stability import PAIR_LIMIT, WARN_FRACTION, check_pair_time_step
+    ``x``, if built (saves allocating one for the power iteration). ``layered``: the layered
+    Rayleigh–Taylor scene, where ``stability.check_layered_pair_step`` also warns (ω is then
+    computed from the lower of its threshold and the warning's)."""
+    from ..stability import (LAYERED_PAIR_WARN, PAIR_LIMIT, WARN_FRACTION, check_layered_pair_step,
+                             check_pair_time_step)
 
     if not config.has_short_range:
         return {}
     n = getattr(config, "sr_substeps", 1)
+    key = (getattr(config, "NAME", None), getattr(config, "sr_coupling", None))
+    screen = WARN_FRACTION * PAIR_LIMIT
+    if layered and key in LAYERED_PAIR_WARN:
+        screen = min(screen, LAYERED_PAIR_WARN[key][0])
     bound = pair_frequency_bound(config, params, x, species)
-    if bound * float(dt) / n <= WARN_FRACTION * PAIR_LIMIT:
+    if bound * float(dt) / n <= screen:
         return {"pair_frequency_bound": bound, "pair_step": bound * float(dt) / n,
                 "pair_limit": PAIR_LIMIT}
     omega = pair_frequency(config, params, x, species, nbrs)
-    return {"pair_frequency_bound": bound, **check_pair_time_step(dt, omega, n, force)}
+    checked = check_pair_time_step(dt, omega, n, force)
+    if layered:
+        check_layered_pair_step(checked["pair_step"], *key)
+    return {"pair_frequency_bound": bound, **checked}

@@ -399,7 +399,8 @@ def rayleigh_taylor(
                   stratified={"x0": x0, "rho": rho, "c_max": float(fast.max()), "rho0": rho_mean,
                               "gamma": gamma})
     state = config.init(start, params)
-    settings |= check_pair_step(config, params, state.x, dt, state.species, force, state.neighbors)
+    settings |= check_pair_step(config, params, state.x, dt, state.species, force, state.neighbors,
+                                layered=True)
     modes = theory.diffuse_compressible(k, g, profile, grid.ly, pm_top=pm_top, gamma=gamma,
                                         rho0=rho_mean, p0=rho_mean / gamma, sigma=sigma)
     check_relaxation(nu, knobs.get("nu_order", 1), k, dt, modes.interface_gamma)
