@@ -135,7 +135,8 @@ def _key(scheme: str, kw: dict) -> str:
 def _tag(message: str) -> str:
     """The limit a ``LimitError`` message is about."""
     for needle, tag in (("Courant", "courant"), ("N dt", "buoyancy N dt"), ("cell per step", "cell per step"),
-                        ("1 cell", "cell per step"), ("capillary", "BKZ"), ("omega dt/n", "pair period"), ("gamma dt", "growth step"),
+                        ("1 cell", "cell per step"), ("capillary", "BKZ"), ("omega dt/n", "pair period"),
+                        ("gamma dt", "growth step"),
                         ("interface", "interface"), ("wavelength", "mode"), ("particles per cell", "ppc"),
                         ("rows", "rows"), ("row's", "rows"), ("rho2/rho1", "ratio")):
         if needle in message:
@@ -247,7 +248,10 @@ def measure_point(scheme: str, kw: dict, t_end: float) -> dict:
     theory = scene.theory.get("growth_rate")
     pairs = kw.get("short_range", "none") != "none"
     fit = theory is not None and math.isfinite(theory) and theory > 0 and not pairs
-    horizon = max(t_end, min(4 * t_end, 6.0 / theory)) if fit else (min(t_end, PAIR_T_END) if pairs else t_end)
+    if fit:
+        horizon = max(t_end, min(4 * t_end, 6.0 / theory))
+    else:
+        horizon = min(t_end, PAIR_T_END) if pairs else t_end
     row.update(t_end=horizon, courant=scene.settings.get("courant_number"),
                **run_point(scene, horizon, fit=fit))
     row["outcome"] = classify(row)
@@ -331,8 +335,10 @@ def _kept_rows(limits: dict) -> list[dict]:
     return out
 
 
-KEPT_AXES = {"shape": ("shape (limits.json, Courant)", False), "waves": ("uniform waves, C (limits.json)", False),
-             "wall": ("interface to wall, cells (dt 0.1)", False), "mode": ("wavelength nx/m, cells (dt 0.1)", True),
+KEPT_AXES = {"shape": ("shape (limits.json, Courant)", False),
+             "waves": ("uniform waves, C (limits.json)", False),
+             "wall": ("interface to wall, cells (dt 0.1)", False),
+             "mode": ("wavelength nx/m, cells (dt 0.1)", True),
              "ppc": ("light-fluid particles per cell", True), "ratio": ("density ratio ρ2/ρ1", True),
              "dtype": ("dtype (limits.json)", False)}
 
@@ -400,7 +406,8 @@ def draw(scheme: str, rows: list[dict], path: Path) -> None:
             if logx:
                 ax.set_xscale("log")
             ticks = sorted(set(xs))
-            ax.set_xticks(ticks, [f"{t:g}" for t in ticks], fontsize=7)
+            ax.set_xticks(ticks, [f"{t:.3g}" for t in ticks], fontsize=7,
+                          rotation=45 if len(ticks) > 6 else 0)
             ax.minorticks_off()
         if scheme == "theta" or name in ("sr_amplitude", "r_eq"):
             ax.set_yscale("log")
@@ -411,7 +418,8 @@ def draw(scheme: str, rows: list[dict], path: Path) -> None:
         ax.tick_params(labelsize=7)
         ax.margins(x=0.15, y=0.2)
     handles = [Line2D([], [], marker="o", ls="", color=COLOURS[k], label=t) for k, t in (
-        ("within", f"finite, within {ACCURACY:.0%} of theory"), ("off", "finite, off (% shown; — no exp. phase)"),
+        ("within", f"finite, within {ACCURACY:.0%} of theory"),
+        ("off", "finite, off (% shown; — no exp. phase)"),
         ("non-finite", "non-finite (t shown)"), ("finite", "finite (no theory compared)"))]
     handles += [Line2D([], [], marker="s", ls="", mfc="white", mec="black", mew=1.6,
                        label="refused by jaxpic.stability (colour: the forced run)"),
@@ -456,7 +464,8 @@ def table(rows: list[dict], header: str) -> str:
               "`check_layered_pair_step`: functions of the row's dt, knobs and "
               "theory, applied to the cached row)."]
     for scheme in SCHEMES:
-        lines += ["", f"## {scheme}", "", "| axis | value | dt | C | refused by | dt limits | outcome (forced where refused) |",
+        lines += ["", f"## {scheme}", "",
+                  "| axis | value | dt | C | refused by | dt limits | outcome (forced where refused) |",
                   "|---|---|---|---|---|---|---|"]
         for r in (r for r in rows if r["scheme"] == scheme):
             lim = ", ".join(f"{k} {v:.3g}" for k, v in (r.get("limits") or {}).items())
