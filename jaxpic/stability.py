@@ -155,6 +155,8 @@ SEED_MACH = {"adiabatic": (1.0, "amplitude 1 was within 3.2 % at dt = 0.1 and 5 
                                 "t = 110"),
              "energy": (0.3, "amplitude 0.3 was within 1.6 %, 1 was -23.6 % at dt = 0.1 and 5 had no "
                              "linear phase")}
+# the energy scheme's RT, measured off theory below these (check_energy_scene)
+ENERGY_MIN_Y_SIZE, ENERGY_MIN_NX, ENERGY_MIN_SEED = 1.0, 64, 0.03
 RELAX_WARN = 0.05  # the relaxation's predicted shift of the seeded mode's rate, warned past it
 GROWTH_STEP = 0.45  # γ Δt of the θ-scheme's seeded mode: the largest measured meaningful (docstring)
 # ω τ past which the paper's scheme with the grid-coupled pair force on the layered RT scene is
@@ -294,6 +296,27 @@ def check_amplitude(amplitude: float, scheme: str = "adiabatic") -> None:
                       "nonlinear from the start, with no linear phase to compare with theory (the "
                       f"{scheme} scheme on the paper's scene: {measured}). Use amplitude <= {most:g} "
                       "(the paper's is 0.1).", LimitWarning, stacklevel=3)
+
+
+def check_energy_scene(scheme: str, y_size: float, nx: int, amplitude: float) -> list[str]:
+    """Warn where the energy scheme's Rayleigh–Taylor run was measured off theory with nothing
+    refused (the stability map, its adapted TSC and order-3 ν, 64² unless said); returns the
+    warnings given. The paper's and the θ-scheme were within 2.2 % at each of these points."""
+    if scheme != "energy":
+        return []
+    said = []
+    for bad, text in (
+            (y_size < ENERGY_MIN_Y_SIZE, f"y_size = {y_size:g} < {ENERGY_MIN_Y_SIZE:g}: a sub-cell "
+             "interface was -44 % at dt = 0.1 and had no exponential phase at 0.2. Use y_size >= 1"),
+            (nx < ENERGY_MIN_NX, f"nx = {nx} < {ENERGY_MIN_NX}: on 32² the rate was -8.5 %, -10.5 % and "
+             "-8.4 % at dt = 0.1, 0.2 and 0.25 (within 3 % on 64²). Use nx >= 64"),
+            (amplitude < ENERGY_MIN_SEED, f"amplitude = {amplitude:g} < {ENERGY_MIN_SEED:g}: a seed of "
+             "0.01 was -6.4 % at dt = 0.1 (-4.6 % at 0.2), about as small as the relaxed start's own "
+             "residue; 0.1 was within 1 %. Use amplitude >= 0.03")):
+        if bad:
+            said.append(f"forces='energy': {text} (the stability map).")
+            warnings.warn(said[-1], LimitWarning, stacklevel=3)
+    return said
 
 
 def check_relaxation(nu: float, nu_order: int, k: float, dt: float, growth_rate: float) -> float:

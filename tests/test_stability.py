@@ -79,6 +79,28 @@ def test_a_seed_faster_than_sound_warns():
             check_amplitude(most, scheme)
 
 
+def test_the_energy_schemes_silent_misses_of_the_map_warn():
+    # The map's energy-scheme points off theory with nothing said (y_size 0.5: -44 %; 32²: -8.5 %;
+    # amplitude 0.01: -6.4 %) now warn, each naming its knob; the 64² default says nothing, and
+    # the other schemes, within 2.2 % at the same points, are not warned.
+    import warnings
+
+    from jaxpic.scenes import rayleigh_taylor
+    from jaxpic.stability import LimitWarning, check_energy_scene
+
+    for args, knob in (((0.5, 64, 0.1), "y_size = 0.5"), ((4.0, 32, 0.1), "nx = 32"),
+                       ((4.0, 64, 0.01), "amplitude = 0.01")):
+        with pytest.warns(LimitWarning, match=knob):
+            assert len(check_energy_scene("energy", *args)) == 1
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert check_energy_scene("energy", 4.0, 64, 0.1) == []
+        assert check_energy_scene("adiabatic", 0.5, 32, 0.01) == []
+    with pytest.warns(LimitWarning, match="forces='energy': nx = 16"):  # the scene makes the check
+        rayleigh_taylor(forces="energy", nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0,
+                        pm_top=6.0, dt=0.1)
+
+
 def test_the_grid_coupled_pair_force_on_the_layered_scene_warns_far_inside_the_pair_limit():
     # The paper's scheme with the grid-coupled eq. 26 on RT 16² went non-finite at omega dt/n =
     # 0.68-0.93 without a word (benchmarks/stability_map.py; finite to t = 60 at 0.51, a run too

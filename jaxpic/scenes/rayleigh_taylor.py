@@ -31,8 +31,8 @@ from ..interp import Shape, deposit, gather, stencil
 from ..schemes import Physics, Start
 from ..schemes.kernels import reflect_and_wrap
 from ..stability import (GROWTH_STEP, AdaptedDefaults, LimitWarning, check_amplitude,
-                         check_growth_step, check_incompressible_time_step, check_interface,
-                         check_mode, check_particles, check_relaxation, check_time_step,
+                         check_energy_scene, check_growth_step, check_incompressible_time_step,
+                         check_interface, check_mode, check_particles, check_relaxation, check_time_step,
                          theory_caveats)
 from ._csf import csf_physics, csf_settings, mean_density_across
 from ._scene import Scene, check_dtype, check_positive, finish, scheme_knobs, scheme_settings, select_scheme
@@ -405,6 +405,7 @@ def rayleigh_taylor(
                                         rho0=rho_mean, p0=rho_mean / gamma, sigma=sigma)
     check_relaxation(nu, knobs.get("nu_order", 1), k, dt, modes.interface_gamma)
     check_amplitude(amplitude, cls.NAME)
+    check_energy_scene(cls.NAME, y_size, nx, amplitude)
     linear = {"growth_rate": modes.interface_gamma, "growth_rate_other": modes.max_other_gamma,
               "growth_rate_classical": theory.sharp(k, g, rho1, rho2, sigma=sigma), **csf_extra,
               **caveats}
