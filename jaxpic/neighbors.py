@@ -51,9 +51,20 @@ def _partition():
     ``import jax_md`` elsewhere still reaches every module."""
     if "jax_md" not in sys.modules:
         package = importlib.util.module_from_spec(importlib.util.find_spec("jax_md"))
-        package.__getattr__ = lambda name: importlib.import_module(f"jax_md.{name}")
+        package.__getattr__ = _jax_md_submodule
         sys.modules["jax_md"] = package
     return importlib.import_module("jax_md.partition")
+
+
+def _jax_md_submodule(name: str):
+    """``jax_md.<name>``, imported on first use; an ``AttributeError`` where jax-md has no such
+    module, as a module without the attribute gives (so ``hasattr`` still answers)."""
+    try:
+        return importlib.import_module(f"jax_md.{name}")
+    except ModuleNotFoundError as err:
+        if err.name != f"jax_md.{name}":  # a module that exists but lacks a dependency
+            raise
+        raise AttributeError(f"module 'jax_md' has no attribute {name!r}") from None
 
 
 class Format(enum.Enum):

@@ -68,10 +68,11 @@ moved = state.x.at[:, 1].add(spec.skin)  # every particle past skin/2: a rebuild
 nbrs = neighbors.update(spec, state.neighbors, moved)
 unused = sorted(m for m in ("jax_md.rigid_body", "jax_md.nn", "jax_md.energy") if m in sys.modules)
 import jax_md  # a user's own import after jaxpic's still reaches every module
+absent = hasattr(jax_md, "no_such_module")  # an AttributeError, as for any module
 print("RESULT", json.dumps({{"jax_md": "jax_md.partition" in sys.modules, "rebuilds": int(nbrs.rebuilds),
                              "overflowed": bool(neighbors.overflowed(nbrs)),
                              "pairs": int(np.sum(np.asarray(nbrs.idx) < len(moved))), "unused": unused,
-                             "energy": callable(jax_md.energy.soft_sphere_pair)}}))
+                             "energy": callable(jax_md.energy.soft_sphere_pair), "absent": absent}}))
 """
 
 
@@ -81,7 +82,7 @@ def test_a_pair_force_scene_imports_jax_md_where_it_needs_it(tmp_path):
     # compile on import); a later `import jax_md` still reaches them.
     out = _python(_PAIRS.format(small=SMALL), tmp_path)
     assert out["jax_md"] and out["rebuilds"] == 1 and not out["overflowed"] and out["pairs"] > 0
-    assert out["unused"] == [] and out["energy"]
+    assert out["unused"] == [] and out["energy"] and out["absent"] is False
 
 
 _CACHE = """
