@@ -144,7 +144,8 @@ def test_restart_with_the_short_range_force_continues_to_the_bit(tmp_path):
               "--snapshot-every", "20", "--no-progress", "--no-figure"]
     assert cli.main(["run", "liquid-drop", "--out", str(whole), "--steps", "40", *common]) == 0
     assert cli.main(["run", "liquid-drop", "--out", str(part), "--steps", "20", *common]) == 0
-    assert cli.main(["run", "liquid-drop", "--restart", str(part), "--steps", "40", "--no-progress", "--no-figure"]) == 0
+    assert cli.main(["run", "liquid-drop", "--restart", str(part), "--steps", "40", "--no-progress",
+                     "--no-figure"]) == 0
     a, b = io.read_run(whole), io.read_run(part)
     assert "neighbors/idx" in a["snapshots"][-1]["state"] and a["attrs"]["settings"]["sr_substeps"] == 2
     assert a["diagnostics"]["neighbor_rebuilds"][-1] > a["diagnostics"]["neighbor_rebuilds"][2]

@@ -185,7 +185,8 @@ def test_a_non_finite_run_ends_in_one_line_and_restarts_with_a_smaller_dt(tmp_pa
     # only --set dt may change on a restart; the refusal names what is allowed
     assert cli.main(["run", "rayleigh-taylor", "--restart", out, "--set", "mode=2", "--no-progress"]) == 2
     assert "may change only dt" in capsys.readouterr().err
-    assert cli.main(["run", "rayleigh-taylor", "--restart", out, "--set", "dt=0.2", "--no-progress", "--no-figure"]) == 0
+    assert cli.main(["run", "rayleigh-taylor", "--restart", out, "--set", "dt=0.2", "--no-progress",
+                     "--no-figure"]) == 0
     assert f"continuing from step {sound[-1]}" in capsys.readouterr().out
     done = io.read_run(out)
     assert done["attrs"]["status"] == "complete" and done["attrs"]["restart_step"] == sound[-1]

@@ -32,8 +32,8 @@ from ..schemes import Physics, Start
 from ..schemes.kernels import reflect_and_wrap
 from ..stability import (GROWTH_STEP, AdaptedDefaults, LimitWarning, check_amplitude,
                          check_energy_scene, check_growth_step, check_incompressible_time_step,
-                         check_interface, check_mode, check_particles, check_relaxation, check_time_step,
-                         theory_caveats)
+                         check_interface, check_mode, check_particles, check_relaxation,
+                         check_time_step, theory_caveats)
 from ._csf import csf_physics, csf_settings, mean_density_across
 from ._scene import Scene, check_dtype, check_positive, finish, scheme_knobs, scheme_settings, select_scheme
 from ._short_range import (R_EQ_PAPER, SR_STARTS, check_pair_step, relaxed_positions,
