@@ -182,9 +182,15 @@ def dt_limits(scheme: str, scene) -> dict:
     return out
 
 
+def _gamma0(scheme: str, kw: dict) -> float:
+    """The theory rate of the point's scene without CSF's σ."""
+    scene, _ = _build(scheme, {k: v for k, v in kw.items() if k != "sigma"}, force=True)
+    return scene.theory["growth_rate"]
+
+
 def with_new_checks(row: dict) -> dict:
     """A row measured before ``stability.check_growth_step``, ``check_relaxation``,
-    ``check_amplitude`` and ``check_layered_pair_step`` existed,
+    ``check_amplitude``, ``check_layered_pair_step`` and ``check_near_cutoff`` existed,
     given what they say now. Both are functions of the row's dt, knobs and theory alone: the
     θ-scheme's growth step is checked after its other dt checks, so an unrefused row past it is
     refused by it (``refused_later``); the compressible schemes' relaxation and amplitude warnings are
@@ -192,7 +198,7 @@ def with_new_checks(row: dict) -> dict:
     import math
 
     from jaxpic.stability import (GROWTH_STEP, PAIR_LIMIT, check_amplitude, check_layered_pair_step,
-                                  check_relaxation)
+                                  check_near_cutoff, check_relaxation)
 
     if "kw" not in row:
         return row
@@ -208,6 +214,8 @@ def with_new_checks(row: dict) -> dict:
                 check_relaxation(kw.get("nu", 0), kw.get("nu_order", 1),
                                  2 * math.pi * kw.get("mode", 1) / kw.get("nx", 64), kw["dt"], row["theory"])
             check_amplitude(kw.get("amplitude", 0.1), "energy" if row["scheme"] == "energy" else "adiabatic")
+            if kw.get("sigma", 0) > 0 and "theory" in row:
+                check_near_cutoff(kw["sigma"], row["theory"], _gamma0(row["scheme"], kw))
             if "pair period" in row.get("limits", {}) and row["scheme"] == "brunel":
                 check_layered_pair_step(PAIR_LIMIT * kw["dt"] / row["limits"]["pair period"], "adiabatic",
                                         kw.get("sr_coupling", "grid"))
@@ -271,6 +279,14 @@ def _rank(scheme: str, axis: str) -> int:
     return next(i for i, (s, a) in enumerate(ORDER) if s == scheme and a in (None, axis, kind))
 
 
+# points off the axes' dt grid (the paper's scheme): the Courant band C = 1.2-1.5 on 32² and
+# 128² (c_max 5.74 and 7.70), and σ between 20 and 40 (the mode near its cut-off)
+EXTRA = {"brunel": [("n", n, {"nx": n, "ny": n, "y_int": n / 2, "dt": dt})
+                    for n, dts in ((32, (0.209, 0.2265, 0.244, 0.2527, 0.2597)),
+                                   (128, (0.169, 0.182, 0.1884, 0.195))) for dt in dts]
+         + [("sigma", s, {"sigma": s, "dt": 0.1}) for s in (25.0, 30.0, 35.0)]}
+
+
 def plan(quick: bool) -> list[tuple[str, str, float, dict]]:
     """Every new point as ``(scheme, axis, x, kwargs)`` (kwargs include dt), in ``ORDER``."""
     out = []
@@ -279,6 +295,8 @@ def plan(quick: bool) -> list[tuple[str, str, float, dict]]:
             for dt in (dts[-1:] if quick else dts):
                 for x, kw in (values[:1] if quick else values):
                     out.append((scheme, axis, x, kw | {"dt": dt}))
+        if not quick:
+            out += [(scheme, axis, x, kw) for axis, x, kw in EXTRA.get(scheme, [])]
     return sorted(out, key=lambda p: _rank(p[0], p[1]))
 
 

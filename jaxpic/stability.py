@@ -104,6 +104,25 @@ scheme with the grid coupling on that scene is warned about past ``LAYERED_PAIR_
 refused, since why it breaks there (the pair period, or the pair pressure's own sound speed,
 which the Courant number does not count) is not yet known.
 
+**The direct pair coupling on the layered scene** (``check_direct_lattice``;
+``benchmarks/direct_swings.py``): with ``sr_coupling="direct"`` the adiabatic scheme's loaded
+pair lattice is unstable at the particle scale (every m = 1–45 grew from round-off at
+0.4–0.6 c_s/Δ, with and without labels, at every dt, n_row and shape tried), and the seeded mode
+has no clean exponential phase; ν ≥ 0.05 stopped it (and lowered the RT rates by 18–38 %). The
+θ-scheme's direct coupling clumped. Both are warned about (``DIRECT_LATTICE``); the grid
+coupling did not do it.
+
+**A mode near its capillary cut-off** (``check_near_cutoff``; the stability map, paper's
+scheme, 64², Δt = 0.1): CSF's σ that holds the seeded mode's theory rate to γ/γ₀ = 0.78 was
++2.7 % off; 0.71, 0.64 and 0.56 were +6.1, +7.0 and +2.4 % (windows under 50 time units long);
+0.47 had no exponential phase, with nothing said. So γ/γ₀ below ``CUTOFF_WARN`` is warned about.
+
+**The Courant band on other grids** (the stability map): inside the refusal, between
+``WARN_FRACTION`` of the limit and the limit, the paper's scheme went non-finite on 32² (C = 1.49
+at t = 80, finite in a second run at 1.49 and at 1.45), on 64² past t = 100 and on 128² at
+C = 1.45 and 1.50 (t = 145, 150; C ≤ 1.40 finite to t = 164). So the limit (measured to t = 100
+on 64²) stays, and the warning names what the band did (``BAND_MEASURED``).
+
 **The pair period** (``check_pair_time_step``): a pair force is kicked every τ = Δt/n
 (``sr_substeps`` = n), and its leapfrog is stable only while ω τ is small enough, ω the
 stiffest pair frequency of the start (the spectral radius of the pair force's Jacobian,
@@ -134,6 +153,11 @@ LAYERED_COURANT = {("adiabatic", "ngp"): 0.6, ("adiabatic", "cic"): 1.6, ("adiab
 PAST_LAYERED = {"adiabatic": "runs past it went non-finite before t = 100",
                 "energy": "runs past it stay finite but their mode has no exponential phase"}
 WARN_FRACTION = 0.75
+# what the warning band (WARN_FRACTION to 1 of the limit) held on other grids and horizons
+BAND_MEASURED = {"adiabatic": "runs in it went non-finite on 32² (C = 1.49 at t = 80), on 64² past "
+                              "t = 100 (1.49 at t = 101) and on 128² (1.45 and 1.50 at t = 145 and "
+                              "150), while C <= 1.40 on 32² and 128² (to t = 100 and 164) and 1.29 on "
+                              "64² (to t = 200) ran finite"}
 INTERFACE_CELLS = 4.0
 INTERFACE_THICKNESSES = 1.25
 INTERFACE_WARN_CELLS = 8.0
@@ -164,6 +188,21 @@ GROWTH_STEP = 0.45  # γ Δt of the θ-scheme's seeded mode: the largest measure
 LAYERED_PAIR_WARN = {("adiabatic", "grid"): (0.55, "non-finite at omega dt/n = 0.68 (t = 23), 0.88 "
                                                    "(t = 16) and 0.93 (t = 11); finite to t = 60 up "
                                                    "to 0.51")}
+# the direct-coupled pair force on the layered RT scene: what was measured, per scheme, and the
+# relaxation ν (adiabatic scheme, order 1) at and past which it was no longer seen
+DIRECT_LATTICE = {"adiabatic": (0.05, "every mode m = 1-45 grew from round-off at 0.4-0.6 c_s/cell "
+                                      "(32 x 32, rho 2/6, cubic r_eq 1.5, with and without labels, "
+                                      "every dt, n_row and shape tried; benchmarks/direct_swings.py), "
+                                      "so the seeded mode's slope swung between 0.03 and 0.18"),
+                  "incompressible": (None, "the particles clumped (the neighbour list overflowed "
+                                           "twice) and the mode had no exponential phase (16 x 16, "
+                                           "soft r_eq 0.7)")}
+# γ(σ)/γ(0) of the seeded mode under CSF's σ below which its rate is warned about (near its
+# cut-off), and what the stability map measured (paper's scheme, 64², dt 0.1; check_near_cutoff)
+CUTOFF_WARN = 0.75
+CUTOFF_MEASURED = ("sigma = 20 (gamma/gamma_0 = 0.78) was +2.7 % off; 25, 30 and 35 (0.71, 0.64, "
+                   "0.56) were +6.1, +7.0 and +2.4 % off over windows under 50 time units; 40 "
+                   "(0.47) had no exponential phase")
 PAIR_LIMIT = 1.5  # ω τ of the pair force's kicks: the largest measured bounded (module docstring)
 FORCE_HINT = "force=True (--force) runs past this refusal"
 
@@ -232,6 +271,7 @@ def check_time_step(dt: float, c_max: float, *, scheme=None, layered: bool = Fal
     """
     c = courant_number(c_max, dt)
     limit, what = courant_limit(scheme, layered)
+    key = getattr(scheme, "NAME", None) if layered else None
     warn = WARN_FRACTION * limit
     if c > limit:
         refuse(f"dt = {dt:g} gives a Courant number c_max dt = {c:.2f} > {limit:g}, the limit of "
@@ -239,8 +279,9 @@ def check_time_step(dt: float, c_max: float, *, scheme=None, layered: bool = Fal
                f"{limit / c_max:.3g}; dt <= {warn / c_max:.3g} is safe", force)
     elif c > warn:
         warnings.warn(f"dt = {dt:g} gives a Courant number {c:.2f} > {warn:.3g}, within "
-                      f"{1 - WARN_FRACTION:.0%} of the limit {limit:g} of {what}: longer runs at "
-                      f"this dt have gone non-finite; dt <= {warn / c_max:.3g} is safe.",
+                      f"{1 - WARN_FRACTION:.0%} of the limit {limit:g} of {what}: "
+                      f"{BAND_MEASURED.get(key, 'longer runs at this dt have gone non-finite')}; "
+                      f"dt <= {warn / c_max:.3g} is safe.",
                       LimitWarning, stacklevel=3)
     return {"courant_number": c, "courant_limit": limit}
 
@@ -383,6 +424,37 @@ def check_layered_pair_step(pair_step: float, scheme: str, coupling: str) -> Non
                       f"{measured}, far inside the pair limit {PAIR_LIMIT:g}. Lower dt by "
                       f"{most / pair_step:.2g}x or raise sr_substeps to >= {math.ceil(pair_step / most)}.",
                       LimitWarning, stacklevel=3)
+
+
+def check_direct_lattice(scheme: str, coupling: str, nu: float) -> None:
+    """Warn where the layered Rayleigh–Taylor scene's pair force is coupled directly to the
+    particles (``sr_coupling="direct"``) under a scheme for which ``DIRECT_LATTICE`` records a
+    particle-scale instability of the loaded pair lattice: the adiabatic scheme below its ν, the
+    θ-scheme always (``docs/limits.md``). The grid coupling was not seen to do it."""
+    if coupling != "direct" or scheme not in DIRECT_LATTICE:
+        return
+    nu_min, measured = DIRECT_LATTICE[scheme]
+    if nu_min is not None and nu >= nu_min:
+        return
+    fix = (f"sr_coupling='grid', or nu >= {nu_min:g} (which also lowered the RT rates by 18-38 %)"
+           if nu_min is not None else "sr_coupling='grid'")
+    warnings.warn(f"sr_coupling='direct' under the {scheme} scheme on the layered Rayleigh-Taylor "
+                  f"scene: the loaded pair lattice is unstable at the particle scale there ({measured}). "
+                  f"Expect no clean exponential phase; use {fix}.", LimitWarning, stacklevel=3)
+
+
+def check_near_cutoff(sigma: float, gamma: float, gamma0: float) -> None:
+    """Warn where CSF's σ holds the seeded mode's theory rate ``gamma`` below ``CUTOFF_WARN`` of
+    the rate ``gamma0`` without it: near its cut-off σ k² → gΔρ the mode grows little faster than
+    the layers' own modes and its measured rate scatters (``CUTOFF_MEASURED``)."""
+    if not sigma > 0 or not gamma0 > 0:
+        return
+    ratio = max(gamma, 0.0) / gamma0
+    if ratio < CUTOFF_WARN:
+        warnings.warn(f"sigma = {sigma:g} holds the seeded mode to {ratio:.2f} of its rate without "
+                      f"tension ({max(gamma, 0.0):.3g} against {gamma0:.3g}), below {CUTOFF_WARN:g}: "
+                      f"near its cut-off the measured rate scatters ({CUTOFF_MEASURED}). A smaller "
+                      "sigma or a longer wavelength is measured cleanly.", LimitWarning, stacklevel=3)
 
 
 def check_interface(y_int: float, y_size: float, ny: int, force: bool = False) -> None:

@@ -121,3 +121,47 @@ def test_the_grid_coupled_pair_force_on_the_layered_scene_warns_far_inside_the_p
         warnings.simplefilter("error")
         check_layered_pair_step(0.98 * most, "adiabatic", "grid")
         check_layered_pair_step(2 * most, "adiabatic", "direct")
+
+
+def test_a_mode_held_near_its_cut_off_by_csf_warns():
+    # The map's sigma = 40 (gamma/gamma_0 = 0.47) had no exponential phase and 25-30 (0.71, 0.64)
+    # were +6-7 % off, without a word; sigma = 20 (0.78) was +2.7 %. Below CUTOFF_WARN the
+    # scene now warns, with the ratio; just above it, or without sigma, it says nothing.
+    import warnings
+
+    from jaxpic.scenes import rayleigh_taylor
+    from jaxpic.stability import CUTOFF_WARN, LimitWarning, check_near_cutoff
+
+    with pytest.warns(LimitWarning, match=r"sigma = 40 holds the seeded mode to 0\.47 .* no "
+                                          r"exponential phase"):
+        check_near_cutoff(40.0, 0.0227, 0.0484)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_near_cutoff(20.0, 1.01 * CUTOFF_WARN * 0.0484, 0.0484)
+        check_near_cutoff(0.0, 0.01, 0.0484)
+        rayleigh_taylor(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0,
+                        sigma=0.5, dt=0.1)  # gamma/gamma_0 = 0.79
+    with pytest.warns(LimitWarning, match=r"sigma = 1 holds the seeded mode to 0\.52"):
+        rayleigh_taylor(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0,
+                        sigma=1.0, dt=0.1)
+
+
+def test_the_direct_pair_coupling_on_the_layered_scene_warns():
+    # The direct coupling's particle-scale lattice instability (benchmarks/direct_swings.py) took
+    # every direct-coupled RT run off its exponential phase without a word: the adiabatic scheme
+    # below nu = 0.05 and the theta-scheme now warn; the grid coupling, nu = 0.05 and the energy
+    # scheme (not measured there) do not.
+    import warnings
+
+    from jaxpic.stability import DIRECT_LATTICE, LimitWarning, check_direct_lattice
+
+    with pytest.warns(LimitWarning, match=r"sr_coupling='direct' under the adiabatic .* use "
+                                          r"sr_coupling='grid', or nu >= 0\.05"):
+        check_direct_lattice("adiabatic", "direct", 0.0)
+    with pytest.warns(LimitWarning, match=r"incompressible scheme .* clumped"):
+        check_direct_lattice("incompressible", "direct", 0.5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_direct_lattice("adiabatic", "grid", 0.0)
+        check_direct_lattice("adiabatic", "direct", DIRECT_LATTICE["adiabatic"][0])
+        check_direct_lattice("energy", "direct", 0.0)

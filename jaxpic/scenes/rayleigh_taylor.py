@@ -31,9 +31,10 @@ from ..interp import Shape, deposit, gather, stencil
 from ..schemes import Physics, Start
 from ..schemes.kernels import reflect_and_wrap
 from ..stability import (GROWTH_STEP, AdaptedDefaults, LimitWarning, check_amplitude,
-                         check_energy_scene, check_growth_step, check_incompressible_time_step,
-                         check_interface, check_mode, check_particles, check_relaxation,
-                         check_time_step, theory_caveats)
+                         check_direct_lattice, check_energy_scene, check_growth_step,
+                         check_incompressible_time_step, check_interface, check_mode,
+                         check_near_cutoff, check_particles, check_relaxation, check_time_step,
+                         theory_caveats)
 from ._csf import csf_physics, csf_settings, mean_density_across
 from ._scene import Scene, check_dtype, check_positive, finish, scheme_knobs, scheme_settings, select_scheme
 from ._short_range import (R_EQ_PAPER, SR_STARTS, check_pair_step, relaxed_positions,
@@ -320,6 +321,8 @@ def rayleigh_taylor(
     pairs = short_range_setup(grid, dt_, short_range=short_range, sr_coupling=sr_coupling,
                               sr_amplitude=sr_amplitude, r_eq=r_eq, sr_cut=sr_cut, sr_skin=sr_skin,
                               sr_format=sr_format, sr_cross=sr_cross)
+    if pairs.on:
+        check_direct_lattice(cls.NAME, pairs.settings["sr_coupling"], nu)
     check_interface(y_int, y_size, ny, force)
     check_mode(mode, nx, Shape.parse(shape).value, force)
     x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
@@ -360,6 +363,9 @@ def rayleigh_taylor(
         linear = {"growth_rate_classical": theory.sharp(k, abs(g), rho1, rho2), **csf_extra, **caveats}
         if g > 0:
             linear["growth_rate"] = theory.diffuse_incompressible(k, g, profile, grid.ly, sigma=sigma)
+            if sigma > 0:
+                check_near_cutoff(sigma, linear["growth_rate"],
+                                  theory.diffuse_incompressible(k, g, profile, grid.ly))
             settings |= {"growth_step": check_growth_step(dt, linear["growth_rate"], force),
                          "growth_limit": GROWTH_STEP}
             if pairs.on and sr_cross > 0:
@@ -404,6 +410,10 @@ def rayleigh_taylor(
     modes = theory.diffuse_compressible(k, g, profile, grid.ly, pm_top=pm_top, gamma=gamma,
                                         rho0=rho_mean, p0=rho_mean / gamma, sigma=sigma)
     check_relaxation(nu, knobs.get("nu_order", 1), k, dt, modes.interface_gamma)
+    if sigma > 0:
+        check_near_cutoff(sigma, modes.interface_gamma, theory.diffuse_compressible(
+            k, g, profile, grid.ly, pm_top=pm_top, gamma=gamma, rho0=rho_mean,
+            p0=rho_mean / gamma).interface_gamma)
     check_amplitude(amplitude, cls.NAME)
     check_energy_scene(cls.NAME, y_size, nx, amplitude)
     linear = {"growth_rate": modes.interface_gamma, "growth_rate_other": modes.max_other_gamma,
