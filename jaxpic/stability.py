@@ -108,9 +108,11 @@ which the Courant number does not count) is not yet known.
 ``benchmarks/direct_swings.py``): with ``sr_coupling="direct"`` the adiabatic scheme's loaded
 pair lattice is unstable at the particle scale (every m = 1–45 grew from round-off at
 0.4–0.6 c_s/Δ, with and without labels, at every dt, n_row and shape tried), and the seeded mode
-has no clean exponential phase; ν ≥ 0.05 stopped it (and lowered the RT rates by 18–38 %). The
-θ-scheme's direct coupling clumped. Both are warned about (``DIRECT_LATTICE``); the grid
-coupling did not do it.
+has no clean exponential phase; ν ≥ 0.05 stopped it (and lowered the RT rates by 18–38 %). So it
+is warned about (``DIRECT_LATTICE``); the grid coupling did not do it. The θ-scheme's direct
+coupling (32², ``soft`` A 0.05, r_eq 0.7, Δt 0.5) clumped at the start (the list reallocated in
+its first 40 steps) but grew m = 1 at −5.7 % of theory (−3.8 % without the force) and is not
+warned.
 
 **A mode near its capillary cut-off** (``check_near_cutoff``; the stability map, paper's
 scheme, 64², Δt = 0.1): CSF's σ that holds the seeded mode's theory rate to γ/γ₀ = 0.78 was
@@ -189,14 +191,11 @@ LAYERED_PAIR_WARN = {("adiabatic", "grid"): (0.55, "non-finite at omega dt/n = 0
                                                    "(t = 16) and 0.93 (t = 11); finite to t = 60 up "
                                                    "to 0.51")}
 # the direct-coupled pair force on the layered RT scene: what was measured, per scheme, and the
-# relaxation ν (adiabatic scheme, order 1) at and past which it was no longer seen
+# relaxation ν (order 1) at and past which it was no longer seen
 DIRECT_LATTICE = {"adiabatic": (0.05, "every mode m = 1-45 grew from round-off at 0.4-0.6 c_s/cell "
                                       "(32 x 32, rho 2/6, cubic r_eq 1.5, with and without labels, "
                                       "every dt, n_row and shape tried; benchmarks/direct_swings.py), "
-                                      "so the seeded mode's slope swung between 0.03 and 0.18"),
-                  "incompressible": (None, "the particles clumped (the neighbour list overflowed "
-                                           "twice) and the mode had no exponential phase (16 x 16, "
-                                           "soft r_eq 0.7)")}
+                                      "so the seeded mode's slope swung between 0.03 and 0.18")}
 # γ(σ)/γ(0) of the seeded mode under CSF's σ below which its rate is warned about (near its
 # cut-off), and what the stability map measured (paper's scheme, 64², dt 0.1; check_near_cutoff)
 CUTOFF_WARN = 0.75
@@ -429,18 +428,17 @@ def check_layered_pair_step(pair_step: float, scheme: str, coupling: str) -> Non
 def check_direct_lattice(scheme: str, coupling: str, nu: float) -> None:
     """Warn where the layered Rayleigh–Taylor scene's pair force is coupled directly to the
     particles (``sr_coupling="direct"``) under a scheme for which ``DIRECT_LATTICE`` records a
-    particle-scale instability of the loaded pair lattice: the adiabatic scheme below its ν, the
-    θ-scheme always (``docs/limits.md``). The grid coupling was not seen to do it."""
+    particle-scale instability of the loaded pair lattice, below the ν that stopped it (module
+    docstring). The grid coupling was not seen to do it."""
     if coupling != "direct" or scheme not in DIRECT_LATTICE:
         return
     nu_min, measured = DIRECT_LATTICE[scheme]
-    if nu_min is not None and nu >= nu_min:
+    if nu >= nu_min:
         return
-    fix = (f"sr_coupling='grid', or nu >= {nu_min:g} (which also lowered the RT rates by 18-38 %)"
-           if nu_min is not None else "sr_coupling='grid'")
     warnings.warn(f"sr_coupling='direct' under the {scheme} scheme on the layered Rayleigh-Taylor "
                   f"scene: the loaded pair lattice is unstable at the particle scale there ({measured}). "
-                  f"Expect no clean exponential phase; use {fix}.", LimitWarning, stacklevel=3)
+                  f"Expect no clean exponential phase; use sr_coupling='grid', or nu >= {nu_min:g} "
+                  "(which also lowered the RT rates by 18-38 %).", LimitWarning, stacklevel=3)
 
 
 def check_near_cutoff(sigma: float, gamma: float, gamma0: float) -> None:

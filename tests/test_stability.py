@@ -148,9 +148,9 @@ def test_a_mode_held_near_its_cut_off_by_csf_warns():
 
 def test_the_direct_pair_coupling_on_the_layered_scene_warns():
     # The direct coupling's particle-scale lattice instability (benchmarks/direct_swings.py) took
-    # every direct-coupled RT run off its exponential phase without a word: the adiabatic scheme
-    # below nu = 0.05 and the theta-scheme now warn; the grid coupling, nu = 0.05 and the energy
-    # scheme (not measured there) do not.
+    # every direct-coupled RT run of the paper's scheme off its exponential phase without a word:
+    # below nu = 0.05 it now warns; the grid coupling, nu = 0.05 and the schemes where it was
+    # not seen (theta-scheme, 32²: -5.7 %) do not.
     import warnings
 
     from jaxpic.stability import DIRECT_LATTICE, LimitWarning, check_direct_lattice
@@ -158,10 +158,9 @@ def test_the_direct_pair_coupling_on_the_layered_scene_warns():
     with pytest.warns(LimitWarning, match=r"sr_coupling='direct' under the adiabatic .* use "
                                           r"sr_coupling='grid', or nu >= 0\.05"):
         check_direct_lattice("adiabatic", "direct", 0.0)
-    with pytest.warns(LimitWarning, match=r"incompressible scheme .* clumped"):
-        check_direct_lattice("incompressible", "direct", 0.5)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         check_direct_lattice("adiabatic", "grid", 0.0)
         check_direct_lattice("adiabatic", "direct", DIRECT_LATTICE["adiabatic"][0])
-        check_direct_lattice("energy", "direct", 0.0)
+        for scheme in ("incompressible", "energy"):
+            check_direct_lattice(scheme, "direct", 0.0)
