@@ -479,7 +479,7 @@ def table(rows: list[dict], header: str) -> str:
               "Silent failures (not refused, not warned, and off or non-finite) are marked **silent**; "
               "'(new)' marks a refusal, and 'now warned' a warning, by a check added after the point ran "
               "(`stability.check_growth_step`, `check_relaxation`, `check_amplitude`, "
-              "`check_layered_pair_step`: functions of the row's dt, knobs and "
+              "`check_layered_pair_step`, `check_near_cutoff`: functions of the row's dt, knobs and "
               "theory, applied to the cached row)."]
     for scheme in SCHEMES:
         lines += ["", f"## {scheme}", "",
