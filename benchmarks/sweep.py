@@ -1,17 +1,16 @@
-"""What a vmapped sweep of B members costs against one run, and where batching stops paying.
+"""What a sharded, vmapped sweep of B members costs against B runs one after another.
 
 For B = 1, 8, 32 members of the Rayleigh–Taylor scene (members differ in g, so they share one
-batch), the warm wall time of one ``jaxpic.sweep.run_group`` call of ``n_steps`` steps, against B
-times the warm time of one run of the same scene (``run_group`` of one member: the same compiled
-code path, B = 1). Two sizes: the paper's scene (64 × 64, ≈31,500 particles) and the small test
-scene (16 × 16, ≈1,000 particles), float32.
+batch), the warm wall time of one ``jaxpic.sweep.run_group`` call of ``n_steps`` steps, on 1
+host device and on one host device per core (``jaxpic.sweep.use_every_core``, what ``jaxpic
+sweep`` does), with ``batching="vmap"`` (members side by side) and ``"map"`` (one after another
+on each device). The baseline is B times the warm time of one run on one device: B runs one
+after another. ``speed-up = B × t(1 run, 1 device) / t(B)``: above 1 the batch pays. Two sizes:
+the paper's scene (64 × 64, ≈31,500 particles) and the small test scene (16 × 16, ≈1,000
+particles), float32. Each device count runs in its own subprocess (it is fixed when JAX starts).
 
-Each B > 1 also runs with ``batching="map"`` (members one after another inside the one
-compiled, sharded call) for comparison. ``speed-up = B × t(1) / t(B)``: above 1 the batch pays (it fills the cores or hides per-step
-overhead better than B separate runs), at 1 it is only convenient.
-
-Run: ``python benchmarks/sweep.py`` (a few minutes on 2 shared cores), ``--quick`` for a smoke
-run. Writes ``benchmarks/results/sweep.md`` and ``.json``.
+Run: ``python benchmarks/sweep.py`` (a few minutes on 2 cores; time it on a quiet machine),
+``--quick`` for a smoke run. Writes ``benchmarks/results/sweep.md`` and ``.json``.
 """
 
 from __future__ import annotations
@@ -19,6 +18,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -26,26 +27,26 @@ HERE = Path(__file__).resolve().parent
 SMALL = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0)
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--only", choices=("small", "paper"), help="one scene size only")
-    args = ap.parse_args()
+def worker(devices: int, quick: bool, only: str | None) -> list[dict]:
+    """The rows of one device count (run in a fresh process)."""
+    from jaxpic import sweep
 
+    sweep.use_every_core(devices)
     import jax
     import numpy as np
 
-    from jaxpic import sweep
     from jaxpic.scenes import rayleigh_taylor
 
-    batches = (1, 8) if args.quick else (1, 8, 32)
-    sizes = {"small": (SMALL, 200)} if args.quick else {"small": (SMALL, 1000), "paper": ({}, 200)}
-    if args.only:
-        sizes = {args.only: sizes[args.only]}
-    load0 = os.getloadavg()[0]
+    assert len(jax.devices()) == devices, jax.devices()
+    batches = (1, 8) if quick else (1, 8, 32)
+    sizes = {"small": (SMALL, 200)} if quick else {"small": (SMALL, 1000), "paper": ({}, 200)}
+    if only:
+        sizes = {only: sizes[only]}
     rows = []
     for label, (size, n_steps) in sizes.items():
         for b, batching in [(b, "vmap") for b in batches] + [(b, "map") for b in batches if b > 1]:
+            if b == 1 and devices > 1:
+                continue  # the baseline is one run on one device
             members = [{"g": float(g)} for g in np.linspace(0.04, 0.06, b)] if b > 1 else [{"g": 0.05}]
             scenes = sweep.build_scenes(rayleigh_taylor, members, size)
             sweep.run_group(scenes, n_steps, batching=batching)  # compile
@@ -55,20 +56,42 @@ def main() -> None:
                 sweep.run_group(scenes, n_steps, batching=batching)
                 times.append(time.perf_counter() - t0)
             rows.append({"scene": label, "n_particles": int(scenes[0].state.x.shape[0]), "B": b,
-                         "batching": batching, "n_steps": n_steps, "time_s": min(times)})
-            print(rows[-1], flush=True)
-    lines = ["# Vmapped sweeps: B members against B single runs", "",
+                         "devices": devices, "batching": batching, "n_steps": n_steps,
+                         "time_s": min(times)})
+            print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--only", choices=("small", "paper"), help="one scene size only")
+    ap.add_argument("--worker", type=int, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.worker:
+        print("ROWS", json.dumps(worker(args.worker, args.quick, args.only)))
+        return
+    from jaxpic.sweep import cpu_cores
+
+    load0 = os.getloadavg()[0]
+    rows = []
+    for devices in sorted({1, cpu_cores()}):
+        cmd = [sys.executable, __file__, "--worker", str(devices)] + (["--quick"] if args.quick else []) + (
+            ["--only", args.only] if args.only else [])
+        proc = subprocess.run(cmd, capture_output=True, text=True, check=True)
+        rows += json.loads(proc.stdout.split("ROWS", 1)[1])
+    lines = ["# Sharded sweeps: B members against B runs one after another", "",
              "Generated by `python benchmarks/sweep.py`" + (" --quick" if args.quick else "") + ".", "",
-             f"Device: {jax.devices()[0].platform}, {len(jax.devices())} device(s); float32; warm time, "
-             "best of 2.", "",
-             "| scene | particles | steps | B | batching | batch s | per member s | B × single s | speed-up |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             f"CPU, {cpu_cores()} cores; float32; warm time, best of 2. Baseline: B × one run on one device.", "",
+             "| scene | particles | steps | B | devices | batching | batch s | per member s | B × single s | speed-up |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in rows:
         single = next(x["time_s"] for x in rows if x["scene"] == r["scene"] and x["B"] == 1)
-        lines.append(f"| {r['scene']} | {r['n_particles']:,} | {r['n_steps']} | {r['B']} | {r['batching']} | {r['time_s']:.2f} | "
-                     f"{r['time_s'] / r['B']:.3f} | {r['B'] * single:.2f} | {r['B'] * single / r['time_s']:.2f} |")
-    lines += ["", f"Load average {load0:.1f} at start, {os.getloadavg()[0]:.1f} at end: the 2 CPU cores "
-              "were shared with other jobs; ratios within one row pair are fairer than absolute times."]
+        lines.append(f"| {r['scene']} | {r['n_particles']:,} | {r['n_steps']} | {r['B']} | {r['devices']} | "
+                     f"{r['batching']} | {r['time_s']:.2f} | {r['time_s'] / r['B']:.3f} | {r['B'] * single:.2f} | "
+                     f"{r['B'] * single / r['time_s']:.2f} |")
+    lines += ["", f"Load average {load0:.1f} at start, {os.getloadavg()[0]:.1f} at end (2 CPU cores; above 2, "
+              "other jobs shared them and the speed-ups are low)."]
     out = HERE / "results" / ("quick" if args.quick else "")
     out.mkdir(parents=True, exist_ok=True)
     (out / "sweep.md").write_text("\n".join(lines) + "\n")

@@ -482,6 +482,12 @@ def _sweep(args) -> int:
     from .plot import plot_sweep
     from .scenes import SCENES
 
+    try:  # before any JAX operation: the members' streams then run one per core
+        sweep.use_every_core(args.devices)
+    except ValueError as err:
+        print(f"error: --{err}", file=sys.stderr)
+        return 2
+
     if args.scene not in SCENES:
         print(f"error: unknown scene {args.scene!r}; choose from {', '.join(SCENES)}.", file=sys.stderr)
         return 2
@@ -668,6 +674,8 @@ def main(argv=None) -> int:
     sw.add_argument("--t-end", type=float, help="simulated time per member (default per scene)")
     sw.add_argument("--steps", type=int, help="steps per member instead of --t-end")
     sw.add_argument("--save-every", type=int, default=10, help="steps between diagnostics")
+    sw.add_argument("--devices", type=int, help="on a CPU, host devices to shard the members over, "
+                    "one stream each (default: every core this process may use)")
     ft = sub.add_parser("fit", help="fit params by gradient so growth rates match a surface tension")
     ft.add_argument("scene")
     ft.add_argument("--law", default="none", help="short-range law (none: fit g as a stand-in)")

@@ -32,6 +32,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import itertools
+import os
 from collections.abc import Callable, Sequence
 
 import jax
@@ -122,6 +123,39 @@ def _batched_run(config, n_steps: int, save_every: int, seeded: bool, batching: 
     if batching == "map":
         return jax.jit(lambda *args: jax.lax.map(lambda a: one(*a), args))
     return jax.jit(jax.vmap(one))
+
+
+def cpu_cores() -> int:
+    """The CPU cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def use_every_core(n: int | None = None) -> int:
+    """Make JAX's CPU backend ``n`` host devices (default ``cpu_cores()``), so that a sweep's
+    batch, sharded over ``jax.devices()``, runs one member stream per core: XLA runs one CPU
+    device's PIC step, whose deposits are scatters, on about one core. A no-op where the user
+    chose already (``XLA_FLAGS=--xla_force_host_platform_device_count``, or
+    ``jax_num_cpu_devices`` set). It must run before the first JAX operation; later, it warns
+    and changes nothing. On a GPU or TPU ``jax.devices()`` lists the accelerators either way.
+    Returns the number of devices a sweep will shard over."""
+    import warnings
+
+    n = cpu_cores() if n is None else n
+    if not (isinstance(n, int) and n >= 1):
+        raise ValueError(f"devices must be an integer >= 1; got {n!r}.")
+    chosen = ("xla_force_host_platform_device_count" in os.environ.get("XLA_FLAGS", "")
+              or jax.config.jax_num_cpu_devices != -1)
+    if not chosen and n > 1:
+        try:
+            jax.config.update("jax_num_cpu_devices", n)
+        except RuntimeError:
+            warnings.warn(f"JAX has run already in this process: the sweep keeps its "
+                          f"{len(jax.devices())} device(s) instead of {n} (call "
+                          "jaxpic.sweep.use_every_core() before any JAX operation).", stacklevel=2)
+    return len(jax.devices())
 
 
 def batch_sharding(devices=None):
