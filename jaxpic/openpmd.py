@@ -164,10 +164,14 @@ def fluids(settings: dict, labels: np.ndarray | None, n: int) -> list[tuple[str,
         upper = np.asarray(labels) > 0.5
     elif {"nx", "ny", "rho1", "rho2", "y_int", "y_size", "n_row"} <= set(settings):
         from .grid import Grid
-        from .scenes.rayleigh_taylor import row_loader
+        from .scenes.rayleigh_taylor import hex_loader, row_loader
 
-        x0, _ = row_loader(Grid(int(settings["nx"]), int(settings["ny"])), settings["rho1"],
-                           settings["rho2"], settings["y_int"], settings["y_size"], settings["n_row"])
+        grid = Grid(int(settings["nx"]), int(settings["ny"]))
+        if settings.get("loader") == "hex":
+            x0, _ = hex_loader(grid, settings["rho1"], settings["rho2"], settings["y_int"], settings["y_size"])
+        else:
+            x0, _ = row_loader(grid, settings["rho1"], settings["rho2"], settings["y_int"],
+                               settings["y_size"], settings["n_row"])
         if len(x0) == n:  # the loaded fluids (a scene that loads otherwise has one species)
             upper = x0[:, 1] > settings["y_int"]
     if upper is None:

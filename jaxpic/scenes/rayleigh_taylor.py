@@ -81,6 +81,71 @@ def row_loader(grid: Grid, rho1, rho2, y_int, y_size, n_row=None):
     return np.stack([x.reshape(-1), y.reshape(-1)], axis=1), n_row
 
 
+HEX_Y_SIZE_MAX = 1.0  # cells: the widest tanh the hexagonal loader takes for a sharp step
+
+
+def _hex_block(lx, height, rho):
+    """One fluid's hexagonal lattice for a layer ``height`` cells high: ``(n, rows, a)``.
+
+    The row closes on ``lx`` (``n`` particles, spacing a = lx/n) and the rows lie exactly
+    √3/2 a apart, so the lattice is exactly hexagonal at the density 2/(√3 a²). ``n`` and
+    ``rows`` minimise |ln(n·rows/(ρ·lx·height))| + |ln(rows·√3/2·a/height)|: the layer's
+    particle count against the profile's mass, and the block's height against the layer's.
+    """
+    def cost(n):
+        h = 0.5 * math.sqrt(3.0) * lx / n
+        rows = max(1, round(height / h))
+        return abs(math.log(n * rows / (rho * lx * height))) + abs(math.log(rows * h / height)), n, rows
+
+    n0 = lx * math.sqrt(0.5 * math.sqrt(3.0) * rho)  # lx / a at the exact density
+    _, n, rows = min(cost(n) for n in range(max(1, math.floor(n0) - 3), math.ceil(n0) + 4))
+    return n, rows, lx / n
+
+
+def hex_loader(grid: Grid, rho1, rho2, y_int, y_size):
+    """Each fluid on its own hexagonal lattice at its own density, for a sharp step at ``y_int``.
+
+    The light fluid fills [0, y_int], the heavy one [y_int, ly]. In each layer (height L cells,
+    density ρ particles per cell, unit particle mass as everywhere in the scene) the rows hold
+    ``n`` particles at a = lx/n cells (periodic: the row closes on lx), lie √3/2 a apart and every
+    other row is shifted by a/2, so every particle has six nearest neighbours at a: an exact
+    hexagonal lattice at the density 2/(√3 a²). ``n`` and the row count are chosen by
+    ``_hex_block``. The block of rows is centred in its layer, so the gaps to the wall and to the
+    interface are equal, (L − (rows − 1)·√3/2 a)/2 cells: half a row where rows·√3/2 a = L.
+    Since n and rows are integers, neither the lattice density nor the layer's mass per column
+    (n·rows/lx against ρ L) is exactly the profile's; ``info`` says by how much.
+
+    Only a sharp step is loaded: ``y_size`` (cells) above ``HEX_Y_SIZE_MAX`` is refused.
+
+    Returns:
+        positions ``[n, 2]`` (float64 NumPy, light fluid first), and ``info``: per fluid
+        (``"light"``, ``"heavy"``) n per row, rows, a and row spacing (cells), lattice density
+        and mass per column against the profile's (relative), the wall and interface gaps over
+        half a row spacing.
+    """
+    if not y_size <= HEX_Y_SIZE_MAX:
+        raise ValueError(f"loader='hex' loads a sharp density step: y_size must be <= "
+                         f"{HEX_Y_SIZE_MAX:g} cell; got y_size={y_size!r}. Use loader='rows' for a "
+                         "graded interface.")
+    lx = grid.lx
+    parts, info = [], {}
+    for name, rho, y0, height in (("light", rho1, 0.0, y_int), ("heavy", rho2, y_int, grid.ly - y_int)):
+        n, rows, a = _hex_block(lx, height, rho)
+        h = 0.5 * math.sqrt(3.0) * a
+        gap = 0.5 * (height - (rows - 1) * h)
+        i, j = np.meshgrid(np.arange(n), np.arange(rows), indexing="xy")
+        x = (i + 0.5 + 0.5 * (j % 2)) * a
+        y = y0 + gap + j * h
+        parts.append(np.stack([x.reshape(-1), y.reshape(-1)], axis=1))
+        info[name] = dict(n_row=n, rows=rows, a=a, dy=h,
+                          density_error=2.0 / (math.sqrt(3.0) * a * a) / rho - 1.0,
+                          mass_error=n * rows / (rho * lx * height) - 1.0, gap_over_half_row=gap / (0.5 * h))
+    return np.concatenate(parts), info
+
+
+LOADERS = ("rows", "hex")
+
+
 def perturbation(x, y, *, mode, amplitude, y_int, y_size, lx, ly):
     """Fluid velocity of eqs. 24–25 (an incompressible RT eigenmode of sharp-interface shape).
 
@@ -212,6 +277,7 @@ def rayleigh_taylor(
     shape: str | None = None,
     dtype: str = "float32",
     n_row: int | None = None,
+    loader: str = "rows",
     sigma: float = 0.0,
     epsilon: float = 5e-3,
     csf_iteration: str = "explicit",
@@ -253,6 +319,10 @@ def rayleigh_taylor(
         n_row: particles per row (even); default from the dense square packing. A multiple of
             2 ``nx`` makes the loaded lattice repeat within every cell, so it seeds no x-mode of
             its own (the default aliases onto low modes: ``benchmarks/pair_law_linear.py``).
+            Rows loader only.
+        loader: ``"rows"`` (the paper's quiet start, ``row_loader``) or ``"hex"`` (each fluid on
+            its own exact hexagonal lattice, ``hex_loader``: a sharp step, y_size <= 1 cell, and
+            n_row unset; its lattices are recorded in the settings as ``hex``).
         sigma, epsilon, csf_iteration, csf_smoothing: CSF surface tension (``jaxpic.forces.csf``;
             σ = 0 compiles none). With σ > 0 the theory is that of the same scene with σ.
         short_range: pair law of step 4: ``"none"``, ``"paper"`` (eq. 26), ``"lj"``, ``"poly"``,
@@ -322,7 +392,18 @@ def rayleigh_taylor(
                               sr_format=sr_format, sr_cross=sr_cross)
     check_interface(y_int, y_size, ny, force)
     check_mode(mode, nx, Shape.parse(shape).value, force)
-    x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
+    if loader not in LOADERS:
+        raise ValueError(f"loader must be one of {', '.join(LOADERS)}; got {loader!r}.")
+    hex_info = {}
+    if loader == "hex":
+        if n_row is not None:
+            raise ValueError(f"n_row sets the rows loader's particles per row; loader='hex' picks each "
+                             f"fluid's own: leave n_row unset (got n_row={n_row!r}).")
+        x0, info = hex_loader(grid, rho1, rho2, y_int, y_size)
+        n_row = info["light"]["n_row"]  # the light fluid's, for check_particles
+        hex_info = {"loader": "hex", "hex": info}
+    else:
+        x0, n_row = row_loader(grid, rho1, rho2, y_int, y_size, n_row)
     check_particles(rho1, rho2, nx, n_row, cls.NAME, force)
     species = jnp.asarray(x0[:, 1] > y_int, dt_) if sr_cross > 0 else None  # the fluid's label
     csf, csf_extra = csf_physics(sigma=sigma, epsilon=epsilon, csf_iteration=csf_iteration,
@@ -335,7 +416,7 @@ def rayleigh_taylor(
     caveats = {"caveats": caveats} if caveats else {}
     settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt,
                     gamma=gamma, nu=nu, mode=mode, amplitude=amplitude, pm_top=pm_top,
-                    dtype=dtype, n_row=n_row, n_particles=len(x0),
+                    dtype=dtype, n_row=n_row, n_particles=len(x0), **hex_info,
                     **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing),
                     **pairs.settings, sr_start=sr_start, sr_relax_steps=sr_relax_steps,
                     **scheme_settings(cls, scheme, forces, knobs), force=force,
