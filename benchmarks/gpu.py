@@ -105,6 +105,9 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="1x only, 200 steps, 8 members (CPU)")
     args = ap.parse_args(argv)
 
+    from jaxpic.sweep import use_every_core
+
+    use_every_core()  # before any JAX operation: a CPU sweep then runs a member stream per core
     import jax
 
     dev = jax.devices()[0]

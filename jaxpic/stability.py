@@ -109,7 +109,8 @@ which the Courant number does not count) is not yet known.
 pair lattice is unstable at the particle scale (every m = 1–45 grew from round-off at
 0.4–0.6 c_s/Δ, with and without labels, at every dt, n_row and shape tried), and the seeded mode
 has no clean exponential phase; ν ≥ 0.05 stopped it (and lowered the RT rates by 18–38 %). So it
-is warned about (``DIRECT_LATTICE``); the grid coupling did not do it. The θ-scheme's direct
+is warned about (``DIRECT_LATTICE``); the grid coupling did not do it, nor did the hexagonal
+loader (``loader="hex"``: every band grew at 0.03–0.11, ``benchmarks/direct_hex.py``). The θ-scheme's direct
 coupling (32², ``soft`` A 0.05, r_eq 0.7, Δt 0.5) clumped at the start (the list reallocated in
 its first 40 steps) but grew m = 1 at −5.7 % of theory (−3.8 % without the force) and is not
 warned.
@@ -425,20 +426,22 @@ def check_layered_pair_step(pair_step: float, scheme: str, coupling: str) -> Non
                       LimitWarning, stacklevel=3)
 
 
-def check_direct_lattice(scheme: str, coupling: str, nu: float) -> None:
+def check_direct_lattice(scheme: str, coupling: str, nu: float, loader: str = "rows") -> None:
     """Warn where the layered Rayleigh–Taylor scene's pair force is coupled directly to the
     particles (``sr_coupling="direct"``) under a scheme for which ``DIRECT_LATTICE`` records a
-    particle-scale instability of the loaded pair lattice, below the ν that stopped it (module
-    docstring). The grid coupling was not seen to do it."""
-    if coupling != "direct" or scheme not in DIRECT_LATTICE:
+    particle-scale instability of the rows loader's lattice, below the ν that stopped it (module
+    docstring). The grid coupling, and the hexagonal loader (``loader="hex"``), were not seen to
+    do it."""
+    if coupling != "direct" or scheme not in DIRECT_LATTICE or loader == "hex":
         return
     nu_min, measured = DIRECT_LATTICE[scheme]
     if nu >= nu_min:
         return
     warnings.warn(f"sr_coupling='direct' under the {scheme} scheme on the layered Rayleigh-Taylor "
                   f"scene: the loaded pair lattice is unstable at the particle scale there ({measured}). "
-                  f"Expect no clean exponential phase; use sr_coupling='grid', or nu >= {nu_min:g} "
-                  "(which also lowered the RT rates by 18-38 %).", LimitWarning, stacklevel=3)
+                  f"Expect no clean exponential phase; use loader='hex' (a sharp step: each fluid on its own "
+                  f"hexagonal lattice), sr_coupling='grid', or nu >= {nu_min:g} (which also lowered "
+                  "the RT rates by 18-38 %).", LimitWarning, stacklevel=3)
 
 
 def check_near_cutoff(sigma: float, gamma: float, gamma0: float) -> None:

@@ -156,7 +156,7 @@ def test_the_direct_pair_coupling_on_the_layered_scene_warns():
     from jaxpic.stability import DIRECT_LATTICE, LimitWarning, check_direct_lattice
 
     with pytest.warns(LimitWarning, match=r"sr_coupling='direct' under the adiabatic .* use "
-                                          r"sr_coupling='grid', or nu >= 0\.05"):
+                                          r"loader='hex' .* or nu >= 0\.05"):
         check_direct_lattice("adiabatic", "direct", 0.0)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -164,3 +164,4 @@ def test_the_direct_pair_coupling_on_the_layered_scene_warns():
         check_direct_lattice("adiabatic", "direct", DIRECT_LATTICE["adiabatic"][0])
         for scheme in ("incompressible", "energy"):
             check_direct_lattice(scheme, "direct", 0.0)
+        check_direct_lattice("adiabatic", "direct", 0.0, "hex")  # the hexagonal start: not seen

@@ -392,7 +392,7 @@ def rayleigh_taylor(
                               sr_amplitude=sr_amplitude, r_eq=r_eq, sr_cut=sr_cut, sr_skin=sr_skin,
                               sr_format=sr_format, sr_cross=sr_cross)
     if pairs.on:
-        check_direct_lattice(cls.NAME, pairs.settings["sr_coupling"], nu)
+        check_direct_lattice(cls.NAME, pairs.settings["sr_coupling"], nu, loader)
     check_interface(y_int, y_size, ny, force)
     check_mode(mode, nx, Shape.parse(shape).value, force)
     if loader not in LOADERS:
