@@ -376,9 +376,11 @@ def check_relaxation(nu: float, nu_order: int, k: float, dt: float, growth_rate:
     if shift > RELAX_WARN:
         need = math.ceil(math.log(2.0 * growth_rate * float(dt) * RELAX_WARN / nu) / math.log(k * k / 4.0))
         warnings.warn(f"nu = {nu:g} of order {nu_order} at dt = {dt:g} damps the seeded mode (k = "
-                      f"{k:.3g}) by about nu (k^2/4)^n/dt = {2 * shift * growth_rate:.3g} a unit time: "
-                      f"expect its rate about {shift:.0%} below theory ({growth_rate:.3g}; measured "
-                      f"-13.8 % where -12.5 % was predicted with CIC, -12.6 % where -7.5 % with TSC). "
+                      f"{k:.3g}) by about nu (k^2/4)^n/dt = {2 * shift * growth_rate:.3g} a unit time, "
+                      + (f"expect its rate about {shift:.0%} below theory ({growth_rate:.3g}; measured "
+                         if shift < 1 else f"which takes {shift * growth_rate:.3g} off a rate of "
+                         f"{growth_rate:.3g}: expect no growth at all (measured ")
+                      + "-13.8 % where -12.5 % was predicted with CIC, -12.6 % where -7.5 % with TSC). "
                       f"nu_order >= {max(need, nu_order + 1)} or a smaller nu damps it less.",
                       LimitWarning, stacklevel=3)
     return shift
