@@ -7,9 +7,9 @@ Three parts, each timed warm (compile excluded; best of ``REPEATS``) on ``jax.de
   1×, 4× and 16× its ≈31,500 particles (densities and magnetic pressure scaled together, so the
   physics is the same; ``benchmarks/speed.py``'s scaling): steps/s and ns per particle-step of
   a jitted ``trajectory`` of ``STEPS`` steps;
-* **sweep**: ``jaxpic.sweep.run_group`` of 32 members (g from 0.04 to 0.06, ``vmap``) against
-  one member, the paper's scene, ``STEPS`` steps: the batch's time over 32 single runs
-  (speed-up > 1: the batch fills the device);
+* **sweep**: ``jaxpic.sweep.run_group`` of 32 members (g from 0.04 to 0.06, ``vmap``, sharded
+  over every device; on a CPU one per core) against one member on one device, the paper's
+  scene, ``STEPS`` steps: 32 single runs' time over the batch's (speed-up > 1: the batch pays);
 * **pair force**: the clean pair-force run of ``benchmarks/short_range_speed.py`` (``soft``,
   direct coupling, balanced start, dt 0.1) through ``jaxpic.simulate`` for ``PAIR_STEPS`` steps,
   as a user runs it, once to compile and then timed (a reallocation the first run made is made
@@ -17,7 +17,8 @@ Three parts, each timed warm (compile excluded; best of ``REPEATS``) on ``jax.de
   list's rebuilds per step.
 
 Units: seconds, steps/s, ns per particle per step. The device string heads the output, so the
-figures say which card they came from. Under 5 minutes on an H100; on CPU use ``--quick``
+figures say which card they came from. Meant to take under 5 minutes on a GPU (not yet run on
+one); on CPU use ``--quick``
 (1× only, 200 steps, 8 members), about 2 minutes on 2 cores.
 
 Usage: ``python benchmarks/gpu.py [--quick]``; writes ``benchmarks/results/gpu_<platform>.{md,json}``
@@ -68,6 +69,7 @@ def speed(scales, steps):
 
 
 def sweep_against_one(members, steps):
+    import jax
     import numpy as np
 
     from jaxpic import sweep
@@ -77,7 +79,9 @@ def sweep_against_one(members, steps):
     for b in (1, members):
         scenes = sweep.build_scenes(rayleigh_taylor, [{"g": float(g)} for g in np.linspace(0.04, 0.06, b)]
                                     if b > 1 else [{"g": 0.05}], {})
-        out[b] = _best(lambda scenes=scenes: sweep.run_group(scenes, steps, batching="vmap"), repeats=2)
+        devices = jax.devices()[:1] if b == 1 else None  # the baseline: one run on one device
+        out[b] = _best(lambda scenes=scenes, devices=devices: sweep.run_group(
+            scenes, steps, batching="vmap", devices=devices), repeats=2)
     row = dict(members=members, steps=steps, one_s=out[1], batch_s=out[members],
                speed_up=members * out[1] / out[members])
     print("sweep", row, flush=True)
