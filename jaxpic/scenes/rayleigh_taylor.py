@@ -83,6 +83,7 @@ def row_loader(grid: Grid, rho1, rho2, y_int, y_size, n_row=None):
 
 
 HEX_Y_SIZE_MAX = 1.0  # cells: the widest tanh the hexagonal loader takes for a sharp step
+HEX_EXACT_TOL = 1e-3  # particles a row: how near an integer lx·√(√3/2 ρ) must be to be taken as n
 
 
 def _hex_block(lx, height, rho):
@@ -92,6 +93,12 @@ def _hex_block(lx, height, rho):
     √3/2 a apart, so the lattice is exactly hexagonal at the density 2/(√3 a²). ``n`` and
     ``rows`` minimise |ln(n·rows/(ρ·lx·height))| + |ln(rows·√3/2·a/height)|: the layer's
     particle count against the profile's mass, and the block's height against the layer's.
+
+    Where ρ is a lattice density of ``lx``, i.e. lx·√(√3/2 ρ) lies within ``HEX_EXACT_TOL`` of an
+    integer n0 (``hex_lattice_density``), ``n`` is n0 itself and only ``rows`` is chosen (the
+    nearest to the layer's height): the lattice then has ρ's density, and with n0 a multiple of
+    the cells along x it repeats in every cell. The cost above alone can pull such an n off by
+    one (j = 2 on 32 cells in a layer 8 cells high: 63 a row, not 64).
     """
     def cost(n):
         h = 0.5 * math.sqrt(3.0) * lx / n
@@ -99,8 +106,18 @@ def _hex_block(lx, height, rho):
         return abs(math.log(n * rows / (rho * lx * height))) + abs(math.log(rows * h / height)), n, rows
 
     n0 = lx * math.sqrt(0.5 * math.sqrt(3.0) * rho)  # lx / a at the exact density
+    if round(n0) >= 1 and abs(n0 - round(n0)) < HEX_EXACT_TOL:
+        n = int(round(n0))
+        return n, max(1, round(height / (0.5 * math.sqrt(3.0) * lx / n))), lx / n
     _, n, rows = min(cost(n) for n in range(max(1, math.floor(n0) - 3), math.ceil(n0) + 4))
     return n, rows, lx / n
+
+
+def hex_lattice_density(j):
+    """Particles per cell of the hexagonal lattice with ``j`` particles per cell along a row
+    (a = 1/j cells, rows √3/2 a apart): 2 j²/√3; j = 1, 2, 3 → 1.1547, 4.6188, 10.392. With
+    integer j the lattice repeats in every cell along x, so its deposit has no x-ripple."""
+    return 2.0 * j * j / math.sqrt(3.0)
 
 
 def hex_loader(grid: Grid, rho1, rho2, y_int, y_size):
