@@ -264,9 +264,13 @@ def write_md(res, path):
         L += ["", "**Shear** (μ = ρ D_yy/q² of each lattice under the like pairs; Δγ² = 2k²(μ1 + μ2)/(ρ1 + ρ2), "
               "an assumed elastic-half-space estimate, beside the χ = 0 runs' measured Δγ²):", ""]
         for n, sh in res["shear"].items():
-            meas = {r["m"]: r["d_chi0"] for sd in res.get("seeded", []) if sd["law"] == n for r in sd["rows"]}
+            meas = {}
+            for sd in res.get("seeded", []):
+                if sd["law"] == n:
+                    for r in sd["rows"]:
+                        meas.setdefault(r["m"], []).append(f"{e(r['d_chi0'])} at {sd['seed']:g}")
             L.append(f"* {n}: μ light {sh['mu_light']:.4f}, heavy {sh['mu_heavy']:.4f}; " + "; ".join(
-                f"m = {m}: {e(v)} (χ = 0 measured {e(meas[int(m)]) if int(m) in meas else '–'})" for m, v in sh["d_elastic"].items()))
+                f"m = {m}: {e(v)} (χ = 0 measured " + ", ".join(meas.get(int(m), ["–"])) + ")" for m, v in sh["d_elastic"].items()))
     path.write_text("\n".join(L) + "\n")
 
 
