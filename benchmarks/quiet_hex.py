@@ -37,7 +37,8 @@ Units: cells Δ, c_s, Δ/c_s; γ in c_s/Δ; σ in (particles/cell) c_s² Δ.
 Usage: ``python benchmarks/quiet_hex.py [--cache DIR] [--seeds 1e-3 1e-2] [--laws "r_eq 1.0" "r_eq 1.5"] [--modes 2 3 4] [--t-end T]``;
 writes ``benchmarks/results/quiet_hex.{json,md}``. Runs are cached per key (``.npz``); on two shared
 cores each seeded run of the 7648-particle scene to t = 45 takes 2–21 s after its compile, each
-mean-field scan about 12 s; the whole script about 8 min uncached.
+mean-field scan about 12 s; the whole script (11 scans, 10 unseeded and 36 seeded runs) about 12 min
+uncached.
 """
 
 from __future__ import annotations
@@ -67,7 +68,8 @@ CFG = dict(CFG15, r_eq=1.0, A=0.05, chi=2.0)
 LAWS = {"r_eq 1.0": (LAW, CFG), "r_eq 1.5": (LAW15, CFG15)}  # name: (scene law, scan config at y_size 0.5)
 SCANS = {"r_eq 1.0, A 0.05, chi 2.0 (chosen)": CFG, "r_eq 1.0, y_size 1": dict(CFG, y_size=1.0),
          "r_eq 1.0, A 0.05, chi 1.4": dict(CFG, chi=1.4), "r_eq 1.0, A 0.1, chi 1.0": dict(CFG, A=0.1, chi=1.0),
-         "r_eq 1.5, A 0.02, chi 1.4 (first try)": CFG15, "r_eq 1.5, A 0.02, chi 1.4, y_size 1": dict(CFG15, y_size=1.0),
+         "r_eq 1.0, chi 0 (like pairs alone)": dict(CFG, chi=0.0),
+         "r_eq 1.5, A 0.02, chi 1.4 (first try)": CFG15, "r_eq 1.5, chi 0 (like pairs alone)": dict(CFG15, chi=0.0), "r_eq 1.5, A 0.02, chi 1.4, y_size 1": dict(CFG15, y_size=1.0),
          "r_eq 1.5, A 0.05, chi 0.6": dict(CFG15, A=0.05, chi=0.6),
          "r_eq 1.5, A 0.05, chi 0.6, y_size 1": dict(CFG15, A=0.05, chi=0.6, y_size=1.0),
          "rho 1.1547 / 4.6188, r_eq 1.5, A 0.05, chi 2.5, y_size 1": dict(CFG15, rho1=hex_lattice_density(1), rho2=RHO1,
@@ -224,7 +226,8 @@ def write_md(res, path):
     for name, o in res["scan"].items():
         c = o["cfg"]
         L.append(f"| {name} | {o['sigma_used']:.4f} | " + " | ".join(
-            f"{e(r['d_law'])}, {e(r['d_sigma'])}; {r['sigma_implied'] / o['sigma_used']:.3f}" for r in o["rows"])
+            f"{e(r['d_law'])}, {e(r['d_sigma'])}; " + (f"{r['sigma_implied'] / o['sigma_used']:.3f}" if o["sigma_used"] > 0 else "–")
+            for r in o["rows"])
             + f" | {o['sigma_used'] * o['rows'][-1]['k'] ** 2 / (c['g'] * (c['rho2'] - c['rho1'])):.3f} |")
     L += ["", "**Quiet start** (ripple: max over node rows of rms_x(ρ − row mean)/row mean at t = 0; low / high: rms of "
           f"A_1…A_16 / A_17…A_45 of v_y, c_s, at t = 1 and {res['quiet_t_end']:g}):", "",
