@@ -35,6 +35,12 @@ within 15 % at the top one; nearer, the mode has no exponential phase (d = 1–3
 y_size = 4, d = 3 for y_size = 1 and 2) or is −31 % off (d = 4, y_size = 4). Below
 ``INTERFACE_WARN_CELLS`` the error is up to 15 % (warned).
 
+**The θ-scheme's short modes** (RT, float64, Δt 0.5; ``THETA_MODE_MEASURED``): its projection
+smooths the density by two (1, 2, 1) passes in x and y (the hourglass modes,
+``jaxpic.schemes.incompressible.smooth``), and the x-passes take cos⁴(k/2) off the resolved
+buoyancy: −3.2 % at λ = 32 cells, −7.5 % at 16, −15.8 % at 10.7, of which smoothing in y only
+leaves −3.8 % and −8.2 % at 16 and 10.7. So it warns below ``THETA_MODE_WARN_CELLS``.
+
 **The mode and the grid** (Rayleigh–Taylor, 64², Δt = 0.1): the measured rate falls below the
 continuum theory as the wavelength λ = nx/m shrinks to the grid scale, faster for smoother shapes
 (the deposit and the gather each filter it): CIC −6.5 % at λ = 8 cells, −16 % at 4, −24 % at 3,
@@ -109,11 +115,11 @@ which the Courant number does not count) is not yet known.
 pair lattice is unstable at the particle scale (every m = 1–45 grew from round-off at
 0.4–0.6 c_s/Δ, with and without labels, at every dt, n_row and shape tried), and the seeded mode
 has no clean exponential phase; ν ≥ 0.05 stopped it (and lowered the RT rates by 18–38 %). So it
-is warned about (``DIRECT_LATTICE``); the grid coupling did not do it, nor did the hexagonal
-loader (``loader="hex"``: every band grew at 0.03–0.11, ``benchmarks/direct_hex.py``). The θ-scheme's direct
-coupling (32², ``soft`` A 0.05, r_eq 0.7, Δt 0.5) clumped at the start (the list reallocated in
-its first 40 steps) but grew m = 1 at −5.7 % of theory (−3.8 % without the force) and is not
-warned.
+is warned about (``DIRECT_LATTICE``); the grid coupling did not do it, nor did the
+hexagonal loader (``loader="hex"``: every band grew at 0.03–0.11, ``benchmarks/direct_hex.py``).
+The θ-scheme's direct coupling (32², ``soft`` A 0.05, r_eq 0.7, Δt 0.5) clumped at the start
+(the list reallocated in its first 40 steps) but grew m = 1 at −5.7 % of theory (−3.8 % without
+the force) and is not warned.
 
 **A mode near its capillary cut-off** (``check_near_cutoff``; the stability map, paper's
 scheme, 64², Δt = 0.1): CSF's σ that holds the seeded mode's theory rate to γ/γ₀ = 0.78 was
@@ -166,6 +172,13 @@ INTERFACE_THICKNESSES = 1.25
 INTERFACE_WARN_CELLS = 8.0
 MODE_CELLS = {"ngp": 4.0, "cic": 4.0, "tsc": 5.0}
 MODE_WARN_CELLS = 10.0
+# the θ-scheme's projection smooths its density in x (two (1, 2, 1) passes against the hourglass
+# modes), which takes cos⁴(k/2) off the resolved buoyancy: warned below these cells, with what
+# was measured (RT, float64, dt 0.5)
+THETA_MODE_WARN_CELLS = 20.0
+THETA_MODE_MEASURED = ("-3.2 % at 32 cells (64², m = 2), -7.5 % at 16 and -15.8 % at 10.7 (32², "
+                       "rho 2/6, m = 2 and 3); without the x-smoothing -3.8 % and -8.2 % at 16 and "
+                       "10.7, but then the hourglass modes grow")
 SUBCELL_INTERFACE = 1.0  # y_size below a cell: the theory's tanh profile is not on the grid
 # The light fluid (ρ1 particles per cell: the loader puts ρ particles in a cell of density ρ) and
 # its rows (the row loader keeps n_row particles a row, so its rows lie n_row/(nx ρ1) cells apart).
@@ -478,11 +491,19 @@ def check_interface(y_int: float, y_size: float, ny: int, force: bool = False) -
                       "theory.", LimitWarning, stacklevel=3)
 
 
-def check_mode(mode: int, nx: int, shape: str, force: bool = False) -> None:
+def check_mode(mode: int, nx: int, shape: str, force: bool = False,
+               scheme: str | None = None) -> None:
     """Refuse a mode of wavelength nx/m shorter than ``MODE_CELLS[shape]`` cells; warn below
-    ``MODE_WARN_CELLS`` (module docstring)."""
+    ``MODE_WARN_CELLS``, and under the θ-scheme (``scheme="incompressible"``) below
+    ``THETA_MODE_WARN_CELLS`` (module docstring)."""
     wavelength = nx / mode
     shortest = MODE_CELLS[shape]
+    if wavelength >= shortest and scheme == "incompressible" and wavelength < THETA_MODE_WARN_CELLS:
+        warnings.warn(f"mode = {mode} has a wavelength of {wavelength:.3g} cells (< "
+                      f"{THETA_MODE_WARN_CELLS:g}): the incompressible scheme's density smoothing "
+                      f"(against its hourglass modes) and the grid lower its measured rate "
+                      f"({THETA_MODE_MEASURED}).", LimitWarning, stacklevel=3)
+        return
     if wavelength < shortest:
         refuse(f"mode = {mode} has a wavelength of {wavelength:.3g} cells on nx = {nx}, shorter "
                f"than the {shortest:g} cells that shape {shape!r} resolves (the measured rate is "

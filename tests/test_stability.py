@@ -165,3 +165,18 @@ def test_the_direct_pair_coupling_on_the_layered_scene_warns():
         for scheme in ("incompressible", "energy"):
             check_direct_lattice(scheme, "direct", 0.0)
         check_direct_lattice("adiabatic", "direct", 0.0, "hex")  # the hexagonal start: not seen
+
+
+def test_the_theta_schemes_short_modes_warn():
+    # The theta-scheme's density smoothing took 15.8 % off m = 3 on 32 cells (10.7 cells a
+    # wavelength) without a word; below THETA_MODE_WARN_CELLS it warns, the other schemes not.
+    import warnings
+
+    from jaxpic.stability import THETA_MODE_WARN_CELLS, LimitWarning, check_mode
+
+    with pytest.warns(LimitWarning, match=r"wavelength of 10\.7 cells .* -15\.8 % at 10\.7"):
+        check_mode(3, 32, "cic", scheme="incompressible")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_mode(3, 32, "cic", scheme="adiabatic")
+        check_mode(1, int(THETA_MODE_WARN_CELLS), "cic", scheme="incompressible")

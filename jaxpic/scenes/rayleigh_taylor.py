@@ -411,7 +411,7 @@ def rayleigh_taylor(
     if pairs.on:
         check_direct_lattice(cls.NAME, pairs.settings["sr_coupling"], nu, loader)
     check_interface(y_int, y_size, ny, force)
-    check_mode(mode, nx, Shape.parse(shape).value, force)
+    check_mode(mode, nx, Shape.parse(shape).value, force, cls.NAME)
     if loader not in LOADERS:
         raise ValueError(f"loader must be one of {', '.join(LOADERS)}; got {loader!r}.")
     hex_info = {}
