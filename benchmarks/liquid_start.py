@@ -37,7 +37,8 @@ where the fluid mean field says −0.2…−1.9, near the elastic-shear estimate
 Units: cells Δ, c_s, Δ/c_s; T in c_s²; γ in c_s/Δ; Δγ² printed in 1e-4.
 
 Usage: ``python benchmarks/liquid_start.py [--cache DIR] [--temps 1e-4 3e-4 1e-3 3e-3]
-[--t-prod 3e-4 1e-3] [--modes 2 3 4] [--amplitude 1e-2 3e-2] [--t-eq 10] [--t-run 45]``; writes
+[--t-prod 3e-4 1e-3] [--modes 2 3 4] [--amplitude 1e-2 3e-2] [--t-eq 10] [--t-run 45] [--rng 1 2]
+[--rng-t 3e-4]``; writes
 ``benchmarks/results/liquid_start.{json,md}``. Runs are cached (``.npz`` per key). On two shared
 cores each 7648-particle equilibration (200 steps, thermostat every 10) takes 1–10 s after its
 compile and each production run to t = 45 2–40 s; the default set (10 equilibrations, 2 × 2 × 9
@@ -205,7 +206,7 @@ def thermal_start(cache, phys, T, t_eq=None, rng_seed=0):
     return dict(np.load(f, allow_pickle=True)), checks
 
 
-def production(cache, phys, T, mode, amplitude, t_run=T_RUN, t_eq=None):
+def production(cache, phys, T, mode, amplitude, t_run=T_RUN, t_eq=None, rng_seed=0):
     """t (from the end of the equilibration), x, v snapshots every unit of the thermostat-free run
     from ``phys``'s thermal start at T, seeded with mode ``mode`` at ``amplitude`` (0: unseeded)."""
     import jax.numpy as jnp
@@ -216,11 +217,12 @@ def production(cache, phys, T, mode, amplitude, t_run=T_RUN, t_eq=None):
     from jaxpic.scenes.rayleigh_taylor import seed_nodes
 
     t_eq = T_EQ if t_eq is None else t_eq
-    key = dict(kind="run", phys=phys, T=T, t_eq=t_eq, mode=mode, amp=amplitude, t_run=t_run, every=EVERY)
+    key = dict(kind="run", phys=phys, T=T, t_eq=t_eq, mode=mode, amp=amplitude, t_run=t_run, every=EVERY,
+               **({"rng": rng_seed} if rng_seed else {}))
     f = _file(cache, key)
     if f.exists():
         return dict(np.load(f))
-    eq, _ = thermal_start(cache, phys, T, t_eq)
+    eq, _ = thermal_start(cache, phys, T, t_eq, rng_seed)
     sc = scene(phys, mode=mode if amplitude > 0 else 2)
     st = sc.state
     x = jnp.asarray(eq["x"], st.x.dtype)
@@ -276,20 +278,20 @@ def interface_mix(x0, x):
                 light_p99=float(np.percentile(x[lo, 1], 99) - yi), heavy_p1=float(np.percentile(x[hi, 1], 1) - yi))
 
 
-def seeded(cache, T, modes, amplitude, t_run):
+def seeded(cache, T, modes, amplitude, t_run, rng=0):
     cfg = qh.CFG
     th = {r["m"]: r for r in ps.cached(cache, dict(scan=cfg, n=ps.N_FINE, modes=ps.MODES), lambda: ps.scan_one(cfg))["rows"]}
-    base = {w: production(cache, w, T, 2, 0.0, t_run) for w in PHYS}
+    base = {w: production(cache, w, T, 2, 0.0, t_run, rng_seed=rng) for w in PHYS}
     temp = {w: [float(temperature(dict(x=base[w]["x"][[i]], v=base[w]["v"][[i]]))[0])
                 for i in (int(np.argmin(np.abs(base[w]["t"] - tt))) for tt in T_TEMP)] for w in PHYS}
-    x0 = thermal_start(cache, "law", T)[0]["x0"]
+    x0 = thermal_start(cache, "law", T, rng_seed=rng)[0]["x0"]
     width = {w: {f"t{tt:g}": interface_mix(x0, base[w]["x"][int(np.argmin(np.abs(base[w]["t"] - tt)))]) for tt in (0, 20, 35)}
              for w in PHYS}
     rows = []
     for m in modes:
         raw, diff, noise, sl, early = {}, {}, {}, {}, {}
         for w in PHYS:
-            r = production(cache, w, T, m, amplitude, t_run)
+            r = production(cache, w, T, m, amplitude, t_run, rng_seed=rng)
             t, a = ds.cos_series(r, m)
             _, a0 = ds.cos_series(base[w], m)
             raw[w], diff[w] = rate(t, a), rate(t, a - a0)
@@ -304,7 +306,7 @@ def seeded(cache, T, modes, amplitude, t_run):
         rows.append(dict(m=m, raw=raw, diff=diff, early=early, d_early=d_early, d_coldref=d_coldref, noise=noise, slopes=sl, d_law=d_law, d_chi0=d_chi0,
                          labels=d_law - d_chi0, d_mf=th[m]["d_law"], d_sigma=th[m]["d_sigma"],
                          d_mf_chi0=-{2: 0.2e-4, 3: 0.8e-4, 4: 1.9e-4}[m], cold=COLD[m]))
-    return dict(T=T, amplitude=amplitude, temperature_runs=temp, interface=width, rows=rows)
+    return dict(T=T, amplitude=amplitude, rng=rng, temperature_runs=temp, interface=width, rows=rows)
 
 
 def write_md(res, path):
@@ -326,7 +328,7 @@ def write_md(res, path):
                      f"({q['psi6_loaded']:.3f}) | {q['g_first']:.2f} | {q['g_sqrt3a']:.2f} | {q['g_mid']:.2f} | {q['g_2a']:.2f} | "
                      + ", ".join(f"{v:.4f}" for v in c["temp_before_rescale"]) + f" | {c['wall_s']:.0f} |")
     for sd in res.get("seeded", []):
-        L += ["", f"**Seeded at T = {sd['T']:g}, amplitude {sd['amplitude']:g}** (late: one line through ln|a| over "
+        L += ["", f"**Seeded at T = {sd['T']:g}, amplitude {sd['amplitude']:g}, noise seed {sd.get('rng', 0)}** (late: one line through ln|a| over "
               f"t = {LATE[0]:g}–{LATE[1]:g} after the equilibration; raw: the seeded run; diff: seeded − unseeded; "
               "Δγ² from diff; cold: `quiet_hex` seed 1e-2; MF: mean field, χ 2 and χ 0; labels = law − χ = 0; "
               f"T of the unseeded runs at t = {', '.join(f'{u:g}' for u in T_TEMP)}: " + "; ".join(
@@ -371,6 +373,8 @@ def main():
     ap.add_argument("--modes", type=int, nargs="*", default=[2, 3, 4])
     ap.add_argument("--amplitude", type=float, nargs="*", default=[1e-2, 3e-2])
     ap.add_argument("--t-eq", type=float, default=T_EQ)
+    ap.add_argument("--rng", type=int, nargs="*", default=[1, 2], help="further noise realisations (thermal draws)")
+    ap.add_argument("--rng-t", type=float, nargs="*", default=[3e-4], help="... at these T, first amplitude")
     ap.add_argument("--t-run", type=float, default=T_RUN)
     args = ap.parse_args()
     T_EQ = args.t_eq
@@ -384,6 +388,7 @@ def main():
             print("melt", w, T, {f: (round(c[f]["lindemann"], 3), round(c[f]["psi6"], 3)) for f in ("light", "heavy")},
                   round(c["wall_s"]), flush=True)
     res["seeded"] = [seeded(args.cache, T, args.modes, a, args.t_run) for T in args.t_prod for a in args.amplitude]
+    res["seeded"] += [seeded(args.cache, T, args.modes, args.amplitude[0], args.t_run, rng=n) for T in args.rng_t for n in args.rng]
     OUT.mkdir(exist_ok=True)
     (OUT / "liquid_start.json").write_text(json.dumps(res, indent=1))
     write_md(res, OUT / "liquid_start.md")
