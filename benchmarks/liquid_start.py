@@ -41,8 +41,9 @@ Usage: ``python benchmarks/liquid_start.py [--cache DIR] [--temps 1e-4 3e-4 1e-3
 [--rng-t 3e-4]``; writes
 ``benchmarks/results/liquid_start.{json,md}``. Runs are cached (``.npz`` per key). On two shared
 cores each 7648-particle equilibration (200 steps, thermostat every 10) takes 1–10 s after its
-compile and each production run to t = 45 2–40 s; the default set (10 equilibrations, 2 × 2 × 9
-seeded and 2 × 3 unseeded runs) about 8 min uncached.
+compile and each production run to t = 45 2–40 s; the default set (16 equilibrations, 54 seeded
+and 12 unseeded runs: two T × two seeds, and two more thermal draws at T 3e-4, seed 1e-2) about
+12 min uncached.
 """
 
 from __future__ import annotations
