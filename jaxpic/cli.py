@@ -482,11 +482,15 @@ def _sweep(args) -> int:
     from .plot import plot_sweep
     from .scenes import SCENES
 
-    try:  # before any JAX operation: the members' streams then run one per core
-        sweep.use_every_core(args.devices)
-    except ValueError as err:
-        print(f"error: --{err}", file=sys.stderr)
-        return 2
+    # Before any JAX operation, the members' streams run one per core. Only where the process is
+    # the command's own, or --devices asks: an in-process call (a notebook, a test) keeps its
+    # caller's devices.
+    if args.devices is not None or getattr(args, "own_process", False):
+        try:
+            sweep.use_every_core(args.devices)
+        except ValueError as err:
+            print(f"error: --{err}", file=sys.stderr)
+            return 2
 
     if args.scene not in SCENES:
         print(f"error: unknown scene {args.scene!r}; choose from {', '.join(SCENES)}.", file=sys.stderr)
@@ -675,7 +679,8 @@ def main(argv=None) -> int:
     sw.add_argument("--steps", type=int, help="steps per member instead of --t-end")
     sw.add_argument("--save-every", type=int, default=10, help="steps between diagnostics")
     sw.add_argument("--devices", type=int, help="on a CPU, host devices to shard the members over, "
-                    "one stream each (default: every core this process may use)")
+                    "one stream each (default: every core this process may use, from the command "
+                    "line; a caller's own devices from Python)")
     ft = sub.add_parser("fit", help="fit params by gradient so growth rates match a surface tension")
     ft.add_argument("scene")
     ft.add_argument("--law", default="none", help="short-range law (none: fit g as a stand-in)")
@@ -698,6 +703,7 @@ def main(argv=None) -> int:
     ft.add_argument("--out", help="HDF5 file (default runs/SCENE-fit.h5)")
     ft.add_argument("--figure", help="PNG file (default: beside --out)")
     args = parser.parse_args(argv)
+    args.own_process = argv is None  # the console script: the process is the command's alone
     if args.command in ("sweep", "fit") and args.save_every <= 0:
         parser.error("--save-every must be a positive integer")
     compilation_cache()
