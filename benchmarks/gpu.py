@@ -17,7 +17,10 @@ Three parts, each timed warm (compile excluded; best of ``REPEATS``) on ``jax.de
   list's rebuilds per step.
 
 Units: seconds, steps/s, ns per particle per step. The device string heads the output, so the
-figures say which card they came from. Meant to take under 5 minutes on a GPU (not yet run on
+figures say which card they came from. On a CPU the whole script runs with one host device per
+core (``sweep.use_every_core``, set before JAX starts, as ``jaxpic sweep`` does), which makes its
+single runs about 19 % slower than ``benchmarks/speed.py``'s one-device ones (measured on two
+tests of the suite: 45 s against 38 s). Meant to take under 5 minutes on a GPU (not yet run on
 one); on CPU use ``--quick``
 (1× only, 200 steps, 8 members), about 2 minutes on 2 cores.
 
