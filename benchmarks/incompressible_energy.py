@@ -56,7 +56,7 @@ def run_variant(name, scene_kw, config_kw, n_steps, dt):
 
     scene = rayleigh_taylor(scheme="incompressible", dt=dt, **{**BASE, **scene_kw})
     if config_kw:
-        scene = dataclasses.replace(scene, config=dataclasses.replace(scene.config, **config_kw))
+        scene = dataclasses.replace(scene, scheme=dataclasses.replace(scene.scheme, **config_kw))
     t0 = time.perf_counter()
     try:
         d = simulate(scene, n_steps, save_every=10, chunk=500, progress=False).diagnostics
