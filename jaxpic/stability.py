@@ -178,7 +178,10 @@ MODE_WARN_CELLS = 10.0
 THETA_MODE_WARN_CELLS = 20.0
 THETA_MODE_MEASURED = ("-3.2 % at 32 cells (64², m = 2), -7.5 % at 16 and -15.8 % at 10.7 (32², "
                        "rho 2/6, m = 2 and 3); without the x-smoothing -3.8 % and -8.2 % at 16 and "
-                       "10.7, but then the hourglass modes grow")
+                       "10.7, but then the hourglass modes grow. projection_smoothing=4 with "
+                       "projection_filter='compensated' keeps more and holds the hourglass modes "
+                       "better: -6.1 % and -12.4 % at 16 and 10.7, against the default's -8.4 % "
+                       "and -16.4 % in the same runs (benchmarks/projection_filter.py)")
 SUBCELL_INTERFACE = 1.0  # y_size below a cell: the theory's tanh profile is not on the grid
 # The light fluid (ρ1 particles per cell: the loader puts ρ particles in a cell of density ρ) and
 # its rows (the row loader keeps n_row particles a row, so its rows lie n_row/(nx ρ1) cells apart).

@@ -85,7 +85,8 @@ def test_scene_knobs_are_checked_before_running():
     for kw, words in ((dict(theta=0.4), "theta must lie in [0.5, 1]"),
                       (dict(solver="gauss"), "solver must be one of sor, cg"),
                       (dict(tol=-1.0), "tol"), (dict(omega=2.0), "omega"),
-                      (dict(dt=30.0), "N dt")):
+                      (dict(dt=30.0), "N dt"), (dict(projection_filter="gauss"), "projection_filter"),
+                      (dict(projection_smoothing=9), "projection_smoothing")):
         with pytest.raises(ValueError, match=words.replace("[", r"\[").replace("]", r"\]")):
             rayleigh_taylor(scheme="incompressible", **kw)
     with pytest.raises(ValueError, match="scheme must be one of"):
@@ -93,6 +94,26 @@ def test_scene_knobs_are_checked_before_running():
     # no sound-speed limit: dt = 2 is 40x the adiabatic scheme's and is accepted
     scene = rayleigh_taylor(scheme="incompressible", dt=2.0)
     assert float(scene.params.dt) == 2.0 and scene.theory["growth_rate"] == pytest.approx(0.0477, abs=1e-4)
+
+
+def test_the_compensated_projection_filter_keeps_a_modes_buoyancy_and_removes_the_grid_scale():
+    # A density mode cos(kx) through s (1, 2, 1) passes keeps (1 − q)^s, q = sin²(k/2); the
+    # compensating pass multiplies that by 1 + s q: flat to O(k⁴), and still 0 at the grid scale
+    # (k = π). Exact linear filters on a y-uniform field (the y passes leave it alone): 1e-12.
+    from jaxpic.schemes.incompressible import smooth
+
+    x = jnp.arange(32.0)[:, None] * jnp.ones((1, 17))
+    for m in (2, 3, 16):
+        k = 2 * math.pi * m / 32
+        q = math.sin(k / 2) ** 2
+        rho = 3.0 + jnp.cos(k * x)
+        for s in (2, 3, 4):
+            for compensate, response in ((False, (1 - q) ** s), (True, (1 - q) ** s * (1 + s * q))):
+                out = smooth(rho, s, compensate) - 3.0
+                assert np.max(np.abs(out - response * jnp.cos(k * x))) < 1e-12, (m, s, compensate)
+    k = 2 * math.pi * 2 / 32  # λ = 16 cells: the binomial pair keeps 0.925, compensated 0.9957
+    q = math.sin(k / 2) ** 2
+    assert (1 - q) ** 2 < 0.93 and (1 - q) ** 2 * (1 + 2 * q) > 0.995
 
 
 @functools.lru_cache(maxsize=4)

@@ -33,9 +33,11 @@ direct pair force is sub-cycled (r-RESPA, ``kernels.drift_substeps``): step 7 ki
 once per step. The grid coupling is projected with the grid forces, once per step, so it takes
 n = 1 only.
 
-In step 4 the density of ρ⁻¹∇ψ is smoothed by two (1, 2, 1) passes (``smooth``; 0 is the
-paper's): without it the grid's hourglass modes, which the projection cannot see, grow under
-gravity (see :func:`smooth`).
+In step 4 the density of ρ⁻¹∇ψ is smoothed by two (1, 2, 1) passes (``smooth``, the scene knob
+``projection_smoothing``; 0 is the paper's): without it the grid's hourglass modes, which the
+projection cannot see, grow under gravity (see :func:`smooth`). The passes also take
+cos^{2s}(k/2) off a mode's buoyancy; ``projection_filter="compensated"`` adds one compensating
+pass in x that keeps it to O(k⁴) (``compensate``; ``benchmarks/projection_filter.py``).
 
 θ ∈ [1/2, 1]: the θ-level velocity U^n = θ U^{n+1−θ} + (1 − θ) U^{n−θ} is the divergence-free
 one; θ = 1/2 (the paper's) is time-centred and keeps the energy, θ > 1/2 damps, θ < 1/2 is
@@ -57,9 +59,10 @@ from .. import induction, neighbors, solvers
 from ..forces import lorentz_acceleration
 from ..forces import short_range as sr
 from ..forces.csf import CSFConfig, CSFParams, csf_acceleration, csf_force
+from ..forces.csf import smooth as csf_smooth
 from ..forces.pressure import PARITY as VECTOR_PARITY
 from ..forces.pressure import inverse_density
-from ..grid import EVEN, ODD, Grid, ddx, ddy, pad_y
+from ..grid import ODD, Grid, ddx, ddy
 from ..interp import Shape, deposit, gather, stencil
 from ..stability import check_precision
 from .base import AbstractScheme, Start, register
@@ -69,6 +72,7 @@ from .kernels import wall_normal_zero as _wall_normal_zero
 from .particle import SR_SUBSTEPS_DOC, check_nu, check_positive, check_sr_substeps
 
 GRID_VELOCITIES = ("deposited", "carried")
+PROJECTION_FILTERS = ("binomial", "compensated")
 PUSHES = ("grid", "particle")
 DEFAULT_CSF_RELAX = 0.7  # ω of the implicit CSF iteration (eq. 23's last line)
 
@@ -90,6 +94,7 @@ class Incompressible(AbstractScheme):
         push: eq. 20's velocity: ``"grid"`` (Σ_v S_pv U_v^{n+1−θ}, as eq. 20's Σ_v reads) or
             ``"particle"`` (U_p^{n+1−θ}).
         smooth: (1, 2, 1) passes on the density of the projection (``smooth``); 0 is the paper's.
+        compensate: follow them by the compensating pass in x (``smooth``).
         csf: CSF surface tension (``CSFConfig``; ``iteration`` "explicit" or "implicit", the
             inner iteration of eq. 23 below), or ``None``: not compiled.
         csf_iterations: inner iterations of the implicit CSF (eq. 23).
@@ -111,6 +116,7 @@ class Incompressible(AbstractScheme):
     grid_velocity: str = eqx.field(static=True, default="deposited")
     push: str = eqx.field(static=True, default="grid")
     smooth: int = eqx.field(static=True, default=2)
+    compensate: bool = eqx.field(static=True, default=False)
     csf: CSFConfig | None = eqx.field(static=True, default=None)
     csf_iterations: int = eqx.field(static=True, default=3)
     short_range: str = eqx.field(static=True, default="none")
@@ -153,7 +159,8 @@ class Incompressible(AbstractScheme):
                                  "sr_coupling='direct' to sub-cycle it, or sr_substeps=1.")
 
     KNOBS: ClassVar[dict] = {"theta": 0.5, "solver": "cg", "tol": 1e-6, "max_iter": 200,
-                             "omega": 1.9, "grid_velocity": "deposited", "sr_substeps": 1}
+                             "omega": 1.9, "grid_velocity": "deposited", "sr_substeps": 1,
+                             "projection_smoothing": 2, "projection_filter": "binomial"}
     KNOB_DOCS: ClassVar[dict] = {
         "theta": "θ of eqs. 12 and 17, in [1/2, 1] (the paper's 1/2)",
         "solver": "projection solver, ``\"cg\"`` or ``\"sor\"`` (``jaxpic.solvers.SOLVERS``)",
@@ -161,7 +168,10 @@ class Incompressible(AbstractScheme):
         "max_iter": "solver iteration cap",
         "omega": "SOR over-relaxation ω, in (0, 2) (ignored by CG)",
         "grid_velocity": "U^{n−θ} of eq. 12: ``\"deposited\"`` from the particles or ``\"carried\"``",
-        "sr_substeps": SR_SUBSTEPS_DOC + "; with sr_coupling='direct' only"}
+        "sr_substeps": SR_SUBSTEPS_DOC + "; with sr_coupling='direct' only",
+        "projection_smoothing": "(1, 2, 1) passes on the projection's density, 0–8 (0 is the paper's)",
+        "projection_filter": "``\"binomial\"`` (the passes) or ``\"compensated\"`` (then the "
+                             "compensating pass in x: the mode's buoyancy kept to O(k⁴))"}
     QUANTITIES: ClassVar[dict] = {"x": "particle positions", "v": "particle velocities",
                                   "b": "magnetic field", "u": "grid velocity",
                                   "pressure": "pressure", "residual": "solver residual"}
@@ -169,7 +179,8 @@ class Incompressible(AbstractScheme):
 
     @staticmethod
     def check_knobs(*, theta, solver, tol, max_iter=200, omega=1.9, grid_velocity="deposited",
-                    nu=0.0, sr_substeps=1, short_range="none"):
+                    nu=0.0, sr_substeps=1, short_range="none", projection_smoothing=2,
+                    projection_filter="binomial"):
         """Refuse bad values of the θ-scheme's knobs, naming the knob and what it allows."""
         if not 0.5 <= theta <= 1.0:
             raise ValueError(f"theta must lie in [0.5, 1] (0.5 is the paper's time-centred choice; "
@@ -185,12 +196,19 @@ class Incompressible(AbstractScheme):
         if grid_velocity not in GRID_VELOCITIES:
             raise ValueError(f"grid_velocity must be one of {', '.join(GRID_VELOCITIES)}; "
                              f"got {grid_velocity!r}.")
+        if not (isinstance(projection_smoothing, int) and 0 <= projection_smoothing <= 8):
+            raise ValueError(f"projection_smoothing must be an integer in [0, 8]; got "
+                             f"{projection_smoothing!r}.")
+        if projection_filter not in PROJECTION_FILTERS:
+            raise ValueError(f"projection_filter must be one of {', '.join(PROJECTION_FILTERS)}; "
+                             f"got {projection_filter!r}.")
         check_nu(nu)
         check_sr_substeps(sr_substeps, short_range)
 
     @classmethod
     def create(cls, setup, dtype, *, theta=0.5, solver="cg", tol=1e-6, max_iter=200, omega=1.9,
-               grid_velocity="deposited", sr_substeps=1):
+               grid_velocity="deposited", sr_substeps=1, projection_smoothing=2,
+               projection_filter="binomial"):
         """``(scheme, IncompressibleParams)`` for a scene's ``Physics`` (its ``eos`` is unused:
         the pressure is the projection's); CSF with ``csf_relax`` for the implicit iteration;
         the pair law where the scene has one (the direct coupling with ``push="particle"``)."""
@@ -198,7 +216,8 @@ class Incompressible(AbstractScheme):
         pairs = setup.pairs.config_fields if setup.pairs is not None else {}
         cls.check_knobs(theta=theta, solver=solver, tol=tol, max_iter=max_iter, omega=omega,
                         grid_velocity=grid_velocity, nu=setup.nu, sr_substeps=sr_substeps,
-                        short_range=pairs.get("short_range", "none"))
+                        short_range=pairs.get("short_range", "none"),
+                        projection_smoothing=projection_smoothing, projection_filter=projection_filter)
         check_precision(dtype, tol)
         check_positive(dt=setup.dt)
         csf_config = None if setup.csf is None else setup.csf[0]
@@ -206,7 +225,8 @@ class Incompressible(AbstractScheme):
         scheme = cls(grid=setup.grid, shape=Shape.parse(setup.shape), field=setup.field,
                      relax=setup.nu != 0, solver=solver, tol=tol, max_iter=max_iter,
                      grid_velocity=grid_velocity, push=push, csf=csf_config,
-                     sr_substeps=sr_substeps, **pairs)
+                     sr_substeps=sr_substeps, smooth=projection_smoothing,
+                     compensate=projection_filter == "compensated", **pairs)
         a = lambda v: jnp.asarray(v, dtype)  # noqa: E731
         csf, csf_relax = None, None
         if setup.csf is not None:
@@ -280,7 +300,7 @@ class Incompressible(AbstractScheme):
             u_tilde = implicit_csf_velocity(config, params, rho, u_old, a)  # (3), eqs. 12, 23
         else:
             u_tilde = _wall_normal_zero(u_old + a * (theta * dt))  # (3), eq. 12
-        k = solvers.coefficients(smooth(rho, config.smooth))  # ρ of eqs. 13, 15
+        k = solvers.coefficients(smooth(rho, config.smooth, config.compensate))  # ρ of eqs. 13, 15
         psi0 = state.pressure * (theta * dt)
         psi, residual, iterations = solvers.solve(  # (4), eqs. 13-14
             config.solver, k, -solvers.divergence(u_tilde), psi0,
@@ -416,18 +436,18 @@ def implicit_csf_velocity(config, params, rho, u_old, a):
     return u_star
 
 
-def smooth(rho, passes: int):
-    """``passes`` times (1, 2, 1)/4 in x and in y (walls mirrored) of the node density.
+def smooth(rho, passes: int, compensate: bool = False):
+    """``passes`` times (1, 2, 1)/4 in x and in y (walls mirrored) of the node density, then with
+    ``compensate`` one pass of (−s/4, 1 + s/2, −s/4) in x, s = ``passes`` (CSF's filter,
+    ``jaxpic.forces.csf.smooth``).
 
     The node-velocity/centre-pressure projection cannot see the grid's hourglass modes
     (U_y ∝ (−1)^i, U_x ∝ (−1)^j: D of them vanishes), so nothing holds them back; a density
     with grid-scale x-structure in ρ⁻¹∇ψ drives them through the hydrostatic pressure, and they
     grow (measured: a uniform fluid under gravity, KE 0 → 1600 in 270 steps at Δt = 1 with no
     smoothing; 14 with one pass, 1.8 with two). Smoothing the density that enters the
-    projection removes that drive at grid scale and leaves the resolved buoyancy alone.
+    projection removes that drive at grid scale. The x-passes also take cos^{2s}(k/2) off a mode
+    k's buoyancy (0.925 at s = 2 for λ = 16 cells); the compensating pass's 1 + s sin²(k/2)
+    cancels its k² term (0.9957 there) and leaves the grid scale at 0.
     """
-    for _ in range(passes):
-        r = 0.25 * (jnp.roll(rho, 1, 0) + 2.0 * rho + jnp.roll(rho, -1, 0))
-        g = pad_y(r, EVEN)
-        rho = 0.25 * (g[:, :-2] + 2.0 * r + g[:, 2:])
-    return rho
+    return csf_smooth(rho, passes, compensate)
