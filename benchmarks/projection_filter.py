@@ -18,7 +18,7 @@ For each filter (``projection_smoothing`` s, ``projection_filter``) this measure
   jittered by ±0.1 cell (a grid-scale density), 300 steps of Δt = 0.5: the largest kinetic
   energy and particle speed reached (0 for a scheme that holds every mode).
 
-Run: ``python benchmarks/projection_filter.py`` (about 15 min on 2 shared cores).
+Run: ``python benchmarks/projection_filter.py`` (about 6 min at load 11 on 2 cores; ``--quick``: a smoke test).
 Writes ``benchmarks/results/projection_filter.{md,json}``.
 """
 
@@ -39,14 +39,14 @@ RT_CASES = [("32², m = 2", SMALL, 2), ("32², m = 3", SMALL, 3), ("64² (paper)
             ("64² (paper), m = 2", {}, 2)]
 
 
-def rt_rate(scene_kw, mode, s, filt):
+def rt_rate(scene_kw, mode, s, filt, n_steps=200):
     import jaxpic
     from jaxpic.diagnostics import NoLinearPhase, measure_growth
     from jaxpic.scenes import rayleigh_taylor
 
     sc = rayleigh_taylor(scheme="incompressible", dtype="float64", dt=0.5, amplitude=0.01, mode=mode,
                          projection_smoothing=s, projection_filter=filt, **scene_kw)
-    d = jaxpic.simulate(sc, 200, save_every=2, progress=False).diagnostics
+    d = jaxpic.simulate(sc, n_steps, save_every=2, progress=False).diagnostics
     theory = sc.theory["growth_rate"]
     try:
         g = measure_growth(d["t"], d["mode_amplitude"], d["kinetic_energy"])
@@ -56,7 +56,7 @@ def rt_rate(scene_kw, mode, s, filt):
                 window=list(g["t_window"]))
 
 
-def hourglass(s, filt):
+def hourglass(s, filt, n_steps=300):
     import dataclasses
 
     import jax
@@ -71,32 +71,43 @@ def hourglass(s, filt):
     x = sc.state.x + 0.2 * jitter
     x = x.at[:, 0].set(jnp.mod(x[:, 0], 32.0)).at[:, 1].set(jnp.clip(x[:, 1], 0.01, 31.99))
     sc = dataclasses.replace(sc, state=dataclasses.replace(sc.state, x=x))
-    r = jaxpic.simulate(sc, 300, save_every=10, progress=False)
+    r = jaxpic.simulate(sc, n_steps, save_every=10, progress=False)
     return dict(ke_max=float(np.max(r.diagnostics["kinetic_energy"])),
                 v_max=float(np.max(np.abs(np.asarray(r.state.v)))))
 
 
-def main():
+def main(argv=None):
+    import argparse
+
     import jax
+
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true", help="two filters, 32² m = 2 only, 40 steps "
+                        "(a smoke test; writes to results/quick/)")
+    args = parser.parse_args(argv)
+    filters = [FILTERS[0], FILTERS[-1]] if args.quick else FILTERS
+    cases = RT_CASES[:1] if args.quick else RT_CASES
+    rt_steps, rest_steps = (40, 40) if args.quick else (200, 300)
 
     jax.config.update("jax_enable_x64", True)
     warnings.simplefilter("ignore")  # the short-mode warnings name what this measures
     rows = []
-    for s, filt in FILTERS:
+    for s, filt in filters:
         t0 = time.perf_counter()
-        row = dict(smoothing=s, filter=filt, rt={name: rt_rate(kw, m, s, filt) for name, kw, m in RT_CASES},
-                   hourglass=hourglass(s, filt))
+        row = dict(smoothing=s, filter=filt,
+                   rt={name: rt_rate(kw, m, s, filt, rt_steps) for name, kw, m in cases},
+                   hourglass=hourglass(s, filt, rest_steps))
         row["wall"] = time.perf_counter() - t0
         rows.append(row)
         print(s, filt, {k: (None if v["error"] is None else round(100 * v["error"], 2)) for k, v in row["rt"].items()},
               row["hourglass"], f"{row['wall']:.0f} s", flush=True)
     load = os.getloadavg()
-    head = ["| s | filter | " + " | ".join(n for n, _, _ in RT_CASES) + " | hourglass KE max | max speed |",
-            "|---|---|" + "---|" * (len(RT_CASES) + 2)]
+    head = ["| s | filter | " + " | ".join(n for n, _, _ in cases) + " | hourglass KE max | max speed |",
+            "|---|---|" + "---|" * (len(cases) + 2)]
     lines = []
     for r in rows:
         cells = []
-        for name, _, _ in RT_CASES:
+        for name, _, _ in cases:
             v = r["rt"][name]
             cells.append("no phase" if v["error"] is None else f"{100 * v['error']:+.1f} %")
         lines.append(f"| {r['smoothing']} | {r['filter']} | " + " | ".join(cells)
@@ -107,8 +118,8 @@ def main():
           "reversed, at rest, positions jittered ±0.1 cell, 300 steps: largest KE and particle speed), "
           "for `projection_smoothing` s and `projection_filter`. s = 2, binomial is the default; "
           f"s = 0 is the paper's. Load average at the end {load[0]:.1f} (2 cores).", ""] + head + lines + [""]
-    out = HERE / "results"
-    out.mkdir(exist_ok=True)
+    out = HERE / "results" / ("quick" if args.quick else "")
+    out.mkdir(parents=True, exist_ok=True)
     (out / "projection_filter.md").write_text("\n".join(md))
     (out / "projection_filter.json").write_text(json.dumps(rows, indent=1))
     print("\n".join(head + lines))
