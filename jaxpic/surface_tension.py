@@ -268,3 +268,51 @@ def drop_pressure_jump(scene, state, r_in: float | None = None, r_out: float | N
         out["pair"] = float(p_in - p_out)
     out["total"] = out["grid"] + out["pair"]
     return out
+
+
+def pressure_anisotropy_profile(law: str, p, x, v, lx: float, edges, species=None) -> dict:
+    """The running interface's σ integrand, per y bin: ∫_bin (P_N − P_T) dy of particles ``x``,
+    ``v`` ``[n, 2]`` (unit mass, the normal along y), from the kinetic tensor and the pair virial.
+
+    For each particle p: kinetic (v_y² − v_x²)/L_x, and pair ½ Σ_q a_pq (r_y F_y − r_x F_x)/L_x
+    with F = −U′(r) r̂ (half of each pair to each end, the "atomic stress" split; pairs by
+    minimum image in x within the law's cut-off, a_pq = 1 + χ(c_p − c_q)² with ``species``);
+    summed over the particles whose y lies in each bin of ``edges``. Summed over all bins the
+    pair part equals ``virial_sigma_particles`` of the same particles (no ``y_cut``); summed over
+    a slab that holds an interface and ends in bulk fluid it is the mechanical (Kirkwood–Buff)
+    σ = ∫ (P_N − P_T) dy, the bulk's own anisotropy (a liquid: 0) counted with it. Host side
+    (NumPy, ``scipy.spatial.cKDTree``), for diagnostics of runs. ``v`` may be None (pair only).
+
+    Returns:
+        ``{"pair": [nbins], "kinetic": [nbins], "count": [nbins]}``, σ units
+        (particles/cell) c_s² Δ per bin; ``count`` the particles in each bin.
+    """
+    from scipy.spatial import cKDTree
+
+    x = np.asarray(x, np.float64)
+    edges = np.asarray(edges, np.float64)
+    rc = float(sr.cutoff(law, p))
+    y0 = x[:, 1].min()
+    pts = np.stack([np.mod(x[:, 0], lx), x[:, 1] - y0], axis=1)
+    box = [lx, 4.0 * (np.ptp(x[:, 1]) + rc) + 1.0]  # periodic in x only (y's box wider than the data)
+    i, j = cKDTree(pts, boxsize=box).query_pairs(rc, output_type="ndarray").T
+    d = x[i] - x[j]
+    d[:, 0] -= lx * np.round(d[:, 0] / lx)
+    r = np.sqrt(np.sum(d * d, axis=1))
+    du = np.asarray(jax.vmap(jax.grad(lambda s: sr.pair_potential(law, s, p)))(jnp.asarray(r)))
+    w = -du / r * (d[:, 1] ** 2 - d[:, 0] ** 2)  # r_y F_y − r_x F_x of the pair
+    if species is not None:
+        c = np.asarray(species, np.float64)
+        w = w * (1.0 + float(p.sr_cross) * (c[i] - c[j]) ** 2)
+    per = np.zeros(len(x))
+    np.add.at(per, i, 0.5 * w)
+    np.add.at(per, j, 0.5 * w)
+    b = np.digitize(x[:, 1], edges) - 1
+    inside = (b >= 0) & (b < len(edges) - 1)
+    nb = len(edges) - 1
+    pair = np.bincount(b[inside], per[inside], nb) / lx
+    kin = np.zeros(nb)
+    if v is not None:
+        v = np.asarray(v, np.float64)
+        kin = np.bincount(b[inside], (v[inside, 1] ** 2 - v[inside, 0] ** 2), nb) / lx
+    return {"pair": pair, "kinetic": kin, "count": np.bincount(b[inside], minlength=nb)}
