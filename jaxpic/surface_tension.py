@@ -299,7 +299,8 @@ def pressure_anisotropy_profile(law: str, p, x, v, lx: float, edges, species=Non
     d = x[i] - x[j]
     d[:, 0] -= lx * np.round(d[:, 0] / lx)
     r = np.sqrt(np.sum(d * d, axis=1))
-    du = np.asarray(jax.vmap(jax.grad(lambda s: sr.pair_potential(law, s, p)))(jnp.asarray(r)))
+    pad = np.full(-len(r) % 65536 or 0, 0.5 * rc)  # one compile per 65536 pairs, not per length
+    du = np.asarray(_du_fn(law)(jnp.asarray(np.concatenate([r, pad])), p))[: len(r)]
     w = -du / r * (d[:, 1] ** 2 - d[:, 0] ** 2)  # r_y F_y − r_x F_x of the pair
     if species is not None:
         c = np.asarray(species, np.float64)
@@ -316,3 +317,13 @@ def pressure_anisotropy_profile(law: str, p, x, v, lx: float, edges, species=Non
         v = np.asarray(v, np.float64)
         kin = np.bincount(b[inside], (v[inside, 1] ** 2 - v[inside, 0] ** 2), nb) / lx
     return {"pair": pair, "kinetic": kin, "count": np.bincount(b[inside], minlength=nb)}
+
+
+_DU = {}
+
+
+def _du_fn(law):
+    """U′(r) of ``law`` on an array of distances, compiled once per law (and array length)."""
+    if law not in _DU:
+        _DU[law] = jax.jit(jax.vmap(jax.grad(lambda s, p: sr.pair_potential(law, s, p)), in_axes=(0, None)))
+    return _DU[law]
