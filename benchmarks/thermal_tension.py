@@ -39,7 +39,10 @@ Units: cells Δ, c_s, Δ/c_s; T in c_s² (per component); σ in (particles/cell)
 Usage: ``python benchmarks/thermal_tension.py [--cache DIR] [--temps 1e-4 3e-4 1e-3] [--g 1e-6] [--g-check 0.1] [--check-temps 3e-4] [--check-phys law chi0]
 [--t-avg 30] [--draws 0 1 2 3 4] [--growth-temps 3e-4 1e-3]``; writes
 ``benchmarks/results/thermal_tension.{json,md}``. Runs cached per key (``.npz``, the growth runs in
-``liquid_start``'s cache).
+``liquid_start``'s cache; ``--cached-only`` uses only the draws already there). On two shared cores
+(load ≈ 9) each 40-unit thermostatted virial run of the 7648-particle scene took 27–103 s, and each
+growth draw (3 equilibrations, 12 runs to t = 45) about 7 min; the results file's set (11 virial
+runs, 10 draws) about 90 min uncached, 4 min cached.
 """
 
 from __future__ import annotations
@@ -371,8 +374,6 @@ def main():
     ap.add_argument("--only", choices=["virial", "growth"], default=None)
     args = ap.parse_args()
     args.cache.mkdir(parents=True, exist_ok=True)
-    from jaxpic import surface_tension as st
-
     cfg = qh.CFG
     res = dict(command="python benchmarks/thermal_tension.py " + " ".join(sys.argv[1:]),
                loadavg=" ".join(f"{v:.2f}" for v in os.getloadavg()), t_avg=args.t_avg,
