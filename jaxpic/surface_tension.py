@@ -39,6 +39,7 @@ smoothing of step 4. Units: σ in (particles/cell) c_s² Δ, the theory's.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import jax
@@ -319,11 +320,7 @@ def pressure_anisotropy_profile(law: str, p, x, v, lx: float, edges, species=Non
     return {"pair": pair, "kinetic": kin, "count": np.bincount(b[inside], minlength=nb)}
 
 
-_DU = {}
-
-
+@functools.lru_cache(maxsize=None)
 def _du_fn(law):
     """U′(r) of ``law`` on an array of distances, compiled once per law (and array length)."""
-    if law not in _DU:
-        _DU[law] = jax.jit(jax.vmap(jax.grad(lambda s, p: sr.pair_potential(law, s, p)), in_axes=(0, None)))
-    return _DU[law]
+    return jax.jit(jax.vmap(jax.grad(lambda s, p: sr.pair_potential(law, s, p)), in_axes=(0, None)))
