@@ -4,7 +4,9 @@ sub-cycled with ``sr_substeps``. Checked: momentum of the direct kick, max|∇·
 projection with the force on, and a restart to the bit (the list and labels in the state).
 
 Sizes: an 8 x 12 RT box (~400 particles), 10 steps. Every run is ``simulate`` with one step per
-diagnostic and per snapshot, so that one static config compiles once for all of them."""
+diagnostic and per snapshot, so that one static config compiles once for all of them. The
+issue's growth check (RT within 5 % of the σ = 0 theory, with the projection's pair pressure
+checked in the same scene) needs a 64 x 32 box, 35 steps of Δt = 2 (slow, about 40 s of CPU)."""
 
 import dataclasses
 import warnings
@@ -116,3 +118,62 @@ def test_a_sub_cycled_theta_run_restarts_to_the_bit(scenes, direct_run, tmp_path
     for a, b in zip(jax.tree_util.tree_leaves(direct_run.state), jax.tree_util.tree_leaves(cont.state),
                     strict=True):
         assert np.array_equal(np.asarray(a), np.asarray(b))
+
+
+# The issue's growth check: RT with a one-fluid repulsive law at dt >= 0.5 within 5 % of the
+# incompressible theory at σ = 0 (a one-fluid law has no static σ). The scene that affords it:
+# 64 x 32 (the paper's m = 1 wavelength of 64 cells, whose grid deficit is 1-2 %: on 32 x 32
+# the run without the force is already -3.8 % and with it -5.0 % at dt = 1), the paper's
+# densities, float32, dt = 2 (the grid coupling's ω Δt = 0.94, inside the pair limit 1.5;
+# tol 1e-5, the float32 tolerance at dt >= 2), to t = 70 (35 steps; the window ends at t ≈ 66).
+RT_GROWTH = dict(nx=64, ny=32, y_int=16.0, dt=2.0, tol=1e-5, scheme="incompressible",
+                 short_range="soft", sr_amplitude=0.05, r_eq=0.7)
+
+
+@pytest.mark.slow
+def test_rayleigh_taylor_with_a_one_fluid_pair_law_grows_at_the_sigma_zero_rate():
+    # Two checks on one compiled step (every run one step per chunk):
+    # (1) the projection carries the pair force: after one step, the row-mean pressure with the
+    #     law minus that with A = 0 (the projection is linear in Ũ, so the difference is the
+    #     projected A_s θΔt alone) equals the row sums of the deposited pair force density
+    #     Σ_q S a_q of the loaded particles, the hydrostatic balance of A_s; compared across
+    #     the interface (cell rows 8 and 24, bulk light and bulk heavy, -0.42 ρ̄ c_s²). Measured
+    #     to 0.1 %; tolerance 2 % (the row means neglect the loaded lattice's x-structure, and
+    #     tol 1e-5 is absolute). A force dropped from the projection, doubled, or added after
+    #     it fails here: the growth alone would not see the first two (A = 0 and A = 0.1 move
+    #     the rate by about ±1.2 % on 32 x 32).
+    # (2) m = 1 grows within 5 % of the σ = 0 theory (0.0449): measured -2.2 % (0.0439).
+    # About 40 s of CPU on two shared cores; the list is allocated with twice the room up
+    # front, which the roll-up's clumping needs (an overflow would recompile the step).
+    from jaxpic import neighbors
+    from jaxpic.diagnostics import measure_growth
+    from jaxpic.interp import deposit, stencil
+    from jaxpic.schemes.kernels import pair_accelerations
+
+    scene = rayleigh_taylor(**RT_GROWTH)
+    config, state = scene.config, scene.state
+    scene = dataclasses.replace(scene, state=dataclasses.replace(
+        state, neighbors=neighbors.allocate(config.sr_neighbors, state.x, capacity_multiplier=2.0)))
+    off = dataclasses.replace(scene.params, sr=dataclasses.replace(
+        scene.params.sr, sr_amplitude=jnp.zeros_like(scene.params.sr.sr_amplitude)))
+
+    def run(n, params=None):
+        return jaxpic.simulate(scene, n, save_every=1, chunk=1, params=params, progress=False)
+
+    dp = np.mean(np.asarray(run(1).state.pressure, float) - np.asarray(run(1, off).state.pressure, float),
+                 axis=0)  # [ny], cell centres
+    a = jax.jit(pair_accelerations, static_argnums=0)(config, scene.params, state.x,
+                                                      scene.state.neighbors, state.species)
+    f = np.mean(np.asarray(deposit(config.grid, stencil(config.grid, state.x, config.shape), a[:, 1]),
+                           float), axis=0)  # [ny + 1], nodes
+    lo, hi = 8, 24
+    predicted = float(np.sum(f[lo + 1:hi + 1]))  # p_{j+1/2} - p_{j-1/2} = f_j, node by node
+    assert abs(predicted) > 0.3  # the law's pressure is there to be found
+    assert dp[hi] - dp[lo] == pytest.approx(predicted, rel=0.02)
+
+    result = run(35)
+    assert not result.reallocations
+    d = result.diagnostics
+    fit = measure_growth(d["t"], d["mode_amplitude"], d["kinetic_energy"])
+    assert fit["t_window"][1] > 50 and fit["efolds"] > 1.5  # a settled exponential phase
+    assert fit["growth_rate"] == pytest.approx(scene.theory["growth_rate"], rel=0.05)
