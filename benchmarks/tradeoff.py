@@ -237,6 +237,20 @@ def plot(rows, path: Path, theory_note: str):
                    label="incompressible θ-scheme, tol 1e-6\n(vs its own theory, 0.0477)")
         ax.scatter([], [], marker="D", facecolors="tab:blue", edgecolors="tab:blue",
                    label="incompressible, tol 1e-5")
+    pairs = pair_rows(path.parent)
+    for r in pairs:
+        e = max(abs(r["error"]), 1e-4)
+        errs.append(e)
+        colour = "tab:green" if r["scheme"] == "incompressible" else "tab:purple"
+        ax.scatter(r["wall"] / r["t_end"], e, marker="P", s=55, color=colour, zorder=3)
+        ax.annotate(f"pair A={r['sr_amplitude']:g} dt={r['dt']:g}", (r["wall"] / r["t_end"], e),
+                    xytext=(4, 5), textcoords="offset points", fontsize=7.5, color=colour)
+    for scheme, colour in (("incompressible", "tab:green"), ("adiabatic", "tab:purple")):
+        if any(r["scheme"] == scheme for r in pairs):
+            load = max(r["load"] for r in pairs if r["scheme"] == scheme)
+            ax.scatter([], [], marker="P", color=colour,
+                       label=f"{scheme} with a pair law (soft, r_eq 0.7):\nwarm simulate wall / t, "
+                             f"at load ≤ {load:.0f} (stiff_pairs.md)")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ys = errs + ([top] if failed else [])
@@ -263,6 +277,18 @@ def incompressible_rows(out_dir: Path) -> list:
     if not path.exists():
         return []
     return [r for r in json.loads(path.read_text()) if r["scheme"] == "incompressible"]
+
+
+def pair_rows(out_dir: Path) -> list:
+    """The 64 x 64 pair-law points of ``benchmarks/stiff_pairs.py``, if it has run (its cost is
+    the warm ``simulate`` wall per simulated time, list rebuilds included; the figure's other
+    points are a compiled step's); other grids are left out (this figure is the paper's 64²)."""
+    path = out_dir / "stiff_pairs.json"
+    if not path.exists():
+        return []
+    rows = json.loads(path.read_text())["rows"]
+    return [r | {"t_end": r["n_steps"] * r["dt"]} for r in rows
+            if r["grid"] == 64 and r["status"] == "ok"]
 
 
 def main(argv=None):
