@@ -6,20 +6,21 @@ scene late in a run, seven times the pairs), and its pruning compacts them with 
 XLA on a CPU runs one element at a time: 100–140 ms a rebuild. This builder makes the same
 OrderedSparse list (``[2, capacity]`` pairs, each once; padding n) with no padded cells:
 
-1. Hash. Bands of height h = r/2 in y (r = r_list), columns of width ≥ r/4 in x; the hash is
+1. Hash. Bands of height h = r/3 in y (r = r_list), columns of width ≥ r/4 in x; the hash is
    ``band × n_columns + column`` and one ``argsort`` of the n hashes sorts the particles by it.
    A cell's particles are then a contiguous run of the sorted order, and a band's cells are
    consecutive runs: the particles of a band with x in a range of columns are one window
    ``[cell_start[first], cell_start[last + 1])``.
 2. Windows. Particle a (in sorted order) looks ahead of itself in its own band (to the column
-   of x + r) and at the two bands above (columns covering x ± √(r² − dy²), dy the gap to the
-   band's lower edge), each with its wrapped part across x = 0 = lx: six windows, many empty.
+   of x + r) and at the three bands above (columns covering x ± √(r² − dy²), dy the gap to the
+   band's lower edge), each with its wrapped part across x = 0 = lx: eight windows, many empty.
    Every pair closer than r lies in exactly one window of one of its particles.
 3. Layout. The windows' lengths are summed per particle; an exclusive ``cumsum`` gives each
    particle's first slot, and a scatter of n marks plus a ``cumsum`` over the capacity tells
    each slot its particle (n elements scattered, against jax-md's 9 n cell_capacity).
 4. Mask. A slot whose pair is farther than r holds padding (n): the list is not compacted, so
-   its capacity counts candidate slots (about 1.5 × the pairs), not pairs.
+   its capacity counts candidate slots (1.39 × the pairs on the late RT state), not pairs;
+   compacting them would take a scatter of every slot, the cost this builder avoids.
 
 A list with more candidates than slots sets ``NEIGHBOR_LIST_OVERFLOW`` (bit 0) of ``error``, the
 same flag as jax-md's, and the host reallocates (``jaxpic.neighbors.run_reallocating``): no pair
@@ -36,7 +37,9 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float, Int
 
-BANDS_ABOVE = 2  # bands of height r/2: a pair closer than r is at most two bands apart
+BANDS_ABOVE = 3  # bands of height r/3: a pair closer than r is at most three bands apart
+# (late RT state: 1.52 candidates per pair with two bands, 1.39 with three, 1.32 with three and
+# columns of r/6, which needs more cells than a one-key sort can index)
 COLUMNS_PER_R = 4  # columns of width >= r/4: a window's x-range overshoots by < one column
 NEIGHBOR_LIST_OVERFLOW = 1  # jax-md's PartitionErrorCode bit for a full list
 
@@ -62,7 +65,8 @@ def _grid(lx: float, ly: float, r_list: float):
 
 
 def _windows(lx: float, ly: float, r_list: float, xs: Float[Array, "n 2"], band, column, start):
-    """Each sorted particle's six windows, ``(first, length)`` ``[n, 6]`` into the sorted order."""
+    """Each sorted particle's windows, ``(first, length)`` ``[n, 2 + 2 BANDS_ABOVE]`` into the
+    sorted order."""
     r, h, n_bands, n_columns, cw = _grid(lx, ly, r_list)
     n = xs.shape[0]
     x, y = xs[:, 0], xs[:, 1]
@@ -151,7 +155,7 @@ def _build(lx, ly, r_list, x, capacity, count=False):
     k = slot - offset[a]
     window_ends = jnp.cumsum(length, axis=1, dtype=jnp.int32)
     base = first - (window_ends - length)  # sorted position = base + k within a window
-    ends_a = window_ends[a]  # [capacity, 6]
+    ends_a = window_ends[a]  # [capacity, windows]
     w = jnp.minimum(jnp.sum(k[:, None] >= ends_a, axis=1, dtype=jnp.int32), ends_a.shape[1] - 1)
     into = jnp.clip(jnp.take_along_axis(base[a], w[:, None], 1)[:, 0] + k, 0, n - 1)
     xa, xb = xs[a], xs[into]
