@@ -13,6 +13,16 @@ Usage: ``python benchmarks/short_range_speed.py [--scales 1] [--laws soft paper]
 [--formats dense sparse ordered] [--steps 110] [--dt 0.05]``; writes
 ``benchmarks/results/short_range_speed.{json,md}``. Run it on quiet cores: the table records the
 load average.
+
+``--phases`` times instead the clean run (``soft``, direct, balanced) on the paper's 31k-particle
+scene at dt 0.1 over its whole length (t = 0–100, past saturation) and in three windows, at the
+start (t = 0–10), in the linear phase (t = 40–60) and past saturation (t = 80–100), for each
+neighbour list (``--lists``: ``sorted``, the sorted-cell builder, and ``jax_md``, jax-md's
+``neighbor_list``, both OrderedSparse; ``dense``, jax-md's Dense list; ``sorted_skin0.45`` and
+the like, another skin), interleaved in one process: the windows start from the same states
+(those of the ``sorted`` whole run), each run warm (compile excluded), with its rebuilds per
+step, the cost of one forced rebuild and of one force evaluation at the window's end. Writes
+``benchmarks/results/short_range_phases.{json,md}``.
 """
 
 from __future__ import annotations
@@ -99,15 +109,151 @@ def case(scale, fmt, steps, law, dt):
     return row
 
 
+PHASES = ((0.0, 10.0), (40.0, 60.0), (80.0, 100.0))
+
+
+def _rebuilds(diagnostics):
+    """Rebuilds over a run from its ``neighbor_rebuilds`` series (the counter restarts at 0 when
+    a list is reallocated: a fall counts what the new list counted)."""
+    r = np.asarray(diagnostics["neighbor_rebuilds"], np.float64)
+    step = np.diff(r)
+    return float(np.sum(np.where(step >= 0, step, r[1:])))
+
+
+def _scene_for(list_name, dt):
+    """The clean RT scene at ``dt`` with the neighbour list ``list_name`` (``sorted``,
+    ``jax_md``, ``dense``, optionally ``_skinS``)."""
+    import dataclasses as dc
+
+    name, _, skin = list_name.partition("_skin")
+    kw = dict(LAWS["soft"], dt=dt)
+    if skin:
+        kw["sr_skin"] = float(skin)
+    if name == "dense":
+        kw["sr_format"] = "dense"
+    scene = rayleigh_taylor(**kw)
+    if name == "jax_md":
+        spec = dc.replace(scene.config.sr_neighbors, builder="jax_md")
+        config = dc.replace(scene.config, sr_neighbors=spec)
+        scene = dc.replace(scene, scheme=config,
+                           state=dc.replace(scene.state, neighbors=nb.allocate(spec, scene.state.x)))
+    return scene
+
+
+def _at(scene, state):
+    """``scene`` started from ``state`` (another list's run) with its own list allocated there."""
+    import dataclasses as dc
+
+    nbrs = nb.allocate(scene.config.sr_neighbors, state.x)
+    return dc.replace(scene, state=dc.replace(state, neighbors=nbrs))
+
+
+def _run_row(scene, steps, list_name, t0, *, warm=True):
+    """One timed run of ``steps`` from ``scene.state`` (a warm-up run first where ``warm``)."""
+    go = lambda: jaxpic.simulate(scene, steps, save_every=10, chunk=100, progress=False)  # noqa: E731
+    if warm:
+        go()
+    start = time.perf_counter()
+    res = go()
+    wall = time.perf_counter() - start
+    n = scene.state.x.shape[0]
+    d = res.diagnostics
+    rebuilds = _rebuilds(d)
+    row = {"list": list_name, "t0": t0, "t1": t0 + steps * float(scene.params.dt), "steps": steps,
+           "particles": n, "ns_per_particle_step": wall / (n * steps) * 1e9, "wall_s": wall,
+           "rebuilds_per_step": rebuilds / steps, "capacity": res.state.neighbors.capacity,
+           "reallocations": len(res.reallocations), "load": os.getloadavg()[0]}
+    cfg, p, s = scene.config, scene.params, res.state
+    spec = cfg.sr_neighbors
+    moved = s.x.at[0, 0].add(spec.skin)  # one particle a whole skin on: a forced rebuild
+    row["rebuild_ms"] = 1e3 * timed(jax.jit(lambda nbrs, x: nb.update(spec, nbrs, x)), s.neighbors, moved)
+    row["rebuild_us_per_particle"] = row["rebuild_ms"] * 1e3 / n
+    row["force_ms"] = 1e3 * timed(jax.jit(lambda x, nbrs: pair_accelerations(cfg, p, x, nbrs)), s.x, s.neighbors)
+    print(row, flush=True)
+    return row, res
+
+
+def phases(lists, dt, whole_steps):
+    """Rows of ``--phases``: the whole run per list, then each window per list, interleaved."""
+    scenes = {name: _scene_for(name, dt) for name in lists}
+    rows, starts = [], {}
+    for name in lists:  # whole runs (the first list's states start every window)
+        scene = scenes[name]
+        marks = sorted({int(round(a / dt)) for a, _ in PHASES} | {whole_steps})
+        res, t_wall, done = None, 0.0, 0
+        jaxpic.simulate(scene, 100, save_every=10, chunk=100, progress=False)  # compile
+        states = {0: scene.state}
+        for m in marks[1:]:
+            start = time.perf_counter()
+            res = jaxpic.simulate(scene, m - done, save_every=10, chunk=100, progress=False, start=res)
+            t_wall += time.perf_counter() - start
+            done = m
+            states[m] = res.state
+        n = scene.state.x.shape[0]
+        d = res.diagnostics
+        row = {"list": name, "t0": 0.0, "t1": whole_steps * dt, "steps": whole_steps, "particles": n,
+               "ns_per_particle_step": t_wall / (n * whole_steps) * 1e9, "wall_s": t_wall,
+               "rebuilds_per_step": _rebuilds(d) / whole_steps,
+               "capacity": res.state.neighbors.capacity, "reallocations": len(res.reallocations),
+               "load": os.getloadavg()[0], "whole": True}
+        print(row, flush=True)
+        rows.append(row)
+        if not starts:
+            starts = states
+    for a, b in PHASES:
+        for name in lists:
+            k = int(round(a / dt))
+            row, _ = _run_row(_at(scenes[name], starts[k]), int(round((b - a) / dt)), name, a)
+            rows.append(row)
+    return rows
+
+
+def write_phases(rows, command):
+    OUT.mkdir(exist_ok=True)
+    (OUT / "short_range_phases.json").write_text(json.dumps({"rows": rows, "command": command}, indent=1))
+    lines = ["# The pair force over a whole RT run (clean law, 31k particles, float32, dt 0.1)", "",
+             f"Generated by `{command.split(' (load')[0]}` ({command.split(' (', 1)[1]} on "
+             f"{os.cpu_count()} CPU cores, shared). `sorted`: the sorted-cell builder "
+             "(`jaxpic.sorted_neighbors`, rebuilt when d1 + d2 > skin); `jax_md`: jax-md's "
+             "`neighbor_list` (OrderedSparse, rebuilt when a particle moved skin/2); `dense`: "
+             "jax-md's Dense list; `_skinS`: another skin (default 0.3). Whole warm runs through "
+             "`simulate` (chunks of 100 steps, diagnostics every 10, rebuilds and reruns included; "
+             "compile excluded). The windows start from the same states, those of the first "
+             "list's whole run. Rebuild and force: one forced rebuild and one force evaluation at "
+             "the window's end (best of 3).", "",
+             "| t | list | ns/particle-step | rebuilds/step | rebuild ms | rebuild µs/particle | "
+             "force ms | capacity | reallocations | load |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        g = lambda k, f="{:.2f}": f.format(r[k]) if k in r else "—"  # noqa: E731
+        lines.append(f"| {r['t0']:g}–{r['t1']:g} | {r['list']} | {r['ns_per_particle_step']:.0f} | "
+                     f"{g('rebuilds_per_step')} | {g('rebuild_ms', '{:.1f}')} | "
+                     f"{g('rebuild_us_per_particle')} | {g('force_ms', '{:.1f}')} | {r['capacity']} | "
+                     f"{r['reallocations']} | {r['load']:.1f} |")
+    (OUT / "short_range_phases.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
 def main():
     ap = argparse.ArgumentParser()
+    ap.add_argument("--phases", action="store_true", help="the clean run's whole length and windows")
+    ap.add_argument("--lists", nargs="+", default=["sorted", "jax_md"])
+    ap.add_argument("--whole-steps", type=int, default=1000)
     ap.add_argument("--scales", type=int, nargs="+", default=[1])
     ap.add_argument("--formats", nargs="+", default=["dense", "sparse", "ordered"])
     ap.add_argument("--steps", type=int, default=110)
     ap.add_argument("--laws", nargs="+", default=["soft", "paper"], choices=list(LAWS))
-    ap.add_argument("--dt", type=float, default=0.05, help="the paper's 0.05")
+    ap.add_argument("--dt", type=float, default=None, help="the paper's 0.05 (0.1 with --phases)")
     ap.add_argument("--append", action="store_true", help="add the rows to the saved table")
     args = ap.parse_args()
+    if args.dt is None:
+        args.dt = 0.1 if args.phases else 0.05
+    if args.phases:
+        command = (f"python benchmarks/short_range_speed.py --phases --dt {args.dt:g} "
+                   f"--whole-steps {args.whole_steps} --lists {' '.join(args.lists)}")
+        rows = phases(args.lists, args.dt, args.whole_steps)
+        write_phases(rows, command + f" (load average {os.getloadavg()[0]:.1f} at its end)")
+        return
     OUT.mkdir(exist_ok=True)
     saved = OUT / "short_range_speed.json"
     rows = json.loads(saved.read_text())["rows"] if args.append and saved.exists() else []
