@@ -153,15 +153,15 @@ def _run_row(scene, steps, list_name, t0, *, warm=True):
     go = lambda: jaxpic.simulate(scene, steps, save_every=10, chunk=100, progress=False)  # noqa: E731
     if warm:
         go()
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     res = go()
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     n = scene.state.x.shape[0]
     d = res.diagnostics
     rebuilds = _rebuilds(d)
     row = {"list": list_name, "t0": t0, "t1": t0 + steps * float(scene.params.dt), "steps": steps,
            "particles": n, "ns_per_particle_step": wall / (n * steps) * 1e9, "wall_s": wall,
-           "rebuilds_per_step": rebuilds / steps, "capacity": res.state.neighbors.capacity,
+           "cpu_ns_per_particle_step": cpu / (n * steps) * 1e9, "rebuilds_per_step": rebuilds / steps, "capacity": res.state.neighbors.capacity,
            "reallocations": len(res.reallocations), "load": os.getloadavg()[0]}
     cfg, p, s = scene.config, scene.params, res.state
     spec = cfg.sr_neighbors
@@ -173,33 +173,40 @@ def _run_row(scene, steps, list_name, t0, *, warm=True):
     return row, res
 
 
-def phases(lists, dt, whole_steps):
-    """Rows of ``--phases``: the whole run per list, then each window per list, interleaved."""
+def phases(lists, dt, whole_steps, whole_lists=None):
+    """Rows of ``--phases``: the whole run per list of ``whole_lists`` (default: all), then each
+    window per list, interleaved."""
     scenes = {name: _scene_for(name, dt) for name in lists}
     rows, starts = [], {}
-    for name in lists:  # whole runs (the first list's states start every window)
-        scene = scenes[name]
-        marks = sorted({int(round(a / dt)) for a, _ in PHASES} | {whole_steps})
-        res, t_wall, done = None, 0.0, 0
-        jaxpic.simulate(scene, 100, save_every=10, chunk=100, progress=False)  # compile
-        states = {0: scene.state}
-        for m in marks[1:]:
-            start = time.perf_counter()
-            res = jaxpic.simulate(scene, m - done, save_every=10, chunk=100, progress=False, start=res)
-            t_wall += time.perf_counter() - start
-            done = m
-            states[m] = res.state
-        n = scene.state.x.shape[0]
-        d = res.diagnostics
+    whole = whole_lists or lists
+    marks = sorted({int(round(a / dt)) for a, _ in PHASES} | set(range(100, whole_steps + 1, 100)))
+    runs = {}
+    for name in whole:  # compiled first (100 steps), so that no chunk below compiles
+        jaxpic.simulate(scenes[name], 100, save_every=10, chunk=100, progress=False)
+        runs[name] = dict(res=None, wall=0.0, cpu=0.0, states={0: scenes[name].state})
+    done = 0
+    for m in marks[1:]:  # the whole runs interleaved chunk by chunk: each sees the same load
+        for name in whole:
+            r = runs[name]
+            w0, c0 = time.perf_counter(), time.process_time()
+            r["res"] = jaxpic.simulate(scenes[name], m - done, save_every=10, chunk=100,
+                                       progress=False, start=r["res"])
+            r["wall"] += time.perf_counter() - w0
+            r["cpu"] += time.process_time() - c0
+            r["states"][m] = r["res"].state
+        done = m
+    for name in whole:
+        r = runs[name]
+        res, n = r["res"], scenes[name].state.x.shape[0]
         row = {"list": name, "t0": 0.0, "t1": whole_steps * dt, "steps": whole_steps, "particles": n,
-               "ns_per_particle_step": t_wall / (n * whole_steps) * 1e9, "wall_s": t_wall,
-               "rebuilds_per_step": _rebuilds(d) / whole_steps,
+               "ns_per_particle_step": r["wall"] / (n * whole_steps) * 1e9, "wall_s": r["wall"],
+               "cpu_ns_per_particle_step": r["cpu"] / (n * whole_steps) * 1e9,
+               "rebuilds_per_step": _rebuilds(res.diagnostics) / whole_steps,
                "capacity": res.state.neighbors.capacity, "reallocations": len(res.reallocations),
                "load": os.getloadavg()[0], "whole": True}
         print(row, flush=True)
         rows.append(row)
-        if not starts:
-            starts = states
+    starts = runs[whole[0]]["states"]
     for a, b in PHASES:
         for name in lists:
             k = int(round(a / dt))
@@ -218,16 +225,18 @@ def write_phases(rows, command):
              "`neighbor_list` (OrderedSparse, rebuilt when a particle moved skin/2); `dense`: "
              "jax-md's Dense list; `_skinS`: another skin (default 0.3). Whole warm runs through "
              "`simulate` (chunks of 100 steps, diagnostics every 10, rebuilds and reruns included; "
-             "compile excluded). The windows start from the same states, those of the first "
+             "compile excluded); the whole runs interleaved chunk by chunk, so that each sees the "
+             "same load. CPU ns: the process's CPU time (both cores' threads), a measure the other "
+             "sessions' load moves less than wall time. The windows start from the same states, those of the first "
              "list's whole run. Rebuild and force: one forced rebuild and one force evaluation at "
              "the window's end (best of 3).", "",
-             "| t | list | ns/particle-step | rebuilds/step | rebuild ms | rebuild µs/particle | "
-             "force ms | capacity | reallocations | load |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| t | list | ns/particle-step | CPU ns/particle-step | rebuilds/step | rebuild ms | "
+             "rebuild µs/particle | force ms | capacity | reallocations | load |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in rows:
         g = lambda k, f="{:.2f}": f.format(r[k]) if k in r else "—"  # noqa: E731
         lines.append(f"| {r['t0']:g}–{r['t1']:g} | {r['list']} | {r['ns_per_particle_step']:.0f} | "
-                     f"{g('rebuilds_per_step')} | {g('rebuild_ms', '{:.1f}')} | "
+                     f"{g('cpu_ns_per_particle_step', '{:.0f}')} | {g('rebuilds_per_step')} | {g('rebuild_ms', '{:.1f}')} | "
                      f"{g('rebuild_us_per_particle')} | {g('force_ms', '{:.1f}')} | {r['capacity']} | "
                      f"{r['reallocations']} | {r['load']:.1f} |")
     (OUT / "short_range_phases.md").write_text("\n".join(lines) + "\n")
@@ -239,6 +248,7 @@ def main():
     ap.add_argument("--phases", action="store_true", help="the clean run's whole length and windows")
     ap.add_argument("--lists", nargs="+", default=["sorted", "jax_md"])
     ap.add_argument("--whole-steps", type=int, default=1000)
+    ap.add_argument("--whole-lists", nargs="+", default=None, help="lists run whole (default: all)")
     ap.add_argument("--scales", type=int, nargs="+", default=[1])
     ap.add_argument("--formats", nargs="+", default=["dense", "sparse", "ordered"])
     ap.add_argument("--steps", type=int, default=110)
@@ -250,8 +260,9 @@ def main():
         args.dt = 0.1 if args.phases else 0.05
     if args.phases:
         command = (f"python benchmarks/short_range_speed.py --phases --dt {args.dt:g} "
-                   f"--whole-steps {args.whole_steps} --lists {' '.join(args.lists)}")
-        rows = phases(args.lists, args.dt, args.whole_steps)
+                   f"--whole-steps {args.whole_steps} --lists {' '.join(args.lists)}"
+                   + (f" --whole-lists {' '.join(args.whole_lists)}" if args.whole_lists else ""))
+        rows = phases(args.lists, args.dt, args.whole_steps, args.whole_lists)
         write_phases(rows, command + f" (load average {os.getloadavg()[0]:.1f} at its end)")
         return
     OUT.mkdir(exist_ok=True)
