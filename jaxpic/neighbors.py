@@ -10,7 +10,7 @@ The list holds every pair closer than r_list = r_c + skin. Two builders make it
 
 * ``"sorted"`` (the default for the OrderedSparse format): particles sorted by cell, each
   particle's candidates read as contiguous windows of the sorted order, no padded cells and no
-  scatter of candidates (``jaxpic.sorted_neighbors``); 7–9× cheaper a rebuild than jax-md's on
+  scatter of candidates (``jaxpic.sorted_neighbors``); 9–19× cheaper a rebuild than jax-md's on
   the RT scene late in a run, the same pairs. It is rebuilt when the two largest displacements
   since the last build sum past the skin (d₁ + d₂ > skin): a pair's separation changes by at
   most d_i + d_j, so no pair within r_c is missed, and one fast particle alone may move up to
