@@ -1,4 +1,4 @@
-"""Neighbour lists for the short-range force: a thin wrapper over ``jax_md.partition``.
+"""Neighbour lists for the short-range force, in jax-md's layout, from one of two builders.
 
 The domain is periodic in x and walled in y (``jaxpic.grid``). jax-md's periodic spaces wrap
 every axis, so the list is built in a box ``[lx, ly + r_list]`` taller than the domain (y never
