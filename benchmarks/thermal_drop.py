@@ -308,6 +308,14 @@ def write_md(res, path):
         L.append(f"| {row['T']:g} | {row['R']:g} | {row['regions']} | {row['total'][0]:+.4f} ± {row['total'][1]:.4f} | "
                  f"{row['chi0'][0]:+.4f} ± {row['chi0'][1]:.4f} | {row['labels'][0]:+.4f} ± {row['labels'][1]:.4f} | "
                  + (f"{a[0]:.4f} ± {a[1]:.4f}" if a else "—") + " | " + (f"{d[0]:.4f} ± {d[1]:.4f}" if d else "—") + " |")
+    L += ["", "Weighted means over the radii of the labels' σ_b (1/err² weights):", ""]
+    for T in sorted({row["T"] for row in res["sigma"]}):
+        for reg in ("standard", "wide"):
+            rows = [row["labels"] for row in res["sigma"] if row["T"] == T and row["regions"] == reg]
+            if rows:
+                w = np.array([1 / e**2 for _, e in rows])
+                m = float(np.sum(w * np.array([v for v, _ in rows])) / w.sum())
+                L.append(f"* T {T:g}, {reg}: {m:+.4f} ± {1 / math.sqrt(w.sum()):.4f}")
     if res.get("fits"):
         L += ["", "**Two radii**: Δp = σ/R + c through the two radii (c: an offset not ∝ 1/R, e.g. an estimator bias):", "",
               "| T | regions | χ | σ | c (1e-3) |", "|---|---|---|---|---|"]
