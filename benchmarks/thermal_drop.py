@@ -353,8 +353,9 @@ def main():
                 r = run(args.cache, R, chi, T, args.t_eq, args.t_avg)
                 r["summary"] = summarise(r)
                 print("done", T, R, chi, r["summary"]["total"], round(r["wall_s"]), flush=True)
-                res["runs"].append({k: v for k, v in r.items() if k not in ("series", "temps")}
-                                   | dict(series=r["series"]))
+                res["runs"].append({k: v for k, v in r.items() if k not in ("series", "temps", "shapes")}
+                                   | dict(series=[{k: round(q[k], 6) for k in ("t", "total", "total_w")} for q in r["series"]],
+                                          shapes=r["shapes"][::4]))
             by = {r["chi"]: r for r in res["runs"] if r["T"] == T and r["R"] == R}
             if 2.0 in by and 0.0 in by:
                 for reg, key in (("standard", "total"), ("wide", "total_w")):
