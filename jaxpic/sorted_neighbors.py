@@ -7,7 +7,8 @@ XLA on a CPU runs one element at a time: 100–140 ms a rebuild. This builder ma
 OrderedSparse list (``[2, capacity]`` pairs, each once; padding n) with no padded cells:
 
 1. Hash. Bands of height h = r/3 in y (r = r_list), columns of width ≥ r/4 in x; the hash is
-   ``band × n_columns + column`` and one ``argsort`` of the n hashes sorts the particles by it.
+   ``band × n_columns + column``, and one sort of the packed ``uint32`` keys hash × n + index
+   sorts the particles by it (an ``argsort`` of the hashes where the keys do not fit 32 bits).
    A cell's particles are then a contiguous run of the sorted order, and a band's cells are
    consecutive runs: the particles of a band with x in a range of columns are one window
    ``[cell_start[first], cell_start[last + 1])``.
