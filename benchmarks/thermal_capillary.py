@@ -2,40 +2,48 @@
 
 The law is ``quiet_hex.LAW`` (``cubic`` r_eq 1.0, A 0.05, χ 2 or 0, direct coupling, balanced
 start), TSC, float64, dt 0.05, on the RT scene's hex layout (``rayleigh_taylor(**quiet_hex.kw)``):
-light ρ1 = 4.6188 (hex j = 2) below heavy ρ2 = 10.392 (j = 3), y_size 0.5, walls at 0 and ny, x
-periodic, no CSF. Gravity is g = 10⁻⁶ (the scene needs g ≠ 0; its buoyancy term is 10⁻³ of the
-wave's ω² and is kept in the theory), so the interface is held only by the pair force and by the
-grid's B_z and gas pressure, which carry the density step. χ 2 labels the loaded fluids; χ 0 has
-no labels and is the reference (no restoring force expected: the label-free σ is −0.008).
+light ρ1 = 4.6188 (hex j = 2) below heavy ρ2 = 10.392 (j = 3), y_size 0.5, ny = 16 (walls at 0
+and 16, interface at 8: kh = 3.1 and 6.3 for nx 16 and 8), x periodic, no CSF. Gravity is
+g = 10⁻⁶ (the scene needs g ≠ 0; its buoyancy term is 10⁻³ of the wave's ω² and is kept in the
+theory), so the interface is held only by the pair force and by the grid's B_z and gas pressure,
+which carry the density step. χ 2 labels the loaded fluids; χ 0 has no labels and is the
+reference (its virial σ is −0.008: no restoring force expected); ``none`` (no pair force: a
+collisionless thermal gas on the same B_z) tells the grid's part from the like pairs'.
 
 * **Melt**: Gaussian velocities at temperature T (per component, c_s²), then ``T_EQ`` units of the
   scene's step with ``thermal_drop.thermostat`` every ``EVERY`` steps (each 2-cell square's mean
   velocity removed, rescaled to T in each 4-cell square).
 * **Seed**: the divergence-free eigenmode velocity of the m = 1 interface mode
   (``scenes.surface_tension.eigenmode_velocity`` with ξ_y of ``theory.surface_tension.capillary_wave``
-  at σ = ``SIGMA_GUESS``), amplitude V0 = h0 ω_guess at the particles, so that the interface
-  would reach h0 (cells) after a quarter period at σ = ``SIGMA_GUESS`` without damping.
-* **Wave**: ``t_run`` units; every ``SNAP`` steps (1 unit) the signals below. The thermostat during
-  the wave is ``off`` or ``flow``: every ``CHUNK`` steps (5 units) each 2-cell square's mean velocity
-  is *kept* and only the velocities about it are rescaled to T per 4-cell square (the wave's flow,
-  smooth over 2 cells, and each square's momentum are untouched; the heat the wave's damping
-  and the grid make is taken out).
+  at σ = ``SIGMA_GUESS``), V0 = h0 ω_guess at the particles: the interface would reach h0 (cells)
+  a quarter period on at σ = ``SIGMA_GUESS`` without damping. Each draw runs +h0 and −h0 from
+  the same melted state; the signal is half their difference, so the thermal noise they share
+  cancels while it is linear.
+* **Wave**: ``t_run`` units; every ``SNAP`` steps (1 unit) the signals below. Without a thermostat
+  (``off``) the liquid heats ×10 by t = 100 and ×900 by t = 800, with or without labels, so the
+  runs use ``flow``: every ``CHUNK`` steps (5 units; ``flowN``: every N steps) each 2-cell square's
+  mean velocity is *kept* and only the velocities about it are rescaled to T per 4-cell square
+  (the wave's flow, smooth over 2 cells, and each square's momentum stay; the heat goes).
 * **Signals**: (i) the interface height per 1-cell column from the labels' volume fraction,
   h(x) = y_a + Σ_bins φ_lower Δy over 1 × 1-cell bins of |y − y_int| < ``WINDOW``, φ_lower =
   (n_l/ρ1)/(n_l/ρ1 + n_u/ρ2) (exact for a sharp step inside a bin), projected on cos(k_m x) and
   sin(k_m x), m = 1…nx/4: h_m = (2/nx) Σ_j h_j cos(k_m x_j); (ii) the mode's velocity
   V = Σ_p v_y ξ_y(y_p) cos(kx_p)/Σ_p ξ_y² cos²(kx_p) (the interface-weighted v_y cos(kx), in units
-  of the seed's V0); (iii) the temperature (2-cell squares' means removed, per fluid).
-* **Fit**: h_1(t) to h e^{−λt} cos(ω_d t + φ) + c (scipy, started at ω_guess and a quarter-period
-  phase) and V(t) with ``diagnostics.fit_damped_cosine``; ω_0² = ω_d² + λ² (the damped
-  oscillator); σ_c = [ρ] (ω_0²/μ + g)/k² (``theory.surface_tension.sigma_from_frequency``, μ of the
-  tanh layer between the walls at y_size 0.5). The labels' σ is σ_c(χ 2) − σ_c(χ 0) where χ 0
-  oscillates; where it does not, its own relaxation is reported instead.
+  of V0); (iii) the temperature about the 2-cell squares' flow, per fluid, and the flow's energy.
+* **Fits**: h_1(t) to the damped oscillator from h = 0, h' = a (``oscillator``: a e^{−λt}
+  sin(ω_d t)/ω_d, sinh where overdamped) and V/V0 to its derivative, for λ and ω0² = ω_d² + λ²;
+  σ_c = [ρ](ω0²/μ + g)/k² (``theory.surface_tension.sigma_from_frequency``, μ of the tanh layer
+  between the walls at y_size 0.5, and at 0.25 and sharp to show what the profile does). A
+  second reading without a fit (``landmarks``): ω_d from the first zero crossing, λ from the
+  peak time. Errors: the fits' covariance, and the spread of the draws' σ_c. The labels' σ is
+  σ_c(χ 2) − σ_c(χ 0).
 
 Units: cells Δ, c_s, Δ/c_s; T in c_s²; σ in (particles/cell) c_s² Δ.
 
-Usage: ``python benchmarks/thermal_capillary.py [--runs NX:CHI:H0:T_RUN:THERMO:RNG ...] [--temp 3e-4]
+Usage: ``python benchmarks/thermal_capillary.py [--runs NX:CHI:H0:T_RUN:THERMO:RNG[:T] ...] [--temp 3e-4]
 [--cache DIR]``; writes ``benchmarks/results/thermal_capillary.{md,json,png}``. Runs cached (``.npz``).
+On two shared cores (load 4–9) one 800-unit run of nx 16 (1920 particles) took 100–200 s, the
+default set (49 runs) about 80 min uncached.
 """
 
 from __future__ import annotations
@@ -64,14 +72,34 @@ PATCH, HOT = 2.0, 4.0
 SIGMA_GUESS = 0.046  # route (a)'s labels' σ at T 3e-4 (thermal_tension.md)
 ROUTES = {"a (virial)": {3e-4: (0.0456, 0.0014), 1e-3: (0.0492, 0.0030)},
           "d (RT growth)": {3e-4: (0.0545, 0.0039), 1e-3: (0.0392, 0.0061)}}  # thermal_tension.md
-DEFAULT_RUNS = ["16:2:0.5:800:off:0", "16:0:0.5:400:off:0", "8:2:0.5:400:off:0", "8:0:0.5:300:off:0",
-                "16:2:0.5:800:off:1", "8:2:0.5:400:off:1", "16:2:0.5:800:flow:0", "16:2:0.25:800:off:0"]
+DEFAULT_RUNS = ["16:2:1.0:800:flow:0", "16:2:-1.0:800:flow:0", "8:2:1.0:400:flow:0", "8:2:-1.0:400:flow:0",
+                "16:2:1.0:800:flow:1", "16:2:-1.0:800:flow:1", "8:2:1.0:400:flow:1", "8:2:-1.0:400:flow:1",
+                "16:2:1.0:800:flow:2", "16:2:-1.0:800:flow:2", "8:2:1.0:400:flow:2", "8:2:-1.0:400:flow:2",
+                "16:0:1.0:400:flow:0", "16:0:-1.0:400:flow:0", "8:0:1.0:300:flow:0", "8:0:-1.0:300:flow:0",
+                "16:0:1.0:400:flow:1", "16:0:-1.0:400:flow:1", "8:0:1.0:300:flow:1", "8:0:-1.0:300:flow:1",
+                "16:0:1.0:400:flow:2", "16:0:-1.0:400:flow:2", "8:0:1.0:300:flow:2", "8:0:-1.0:300:flow:2",
+                "16:2:0.5:800:flow:0", "16:2:-0.5:800:flow:0", "16:2:1.0:400:flow20:0", "16:2:-1.0:400:flow20:0",
+                "16:none:1.0:400:flow:0", "16:none:-1.0:400:flow:0", "8:none:1.0:300:flow:0",
+                "8:none:-1.0:300:flow:0", "16:2:1.0:800:flow:0:1e-3", "16:2:-1.0:800:flow:0:1e-3",
+                "8:2:1.0:400:flow:0:1e-3", "8:2:-1.0:400:flow:0:1e-3", "16:2:1.0:800:flow:1:1e-3",
+                "16:2:-1.0:800:flow:1:1e-3", "8:2:1.0:400:flow:1:1e-3", "8:2:-1.0:400:flow:1:1e-3",
+                "16:0:1.0:400:flow:0:1e-3", "16:0:-1.0:400:flow:0:1e-3", "8:0:1.0:300:flow:0:1e-3",
+                "8:0:-1.0:300:flow:0:1e-3", "16:0:1.0:400:flow:1:1e-3", "16:0:-1.0:400:flow:1:1e-3",
+                "8:0:1.0:300:flow:1:1e-3", "8:0:-1.0:300:flow:1:1e-3",
+                "16:2:0.5:800:off:0"]
 
 
 def scene(nx, chi):
+    """The scene with the law at χ = ``chi``, or without a pair force (``chi`` None)."""
     from jaxpic.scenes import rayleigh_taylor
 
-    return rayleigh_taylor(**qh.kw(dict(nx=nx, ny=NY, y_int=NY / 2, g=G, mode=1, amplitude=0.0, sr_cross=chi)))
+    over = dict(nx=nx, ny=NY, y_int=NY / 2, g=G, mode=1, amplitude=0.0)
+    return rayleigh_taylor(**qh.kw(over if chi is None else dict(over, sr_cross=chi), law=chi is not None))
+
+
+def chi_name(chi):
+    """χ for the tables: a number, or ``none`` without a pair force."""
+    return "none" if chi is None else f"{chi:g}"
 
 
 def wave_theory(nx, sigma=SIGMA_GUESS, y_size=Y_SIZE):
@@ -80,33 +108,31 @@ def wave_theory(nx, sigma=SIGMA_GUESS, y_size=Y_SIZE):
 
     k = 2 * math.pi / nx
     w = stt.capillary_wave(k, sigma, qh.RHO1, qh.RHO2, NY / 2, y_size, float(NY), g=G)
-    return dict(k=k, mu=w.mu, jump=qh.RHO2 - qh.RHO1, omega=w.frequency, y=w.y, xi_y=w.xi_y,
-                omega_sharp=w.frequency_sharp)
+    return dict(k=k, mu=w.mu, jump=qh.RHO2 - qh.RHO1, omega=w.frequency, y=w.y, xi_y=w.xi_y)
+
+
+def squares(x, size):
+    """Index of each particle's ``size``-cell square."""
+    k = np.floor(x[:, 0] / size).astype(int) * 100000 + np.floor(x[:, 1] / size).astype(int)
+    return np.unique(k, return_inverse=True)[1]
+
+
+def patch_split(v, x):
+    """v's ``PATCH``-cell squares' mean (the flow) at each particle, and v about it."""
+    k = squares(x, PATCH)
+    cnt = np.bincount(k)
+    mean = np.stack([(np.bincount(k, v[:, c]) / cnt)[k] for c in range(2)], 1)
+    return mean, v - mean
 
 
 def keep_flow_rescale(v, x, T):
     """v with each ``PATCH``-cell square's mean kept and the velocities about it rescaled to T
     (per component) in each ``HOT``-cell square: a thermostat that leaves flows longer than a
     patch, and each patch's momentum, as they are."""
-    v = np.array(v, np.float64)
-
-    def groups(size):
-        k = np.floor(x[:, 0] / size).astype(int) * 100000 + np.floor(x[:, 1] / size).astype(int)
-        return np.unique(k, return_inverse=True)[1]
-
-    mean, dv = patch_split(v, x)
-    k = groups(HOT)
+    mean, dv = patch_split(np.array(v, np.float64), x)
+    k = squares(x, HOT)
     t_now = 0.5 * np.bincount(k, np.sum(dv**2, axis=1)) / np.bincount(k)
     return mean + dv * np.sqrt(T / np.where(t_now > 0, t_now, T))[k][:, None]
-
-
-def patch_split(v, x):
-    """v's ``PATCH``-cell squares' mean (the flow) at each particle, and v about it."""
-    k = np.floor(x[:, 0] / PATCH).astype(int) * 100000 + np.floor(x[:, 1] / PATCH).astype(int)
-    k = np.unique(k, return_inverse=True)[1]
-    cnt = np.bincount(k)
-    mean = np.stack([(np.bincount(k, v[:, c]) / cnt)[k] for c in range(2)], 1)
-    return mean, v - mean
 
 
 def heights(x, lower, nx):
@@ -287,6 +313,7 @@ def fits(t, h, V, nx, h0):
         q["err_sigma"] = abs(sigma_of(q["omega0_2"] + q["err_omega0_2"], nx) - q["sigma"])
         q["sigma_y_size_0.25"] = sigma_of(q["omega0_2"], nx, 0.25)
         q["sigma_sharp"] = sigma_of(q["omega0_2"], nx, 0.0)
+        q["sigma_omega_d"] = sigma_of(q["D"], nx)  # ω_d alone: the damping's shift left out
         out[name] = q
     q = landmarks(t, h)
     if q is not None:
@@ -313,7 +340,7 @@ def ensembles(raw):
         if r["thermo"] != "off":  # the unthermostatted runs heat ×10 by t = 100: in the run facts only
             groups.setdefault((r["T"], r["nx"], r["chi"], abs(r["h0"]), r["thermo"]), {}).setdefault(r["rng"], []).append(r)
     out = []
-    for (T, nx, chi, h0, thermo), draws in sorted(groups.items(), key=lambda kv: (kv[0][0], -kv[0][1], -kv[0][2], kv[0][3], kv[0][4])):
+    for (T, nx, chi, h0, thermo), draws in sorted(groups.items(), key=lambda kv: (kv[0][0], -kv[0][1], -(-1 if kv[0][2] is None else kv[0][2]), kv[0][3], kv[0][4])):
         per = []
         for rng, runs in sorted(draws.items()):
             t, h, V, n = pair_series(runs)
@@ -345,8 +372,10 @@ def labels(ens):
         for name in ("h", "V"):
             a, b = e["mean_fit"][name], ref["mean_fit"][name]
             if "sigma" in a and "sigma" in b:
+                da, db = e.get(f"sigma_draws_{name}"), ref.get(f"sigma_draws_{name}")
                 out.append(dict(T=e["T"], nx=e["nx"], h0=e["h0"], h0_ref=ref["h0"], thermo=e["thermo"], signal=name,
                                 sigma=a["sigma"] - b["sigma"], err=math.hypot(a["err_sigma"], b["err_sigma"]),
+                                err_draws=math.hypot(da[1], db[1]) if da and db else None,
                                 sigma_chi2=a["sigma"], sigma_chi0=b["sigma"]))
     return out
 
@@ -363,8 +392,8 @@ def write_md(res, path):
          "σ = [ρ](ω0²/μ + g)/k² (μ of the tanh layer at y_size 0.5, and at 0.25, and the sharp interface's). Errors: the fit's covariance (white noise: a lower "
          "bound) and, over draws, the standard error of the draws' σ.", "",
          "| T | nx | k | χ | h0 | thermostat | draws | signal | λ | ω0² (1e-4) | ω0 | Q = ω0/2λ | misfit | σ_c mean series | "
-         "y_size 0.25, sharp | σ_c per draw | σ_c draws mean ± s.e. |",
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+         "y_size 0.25, sharp | from ω_d² alone | σ_c per draw | σ_c draws mean ± s.e. |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for e in res["ensembles"]:
         for name in ("h", "V"):
             q = e["mean_fit"][name]
@@ -372,37 +401,38 @@ def write_md(res, path):
             nd = "+".join(str(d["n_signs"]) for d in e["draws"])
             dm = e.get(f"sigma_draws_{name}")
             if "error" in q:
-                L.append(f"| {e['T']:g} | {e['nx']} | {e['k']:.3f} | {e['chi']:g} | {e['h0']:g} | {e['thermo']} | {nd} | {name} | no fit |"
-                         " | | | | | | " + per + " | |")
+                L.append(f"| {e['T']:g} | {e['nx']} | {e['k']:.3f} | {chi_name(e['chi'])} | {e['h0']:g} | {e['thermo']} | {nd} | {name} | no fit |"
+                         " | | | | | | | " + per + " | |")
                 continue
             w0 = math.sqrt(q["omega0_2"]) if q["omega0_2"] > 0 else float("nan")
-            L.append(f"| {e['T']:g} | {e['nx']} | {e['k']:.3f} | {e['chi']:g} | {e['h0']:g} | {e['thermo']} | {nd} | {name} | "
+            L.append(f"| {e['T']:g} | {e['nx']} | {e['k']:.3f} | {chi_name(e['chi'])} | {e['h0']:g} | {e['thermo']} | {nd} | {name} | "
                      f"{q['damping']:.4f} ± {q['err_damping']:.4f} | {q['omega0_2'] * 1e4:+.2f} ± {q['err_omega0_2'] * 1e4:.2f} | "
                      f"{w0:.4f} | {w0 / (2 * q['damping']):.2f} | {q['residual']:.3f} | {q['sigma']:+.4f} ± {q['err_sigma']:.4f} | "
-                     f"{q['sigma_y_size_0.25']:+.4f}, {q['sigma_sharp']:+.4f} | {per} | " + (f"{dm[0]:+.4f} ± {dm[1]:.4f}" if dm else "—") + " |")
+                     f"{q['sigma_y_size_0.25']:+.4f}, {q['sigma_sharp']:+.4f} | {q['sigma_omega_d']:+.4f} | {per} | " + (f"{dm[0]:+.4f} ± {dm[1]:.4f}" if dm else "—") + " |")
     L += ["", f"**Landmarks** (no fit; h of the draws' mean, a {SMOOTH:g}-unit running mean): peak t_p, first downward zero "
           "crossing t0 after it; ω_d = π/t0, λ = ω_d/tan(ω_d t_p), σ from ω0² = ω_d² + λ² (y_size 0.5):", "",
           "| T | nx | χ | h0 | thermostat | t_p | t0 | ω_d | λ | ω0 | σ_c |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for e in res["ensembles"]:
         q = e["mean_fit"]["landmarks"]
-        L.append(f"| {e['T']:g} | {e['nx']} | {e['chi']:g} | {e['h0']:g} | {e['thermo']} | " + (
+        L.append(f"| {e['T']:g} | {e['nx']} | {chi_name(e['chi'])} | {e['h0']:g} | {e['thermo']} | " + (
             f"{q['t_peak']:.0f} | {q['t_zero']:.0f} | {q['frequency']:.4f} | {q['damping']:.4f} | "
             f"{math.sqrt(q['omega0_2']):.4f} | {q['sigma']:+.4f} |" if q else "— | no zero crossing | | | | |"))
-    L += ["", "**Labels' σ_c** = σ_c(χ 2) − σ_c(χ 0) (mean series; errors of the fits in quadrature), against routes (a) and (d) "
+    L += ["", "**Labels' σ_c** = σ_c(χ 2) − σ_c(χ 0) (mean series; errors: the fits' in quadrature, and the draws' standard errors in quadrature), against routes (a) and (d) "
           "(`thermal_tension.md`):", "",
-          "| T | nx | h0 (χ 0's) | thermostat | signal | σ_c χ 2 | σ_c χ 0 | labels | route (a) | route (d) |",
-          "|---|---|---|---|---|---|---|---|---|---|"]
+          "| T | nx | h0 (χ 0's) | thermostat | signal | σ_c χ 2 | σ_c χ 0 | labels | ± draws | route (a) | route (d) |",
+          "|---|---|---|---|---|---|---|---|---|---|---|"]
     rt = lambda name, T: "{:.4f} ± {:.4f}".format(*ROUTES[name][T]) if T in ROUTES[name] else "—"  # noqa: E731
     for q in res["labels"]:
         L.append(f"| {q['T']:g} | {q['nx']} | {q['h0']:g} ({q['h0_ref']:g}) | {q['thermo']} | {q['signal']} | {q['sigma_chi2']:+.4f} | "
-                 f"{q['sigma_chi0']:+.4f} | {q['sigma']:+.4f} ± {q['err']:.4f} | {rt('a (virial)', q['T'])} | {rt('d (RT growth)', q['T'])} |")
+                 f"{q['sigma_chi0']:+.4f} | {q['sigma']:+.4f} ± {q['err']:.4f} | "
+                 + (f"{q['err_draws']:.4f}" if q["err_draws"] is not None else "—") + f" | {rt('a (virial)', q['T'])} | {rt('d (RT growth)', q['T'])} |")
     L += ["", "Run facts (h_1 extremes; rms of the unseeded sin component h_s1; mean T of the lower, upper fluid over the run "
           "and the upper's largest, about the 2-cell squares' flow; the flow's mean kinetic energy per particle; fraction of "
           "lower-fluid particles > 1 cell above y_int at the end; wall s):", "",
           "| T | nx | χ | h0 | thermostat | draw | h_1 max, min | h_s1 rms | T lower, upper (max) | E_flow | mixed | wall s |",
           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for a in res["runs"]:
-        L.append(f"| {a['T']:g} | {a['nx']} | {a['chi']:g} | {a['h0']:g} | {a['thermo']} | {a['rng']} | {a['h_max']:+.3f}, {a['h_min']:+.3f} | "
+        L.append(f"| {a['T']:g} | {a['nx']} | {chi_name(a['chi'])} | {a['h0']:g} | {a['thermo']} | {a['rng']} | {a['h_max']:+.3f}, {a['h_min']:+.3f} | "
                  f"{a['h_rms_sin']:.3f} | {a['T_lower']:.2e}, {a['T_upper']:.2e} ({a['T_upper_max']:.2e}) | {a['E_flow']:.1e} | "
                  f"{a['mixed_end']:.3f} | {a['wall_s']:.0f} |")
     path.write_text("\n".join(L) + "\n")
@@ -420,7 +450,7 @@ def plot(res, ens, path):
     for ax, nx in zip(axes[:, 0], nxs):
         wt = wave_theory(nx)
         for e, c in zip([e for e in rows if e["nx"] == nx], plt.rcParams["axes.prop_cycle"].by_key()["color"]):
-            lab = f"T {e['T']:g}, χ {e['chi']:g}, h0 {e['h0']:g}"
+            lab = f"T {e['T']:g}, χ {chi_name(e['chi'])}, h0 {e['h0']:g}"
             ax.plot(e["t"], e["h"] / e["h0"], color=c, lw=1.4, label=lab + f" ({len(e['draws'])} draws, mean)")
             q = e["mean_fit"]["h"]
             if "a" in q:
@@ -439,7 +469,7 @@ def plot(res, ens, path):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cache", type=pathlib.Path, default=pathlib.Path("/tmp/thermal_capillary"))
-    ap.add_argument("--runs", nargs="*", default=DEFAULT_RUNS, help="NX:CHI:H0:T_RUN:THERMO:RNG[:T]")
+    ap.add_argument("--runs", nargs="*", default=DEFAULT_RUNS, help="NX:CHI:H0:T_RUN:THERMO:RNG[:T], CHI a number or none")
     ap.add_argument("--temp", type=float, default=3e-4, help="T of the runs that do not name one")
     ap.add_argument("--out", type=pathlib.Path, default=OUT)
     args = ap.parse_args()
@@ -450,7 +480,7 @@ def main():
     for spec in args.runs:
         nx, chi, h0, t_run, thermo, rng, *T = spec.split(":")
         thermostat_interval(thermo)
-        r = run(args.cache, int(nx), float(chi), float(h0), float(t_run), thermo, int(rng), float(T[0]) if T else args.temp)
+        r = run(args.cache, int(nx), None if chi == "none" else float(chi), float(h0), float(t_run), thermo, int(rng), float(T[0]) if T else args.temp)
         raw.append(r)
         res["runs"].append(run_facts(r))
         print("done", spec, round(r["wall_s"]), flush=True)
