@@ -32,7 +32,7 @@ collisionless thermal gas on the same B_z) tells the grid's part from the like p
   of V0); (iii) the temperature about the 2-cell squares' flow, per fluid, and the flow's energy.
 * **Fits**: h_1(t) to the damped oscillator from h = 0, h' = a (``oscillator``: a e^{−λt}
   sin(ω_d t)/ω_d, sinh where overdamped) and V/V0 to its derivative, for λ and ω0² = ω_d² + λ²;
-  σ_c = [ρ](ω0²/μ + g)/k² (``theory.surface_tension.sigma_from_frequency``, μ of the tanh layer
+  σ_c = (ω0²/μ + g) [ρ]/k² (``theory.surface_tension.sigma_from_frequency``, μ of the tanh layer
   between the walls at y_size 0.5, and at 0.25 and sharp to show what the profile does). A
   second reading without a fit (``landmarks``): ω_d from the first zero crossing, λ from the
   peak time. Errors: the fits' covariance, and the spread of the draws' σ_c. The labels' σ is
@@ -279,7 +279,7 @@ def landmarks(t, h, smooth=SMOOTH):
 
 
 def sigma_of(omega0_2, nx, y_size=Y_SIZE):
-    """σ = [ρ](ω0²/μ + g)/k² (``theory.surface_tension.sigma_from_frequency`` for a signed ω0²) of
+    """σ = (ω0²/μ + g) [ρ]/k² (``theory.surface_tension.sigma_from_frequency`` for a signed ω0²) of
     the tanh layer of thickness ``y_size``; ``y_size=0``: the sharp interface between the walls,
     ω² = (σk³ − gk[ρ])/(ρ1 coth kh1 + ρ2 coth kh2)."""
     wt = wave_theory(nx, y_size=y_size or Y_SIZE)
@@ -389,7 +389,7 @@ def write_md(res, path):
          f"eigenmode velocity V0 = h0 ω_guess (ω_guess: σ {SIGMA_GUESS}, no damping). Signals: h_1 (labels' volume fraction per "
          "column, cells) and V/V0 (v_y ξ_y cos kx); per draw (h(+h0) − h(−h0))/2 where both signs ran. Fits: the damped "
          "oscillator from h = 0, h' = a (h), or its derivative (V): λ and ω0² (ω0² = ω_d² + λ²; negative: no restoring force); "
-         "σ = [ρ](ω0²/μ + g)/k² (μ of the tanh layer at y_size 0.5, and at 0.25, and the sharp interface's). Errors: the fit's covariance (white noise: a lower "
+         "σ = (ω0²/μ + g) [ρ]/k² (μ of the tanh layer at y_size 0.5, and at 0.25, and the sharp interface's). Errors: the fit's covariance (white noise: a lower "
          "bound) and, over draws, the standard error of the draws' σ.", "",
          "| T | nx | k | χ | h0 | thermostat | draws | signal | λ | ω0² (1e-4) | ω0 | Q = ω0/2λ | misfit | σ_c mean series | "
          "y_size 0.25, sharp | from ω_d² alone | σ_c per draw | σ_c draws mean ± s.e. |",
