@@ -271,6 +271,93 @@ def drop_pressure_jump(scene, state, r_in: float | None = None, r_out: float | N
     return out
 
 
+def _drop_window(r, r_in: float, r_out: float):
+    """h(r) and h′(r) of the drop's test field Φ = e_r h (h = H/r): H = r²/r_in² in the disc
+    r < r_in, 1 out to r_out, 1 − (r² − r_out²)/((r_out + 4)² − r_out²) down to 0 at r_out + 4.
+    For an isotropic pressure P, (1/2π) ∫ P ∇·Φ dA is exactly ``drop_pressure_jump``'s
+    disc mean minus annulus mean."""
+    r = np.asarray(r, np.float64)
+    rs = np.where(r > 0, r, 1.0)
+    span = (r_out + 4.0) ** 2 - r_out**2
+    zones = [r < r_in, r < r_out, r < r_out + 4.0]
+    H = np.select(zones, [r**2 / r_in**2, 1.0, 1.0 - (r**2 - r_out**2) / span], 0.0)
+    dH = np.select(zones, [2.0 * r / r_in**2, 0.0, -2.0 * r / span], 0.0)
+    return H / rs, dH / rs - H / rs**2
+
+
+def drop_tension(scene, state, r_in: float | None = None, r_out: float | None = None) -> dict:
+    """The Laplace drop's σ from its rim's stress anisotropy: the jump less what the forces carry.
+
+    ``drop_pressure_jump`` (plus the kinetic pressure ρ̄⟨|v − v̄|²⟩/2 of the same particle
+    sets) equals σ/R only when nothing but the fluid's own stresses holds the drop and it is at
+    rest. This takes the radial momentum balance with the test field Φ = e_r h(r), h = 1/r
+    between the regions, x/r_in² in the disc and ramped to zero over the annulus
+    (``_drop_window``): the moment S = (1/2π) Σ_p Φ(x_p)·F_p of the force each particle feels
+    (the gathered grid acceleration, CSF included; the pair force as the scheme applies it) plus
+    the kinetic (1/2π) Σ_p v·∇Φ·v. For an isotropic stress each part of S is its Δp, so
+    Δp − S = ∫ (Π_rr − Π_θθ)/r dr over the rim, the anisotropy: σ/R of a tension σ. It is a
+    property of each snapshot, so a thermostat that removes momentum (which holds part of Δp
+    against the balance, S ≠ 0) or a breathing drop does not enter it. The grid part counts too:
+    the grid's force reaches the particles through the shape function, whose first moment
+    leans to the dense side of the rim, so it is not the gradient of the measured
+    p + B_z²/8π there (``benchmarks/drop_jump.py``: R Δp_grid − R S_grid ≈ 0.09 on the
+    quiet-hex drop).
+
+    Args:
+        scene: a ``laplace-drop`` scene; state: its state (``x``, ``v``, ``b``, ``species``).
+        r_in, r_out: the regions of ``drop_pressure_jump`` (default R ∓ 4), cells;
+            0 < r_in < R < r_out.
+
+    Returns:
+        ``{"jump", "moment", "anisotropy"}``, each ``{"grid", "pair", "kinetic", "total"}``
+        in particles/cell c_s² (jump: regions' means, inside minus outside; anisotropy = jump −
+        moment), and ``"sigma"`` = R × the total anisotropy, (particles/cell) c_s² Δ.
+    """
+    from . import neighbors
+    from .forces.pressure import PARITY
+    from .interp import deposit, gather, stencil
+    from .schemes.kernels import grid_acceleration, pair_kick
+
+    config, params, grid = scene.config, scene.params, scene.config.grid
+    R = float(scene.settings["radius"])
+    r_in = R - 4.0 if r_in is None else r_in
+    r_out = R + 4.0 if r_out is None else r_out
+    if not 0 < r_in < R < r_out:
+        raise ValueError(f"need 0 < r_in < R = {R:g} < r_out; got r_in={r_in!r}, r_out={r_out!r}.")
+    c = np.asarray(scene.equilibrium["centre"], float)
+    jump = drop_pressure_jump(scene, state, r_in, r_out)
+    x = jnp.asarray(state.x)
+    st = stencil(grid, x, config.shape)
+    rho = deposit(grid, st)
+    a = {"grid": np.asarray(gather(st, grid_acceleration(config, params, rho, state.b), PARITY))}
+    if config.has_short_range:
+        a_sr, _ = pair_kick(config, params, x, neighbors.allocate(config.sr_neighbors, x), state.species, st, rho)
+        a["pair"] = np.asarray(a_sr)
+    xp = np.asarray(x, np.float64)
+    d = xp - c
+    r = np.hypot(d[:, 0], d[:, 1])
+    er = d / np.where(r > 0, r, 1.0)[:, None]
+    h, dh = _drop_window(r, r_in, r_out)
+    moment = {k: float(np.sum(h * np.sum(f * er, axis=1))) / (2 * math.pi) for k, f in a.items()}
+    moment.setdefault("pair", 0.0)
+    v = np.asarray(state.v, np.float64)
+    v = v - v.mean(axis=0)
+    vr = np.sum(v * er, axis=1)
+    vt = er[:, 0] * v[:, 1] - er[:, 1] * v[:, 0]
+    moment["kinetic"] = float(np.sum(dh * vr**2 + h / np.where(r > 0, r, 1.0) * vt**2)) / (2 * math.pi)
+    xn, yn = (np.asarray(q) for q in grid.node_coordinates())
+    rn = np.hypot(xn - c[0], yn - c[1])
+    rho_n = np.asarray(rho)
+    k2 = np.sum(v**2, axis=1)
+    disc, ring = r < r_in, (r > r_out) & (r < r_out + 4.0)
+    kin = (rho_n[rn < r_in].mean() * k2[disc].mean() - rho_n[(rn > r_out) & (rn < r_out + 4.0)].mean() * k2[ring].mean()) / 2
+    jump = {"grid": jump["grid"], "pair": jump["pair"], "kinetic": float(kin)}
+    for part in (jump, moment):
+        part["total"] = part["grid"] + part["pair"] + part["kinetic"]
+    aniso = {k: jump[k] - moment[k] for k in jump}
+    return {"jump": jump, "moment": moment, "anisotropy": aniso, "sigma": R * aniso["total"]}
+
+
 def pressure_anisotropy_profile(law: str, p, x, v, lx: float, edges, species=None) -> dict:
     """The running interface's σ integrand, per y bin: ∫_bin (P_N − P_T) dy of particles ``x``,
     ``v`` ``[n, 2]`` (unit mass, the normal along y), from the kinetic tensor and the pair virial.

@@ -79,3 +79,42 @@ def test_laplace_drop_with_the_pair_law_counts_the_pair_pressure():
     flat = types.SimpleNamespace(x=lat, species=labels, b=jnp.ones_like(scene.state.b))
     uniform = surface_tension.drop_pressure_jump(scene, flat)
     assert abs(uniform["total"]) < 1e-3 * mean_field and abs(uniform["pair"]) < 1e-3 * mean_field
+
+
+# A heavy drop (ρ 9 in 4, R = 4, rim 0.5) of the repulsive cubic law, direct, TSC, balanced start:
+# the scene of drop_tension's checks (benchmarks/drop_jump.py runs it large and thermal).
+CUBIC = dict(short_range="cubic", r_eq=1.0, sr_amplitude=0.05, sr_coupling="direct", sr_start="balanced",
+             shape="tsc", dtype="float64")
+
+
+def test_drop_tension_moment_is_the_kick_the_scheme_gives():
+    # The force moment (1/2π) Σ_p Φ(x_p)·F_p must be what one step of the scheme does to Σ Φ·v
+    # (ν = 0: v^{n+1/2} − v^{n−1/2} = Δt F(x^n)), to rounding (1e-10 relative): a wrong parity,
+    # pair weight or coupling in the moment would show here. The kinetic moment Σ v·∇Φ·v must be
+    # d/dt Σ Φ(x + v t)·v at t = 0 (central difference over ±1e-5: error ~1e-10, 1e-6 asked).
+    import jaxpic
+
+    scene = laplace_drop(nx=20, ny=20, radius=4.0, width=0.5, rho_in=9.0, rho_out=4, **CUBIC)
+    rng = np.random.default_rng(1)
+    v0 = jnp.asarray(rng.normal(0.0, 0.03, scene.state.x.shape))
+    start = types.SimpleNamespace(**{k: getattr(scene.state, k) for k in ("x", "b", "species", "neighbors")}, v=v0)
+    t = surface_tension.drop_tension(scene, start, 2.0, 6.0)
+    after = jaxpic.make_step(scene.config)(scene.state.__class__(**{**vars(start)}, t=scene.state.t,
+                                                                 step=scene.state.step), scene.params)
+
+    def phi_dot_v(x, v):
+        d = x - np.asarray(scene.equilibrium["centre"])
+        r = np.hypot(d[:, 0], d[:, 1])
+        h, _ = surface_tension._drop_window(r, 2.0, 6.0)
+        return float(np.sum(h / r * np.sum(d * v, axis=1))) / (2 * math.pi)
+
+    x0, dv = np.asarray(start.x), np.asarray(after.v) - np.asarray(v0)
+    kick = phi_dot_v(x0, dv) / float(scene.params.dt)
+    assert kick == pytest.approx(t["moment"]["grid"] + t["moment"]["pair"], rel=1e-10)
+    u = np.asarray(v0) - np.asarray(v0).mean(axis=0)
+    eps = 1e-5
+    streaming = (phi_dot_v(x0 + eps * u, u) - phi_dot_v(x0 - eps * u, u)) / (2 * eps)
+    assert t["moment"]["kinetic"] == pytest.approx(streaming, rel=1e-6)
+    assert t["sigma"] == pytest.approx(4.0 * (t["jump"]["total"] - t["moment"]["total"]), rel=1e-12)
+    with pytest.raises(ValueError, match="r_in"):
+        surface_tension.drop_tension(scene, start, 5.0, 6.0)

@@ -287,3 +287,16 @@ def test_theory_capillary_wave_is_the_sigma_eigenproblem():
     assert thick.frequency**2 == pytest.approx((5.0 * k * k / (3.0 - 12.3)) * thick.mu, rel=1e-6)
     assert thick.frequency < thick.frequency_sharp
     assert st_theory.laplace_jump(2.0, 8.0) == 0.25
+
+
+def test_drop_tension_reads_csf_sigma_on_the_balanced_drop():
+    # The CSF drop as built (σ = 1, R = 10, t = 0): B_z holds the jump σ/R against CSF's force, so
+    # the force moment (CSF is a grid force) is near zero and drop_tension's σ = R (Δp − S) is σ.
+    # Measured: R Δp 0.999, R S −0.026 (the shape function's lean at the rim), σ 1.025; 5 % asked.
+    # Without CSF in the moment S would be ≈ Δp and σ ≈ 0.
+    from jaxpic import surface_tension
+
+    scene = laplace_drop(nx=40, ny=40, radius=10.0, width=1.0, sigma=1.0, dtype="float64")
+    t = surface_tension.drop_tension(scene, scene.state)
+    assert abs(t["moment"]["total"]) < 0.05 * 0.1
+    assert t["sigma"] == pytest.approx(1.0, rel=0.05)
