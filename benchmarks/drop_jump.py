@@ -5,19 +5,18 @@ A 0.05, direct coupling, TSC, float64, dt 0.05, balanced start), a heavy drop ρ
 j = 3) of radius R in ρ 4.6188 (hex j = 2), box 4R + 16, **no labels** (χ = 0). Each experiment
 separates one candidate cause of the label-free R Δp ≈ 0.29:
 
-* **balance**: the momentum balance of the running drop, ring by ring (0.5-cell rings about the
-  box centre). Time means over the averaging window of the radial force density on the
-  particles of each ring, f_grid (the gathered grid acceleration −∇(p + B_z²/8π)/ρ, unit
-  mass), f_pair (pair forces, host-side over the same pair list as the virial, checked against
-  the scheme's ``pair_accelerations``) and f_th (the thermostat's impulse per ring: the velocity
-  it removes or adds at each reset over the interval 10 Δt); the kinetic stress ρ⟨v_r²⟩,
-  ρ⟨v_θ²⟩; the pair virial tensor Π_rr, Π_θθ (each pair's d ⊗ F halved between its two ends,
-  projected on each end's own r̂, θ̂); and the node ring means of p + B_z²/8π. Between two radii
-  a (inside) and b (outside) the steady radial balance reads
-  Δ(P_grid + Π_pair,rr + Π_kin,rr) = A_pair + A_kin − J_th, with A = ∫_a^b (Π_rr − Π_θθ)/r dr
-  the curved interface's anisotropy (σ/R for a tension σ) and J_th = ∫_a^b f_th dr; the grid
-  part alone obeys ∫ f_grid dr = ΔP_grid if its force is the gradient of what is measured.
-  Forces are sampled twice per thermostat interval (after 5 and 10 steps).
+* **balance**: the radial momentum balance of the running drop, by moments. With a test field
+  Φ = e_r h(r) (``window``: h = r/a² in the disc r < a, 1/r out to b1, ramped to 0 over the
+  annulus b1 … b2; the regions of ``drop_pressure_jump``, standard a = R − 4, b1 = R + 4,
+  b2 = R + 8, wide R − 2, R + 2, R + 6), d/dt Σ_p Φ(x_p)·v_p = Σ_p Φ·F_p + Σ_p v_p·∇Φ·v_p,
+  whose time mean is zero. So, divided by 2π: S_grid (the gathered grid acceleration each
+  particle feels), S_pair (the pair forces, host side, checked against the scheme's
+  ``pair_accelerations``), S_kin (the kinetic term) and S_th (the thermostat's velocity change
+  per interval, 10 Δt) sum to zero. For an isotropic stress each S is that part's Δp (disc
+  mean − annulus mean; the grid's exactly by summation by parts), so A = Δp − S is the
+  anisotropy ∫ (Π_rr − Π_θθ)/r dr over the rim (σ/R of a tension σ), and the measured
+  Δp_total = A_grid + A_pair + A_kin − S_th. The forces are sampled twice per thermostat
+  interval (after 5 and 10 steps), Δp and S_th once (before the reset).
 * **cold**: the loaded lattice at T = 0 with no thermostat, a short run: the jump before melting.
 * **T**: the melted drop at T 10⁻⁴ beside 3·10⁻⁴ (``thermal_drop`` has 3·10⁻⁴ and 10⁻³).
 * **thermostat**: from the same melted state (25 units with ``thermal_drop``'s thermostat:
@@ -26,17 +25,18 @@ separates one candidate cause of the label-free R Δp ≈ 0.29:
   only the velocities about the square's mean are rescaled to T: every square's momentum is
   kept, so the thermostat exerts no force on flows longer than 4 cells) and ``off`` (no
   thermostat).
-* **frozen B**: the ``local`` continuation with the induction step switched off
+* **frozen B**: melt and ``local`` continuation with the induction step switched off from t = 0
   (``induction.lax_full_step`` returns B^n, an experiment-only patch of this process): B_z stays
   where the start put it, so no advection or diffusion of flux can move the balance.
-* **flux**: in every run, the flux Σ B_z and the mass Σ ρ over the nodes r < R and the ring
-  profiles of B_z and B_z/ρ, against the start's.
+* **flux**: in every run, the flux Σ B_z and the mass Σ ρ over the nodes r < R − 2, R, R + 2
+  at the start, after the melt and at the end.
+* **labels**: the ``local`` run with χ = 2 (label = fluid), for route (b) by R (Δp − S).
 
 Units: cells Δ, c_s, Δ/c_s; pressure (particles/cell) c_s²; σ (particles/cell) c_s² Δ.
 
-Usage: ``python benchmarks/drop_jump.py [--radii 6 10] [--exps cold melt local conserving off T1e-4]
-[--frozen-b] [--t-avg 25] [--cache DIR] [--report]``; each run is cached (``.json`` per key, the
-melted state ``.npz``); ``--frozen-b`` runs in its own process (the patch is global);
+Usage: ``python benchmarks/drop_jump.py [--radii 6 10] [--exps cold local conserving off] [--T 3e-4]
+[--chi 0] [--frozen-b] [--t-avg 25] [--cache DIR] [--report]``; each run is cached (``.json`` per key,
+the melted state ``.npz``); ``--frozen-b`` runs in its own process (the patch is global);
 ``--report`` writes ``benchmarks/results/drop_jump.{md,json}`` from the cache.
 """
 
@@ -252,13 +252,14 @@ def check_pairs(sc, probe):
     return float(np.max(np.abs(a - f))), float(np.max(np.abs(a)))
 
 
-def melt(cache, R, T, t_melt=T_MELT, seed=0, chi=0.0):
+def melt(cache, R, T, t_melt=T_MELT, seed=0, chi=0.0, frozen_b=False):
     """The melted state (x, v, b, t) after ``t_melt`` units of ``thermal_drop``'s thermostat."""
     import jax.numpy as jnp
 
     import jaxpic
 
-    f = _key_file(cache, dict(kind="melt", R=R, T=T, t=t_melt, seed=seed, v=1) | ({"chi": chi} if chi else {}), ".npz")
+    f = _key_file(cache, dict(kind="melt", R=R, T=T, t=t_melt, seed=seed, v=1) | ({"chi": chi} if chi else {})
+                  | ({"frozen": True} if frozen_b else {}), ".npz")
     if f.exists():
         return dict(np.load(f))
     sc = td.scene(R, chi)
@@ -300,7 +301,7 @@ def run(cache, R, T, mode, t_avg, frozen_b=False, t_melt=T_MELT, chi=0.0):
                         jump=td.measure(sc, sc.state, np.zeros_like(x0), inside0))
     st = sc.state
     if mode != "cold":
-        m = melt(cache, R, T, t_melt, chi=chi)
+        m = melt(cache, R, T, t_melt, chi=chi, frozen_b=frozen_b)
         st = with_neighbors(sc.config, dataclasses.replace(
             st, x=jnp.asarray(m["x"]), v=jnp.asarray(m["v"]), b=jnp.asarray(m["b"]),
             t=jnp.asarray(m["t"], st.t.dtype), step=jnp.asarray(m["step"], st.step.dtype)))
@@ -357,9 +358,11 @@ def balance(r, suf):
     out["grid_artefact"] = m["grid"] - m["S_grid"]
     out["residual"] = m["S_grid"] + m["S_pair"] + m["S_kin"] + m["S_th"]
     at = {q["t"]: q for q in ms}  # the moments at each series snapshot (the same state)
-    rows = [dict(t=q["t"], A=q["total" + suf] - sum(at[q["t"]][k + suf] for k in ("grid", "pair", "kin")))
-            for q in ss if q["t"] in at]
-    out["A_total"] = bs(rows, "A")  # per snapshot: Δp − S, the anisotropy (σ/R), steady or not
+    rows = [dict(t=q["t"], total=q["total" + suf] - sum(at[q["t"]][k + suf] for k in ("grid", "pair", "kin")),
+                 **{k: q[k + suf] - at[q["t"]][k + suf] for k in ("grid", "pair", "kin")}) for q in ss if q["t"] in at]
+    for k in ("total", "grid", "pair", "kin"):  # per snapshot: Δp − S, the anisotropy (σ/R), steady or not
+        out["A_" + k + "_snap"] = bs(rows, k)
+    out["A_total"] = out["A_total_snap"]
     return out
 
 
@@ -426,7 +429,27 @@ def write_md(res, path):
                      f"{R * b['grid_artefact']:+.3f} | {R * b['A_pair']:+.3f} | {-R * b['S_th'][0]:+.3f} | "
                      f"{R * b['A_total'][0]:+.3f} ± {R * b['A_total'][1]:.3f} |")
         L.append("")
-    L += ["**Checks**: the node form −(1/2π) Σ_v Φ_v·∇_h P_v against the regions' Δp grid (exact by summation by parts "
+    L += ["**The anisotropy by part**, per snapshot (R (Δp_X − S_X) at each interval's end, mean ± 5-unit block "
+          "error; σ units, (particles/cell) c_s² Δ):", "",
+          "| R | T | run | wide: grid | pair | kin | total | standard: grid | pair | kin | total |", "|" + "---|" * 11]
+    pm = lambda R, m: f"{R * m[0]:+.3f} ± {R * m[1]:.3f}"  # noqa: E731
+    for r in res["runs"]:
+        if r["mode"] == "cold":
+            continue
+        R = r["R"]
+        cells = [pm(R, r["balance"][reg][f"A_{k}_snap"]) for reg in ("wide", "standard") for k in ("grid", "pair", "kin", "total")]
+        L.append(f"| {R:g} | {r['T']:g} | {name(r)} | " + " | ".join(cells) + " |")
+    L += ["", "**The labels' σ_b by the anisotropy**, R (A(χ 2) − A(χ 0)) of the `local` runs, against route (a) 0.0456 ± 0.0014 "
+          "and route (d) 0.0545 ± 0.0039 (T 3·10⁻⁴, `thermal_tension.md`):", "",
+          "| R | regions | pair part | grid part | total |", "|---|---|---|---|---|"]
+    for R in sorted({r["R"] for r in res["runs"]}):
+        by = {r["chi"]: r for r in res["runs"] if r["R"] == R and r["mode"] == "local" and not r["frozen"] and r["T"] == 3e-4}
+        if 0.0 in by and 2.0 in by:
+            for reg in ("wide", "standard"):
+                d = lambda k: (by[2.0]["balance"][reg][k][0] - by[0.0]["balance"][reg][k][0],  # noqa: E731, B023
+                               math.hypot(by[2.0]["balance"][reg][k][1], by[0.0]["balance"][reg][k][1]))
+                L.append(f"| {R:g} | {reg} | " + " | ".join(pm(R, d(f"A_{k}_snap")) for k in ("pair", "grid", "total")) + " |")
+    L += ["", "**Checks**: the node form −(1/2π) Σ_v Φ_v·∇_h P_v against the regions' Δp grid (exact by summation by parts "
           "where P is flat at the regions' edges), the virial-linearised pair moment (per-particle W_rr, W_θθ), and the host "
           "pair forces against the scheme's `pair_accelerations` at the loaded state (max |diff|, max |a|):", "",
           "| R | T | run | wide: Δp grid, S_grid_nodes | wide: A_pair exact, virial | pair forces |", "|---|---|---|---|---|---|"]
