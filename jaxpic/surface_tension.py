@@ -297,11 +297,13 @@ def drop_tension(scene, state, r_in: float | None = None, r_out: float | None = 
     the kinetic (1/2π) Σ_p v·∇Φ·v. For an isotropic stress each part of S is its Δp, so
     Δp − S = ∫ (Π_rr − Π_θθ)/r dr over the rim, the anisotropy: σ/R of a tension σ. It is a
     property of each snapshot, so a thermostat that removes momentum (which holds part of Δp
-    against the balance, S ≠ 0) or a breathing drop does not enter it. The grid part counts too:
-    the grid's force reaches the particles through the shape function, whose first moment
-    leans to the dense side of the rim, so it is not the gradient of the measured
-    p + B_z²/8π there (``benchmarks/drop_jump.py``: R Δp_grid − R S_grid ≈ 0.09 on the
-    quiet-hex drop).
+    against the balance, S ≠ 0) or a breathing drop does not enter it. The grid has a part too:
+    its force reaches the particles through the shape function, whose stencil leans to the
+    dense side of the rim, so it is not the gradient of the measured p + B_z²/8π there. That
+    part (CSF's σ lives in it) depends on where B_z sits against the particles' rim: on the
+    thermal quiet-hex drop R × it is +0.07…+0.14 with B_z advected, −0.07…−0.09 with B_z frozen
+    (``benchmarks/drop_jump.py``). The pair and kinetic parts are the fluid's own stresses, the
+    quantity of the flat interface's virial route: ``sigma_fluid``.
 
     Args:
         scene: a ``laplace-drop`` scene; state: its state (``x``, ``v``, ``b``, ``species``).
@@ -311,7 +313,8 @@ def drop_tension(scene, state, r_in: float | None = None, r_out: float | None = 
     Returns:
         ``{"jump", "moment", "anisotropy"}``, each ``{"grid", "pair", "kinetic", "total"}``
         in particles/cell c_s² (jump: regions' means, inside minus outside; anisotropy = jump −
-        moment), and ``"sigma"`` = R × the total anisotropy, (particles/cell) c_s² Δ.
+        moment), ``"sigma"`` = R × the total anisotropy and ``"sigma_fluid"`` = R × its pair and
+        kinetic parts, (particles/cell) c_s² Δ.
     """
     from . import neighbors
     from .forces.pressure import PARITY
@@ -355,7 +358,8 @@ def drop_tension(scene, state, r_in: float | None = None, r_out: float | None = 
     for part in (jump, moment):
         part["total"] = part["grid"] + part["pair"] + part["kinetic"]
     aniso = {k: jump[k] - moment[k] for k in jump}
-    return {"jump": jump, "moment": moment, "anisotropy": aniso, "sigma": R * aniso["total"]}
+    return {"jump": jump, "moment": moment, "anisotropy": aniso, "sigma": R * aniso["total"],
+            "sigma_fluid": R * (aniso["pair"] + aniso["kinetic"])}
 
 
 def pressure_anisotropy_profile(law: str, p, x, v, lx: float, edges, species=None) -> dict:

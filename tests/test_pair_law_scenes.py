@@ -118,3 +118,21 @@ def test_drop_tension_moment_is_the_kick_the_scheme_gives():
     assert t["sigma"] == pytest.approx(4.0 * (t["jump"]["total"] - t["moment"]["total"]), rel=1e-12)
     with pytest.raises(ValueError, match="r_in"):
         surface_tension.drop_tension(scene, start, 5.0, 6.0)
+
+
+def test_drop_tension_reads_the_labels_cross_sigma_on_the_loaded_drop():
+    # On the loaded drop, χ 2 and χ 0 have the same positions, so R (A_pair(χ 2) − A_pair(χ 0)) is
+    # the unlike pairs' anisotropy across the label circle: the static cross term 2χρ_L²∫r²U dr
+    # (``cross_sigma`` at ρ(R)). Measured 0.0893 against 0.0897 (R 4; 0.0930 at R 8); 5 % asked,
+    # the loaded lattice's discreteness (the flat interface's loaded lattice reads 3 % under).
+    # The χ 0 part alone is not the static gradient term: the square lattice with rings has a
+    # radial anisotropy of its own (R A_pair +0.023 against −0.006), which the difference removes.
+    got = {}
+    for chi in (2.0, 0.0):
+        scene = laplace_drop(nx=20, ny=20, radius=4.0, width=0.5, rho_in=9.0, rho_out=4, sr_cross=chi, **CUBIC)
+        got[chi] = surface_tension.drop_tension(scene, scene.state, 2.0, 6.0)
+        if chi:
+            cross = scene.theory["sigma_static_cross"]
+    labels = got[2.0]["sigma_fluid"] - got[0.0]["sigma_fluid"]
+    assert labels == pytest.approx(cross, rel=0.05)
+    assert got[0.0]["anisotropy"]["kinetic"] == 0.0  # at rest
