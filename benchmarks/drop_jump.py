@@ -441,14 +441,16 @@ def write_md(res, path):
         L.append(f"| {R:g} | {r['T']:g} | {name(r)} | " + " | ".join(cells) + " |")
     L += ["", "**The labels' σ_b by the anisotropy**, R (A(χ 2) − A(χ 0)) of the `local` runs, against route (a) 0.0456 ± 0.0014 "
           "and route (d) 0.0545 ± 0.0039 (T 3·10⁻⁴, `thermal_tension.md`):", "",
-          "| R | regions | pair part | grid part | total |", "|---|---|---|---|---|"]
+          "| R | regions | pair part | pair + kinetic (`sigma_fluid`) | grid part | total |", "|---|---|---|---|---|---|"]
     for R in sorted({r["R"] for r in res["runs"]}):
         by = {r["chi"]: r for r in res["runs"] if r["R"] == R and r["mode"] == "local" and not r["frozen"] and r["T"] == 3e-4}
         if 0.0 in by and 2.0 in by:
             for reg in ("wide", "standard"):
                 d = lambda k: (by[2.0]["balance"][reg][k][0] - by[0.0]["balance"][reg][k][0],  # noqa: E731, B023
                                math.hypot(by[2.0]["balance"][reg][k][1], by[0.0]["balance"][reg][k][1]))
-                L.append(f"| {R:g} | {reg} | " + " | ".join(pm(R, d(f"A_{k}_snap")) for k in ("pair", "grid", "total")) + " |")
+                fluid = (d("A_pair_snap")[0] + d("A_kin_snap")[0], math.hypot(d("A_pair_snap")[1], d("A_kin_snap")[1]))
+                L.append(f"| {R:g} | {reg} | {pm(R, d('A_pair_snap'))} | {pm(R, fluid)} | {pm(R, d('A_grid_snap'))} | "
+                         f"{pm(R, d('A_total_snap'))} |")
     L += ["", "**Checks**: the node form −(1/2π) Σ_v Φ_v·∇_h P_v against the regions' Δp grid (exact by summation by parts "
           "where P is flat at the regions' edges), the virial-linearised pair moment (per-particle W_rr, W_θθ), and the host "
           "pair forces against the scheme's `pair_accelerations` at the loaded state (max |diff|, max |a|):", "",
