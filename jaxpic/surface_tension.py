@@ -301,7 +301,7 @@ def drop_tension(scene, state, r_in: float | None = None, r_out: float | None = 
     its force reaches the particles through the shape function, whose stencil leans to the
     dense side of the rim, so it is not the gradient of the measured p + B_z²/8π there. That
     part (CSF's σ lives in it) depends on where B_z sits against the particles' rim: on the
-    thermal quiet-hex drop R × it is +0.06…+0.14 with B_z advected, −0.07…−0.09 with B_z frozen
+    thermal quiet-hex drop R × it is +0.06…+0.14 with B_z advected, −0.09…+0.05 with B_z frozen
     (``benchmarks/drop_jump.py``). The pair and kinetic parts are the fluid's own stresses, the
     quantity of the flat interface's virial route: ``sigma_fluid``.
 
