@@ -6,8 +6,8 @@ j = 3) of radius R in ρ 4.6188 (hex j = 2), box 4R + 16, **no labels** (χ = 0)
 separates one candidate cause of the label-free R Δp ≈ 0.29:
 
 * **balance**: the radial momentum balance of the running drop, by moments. With a test field
-  Φ = e_r h(r) (``window``: h = r/a² in the disc r < a, 1/r out to b1, ramped to 0 over the
-  annulus b1 … b2; the regions of ``drop_pressure_jump``, standard a = R − 4, b1 = R + 4,
+  Φ = e_r h(r) (``surface_tension._drop_window``: h = r/a² in the disc r < a, 1/r out to b1, ramped to 0
+  over the annulus b1 … b2; the regions of ``drop_pressure_jump``, standard a = R − 4, b1 = R + 4,
   b2 = R + 8, wide R − 2, R + 2, R + 6), d/dt Σ_p Φ(x_p)·v_p = Σ_p Φ·F_p + Σ_p v_p·∇Φ·v_p,
   whose time mean is zero. So, divided by 2π: S_grid (the gathered grid acceleration each
   particle feels), S_pair (the pair forces, host side, checked against the scheme's
@@ -60,18 +60,6 @@ import thermal_drop as td  # noqa: E402  (imports direct_swings: jax_enable_x64)
 OUT = pathlib.Path(__file__).parent / "results"
 EVERY, HALF, DR = td.EVERY, td.EVERY // 2, 0.5  # thermostat interval, force sampling, ring width
 T_MELT, BLOCK = 25.0, 5.0
-
-
-def window(r, a, b1, b2):
-    """h(r), h′(r) of the test field Φ = e_r h, h = H/r: H = r²/a² in the disc r < a, 1 up to
-    b1, 1 − (r² − b1²)/(b2² − b1²) down to 0 at b2. Its moment Σ Φ·(−∇P) of an isotropic P is
-    2π (disc mean − annulus mean): the regions of ``drop_pressure_jump``."""
-    r = np.asarray(r, np.float64)
-    rs = np.where(r > 0, r, 1.0)
-    span = b2**2 - b1**2
-    H = np.select([r < a, r < b1, r < b2], [r**2 / a**2, 1.0, 1.0 - (r**2 - b1**2) / span], 0.0)
-    dH = np.select([r < a, r < b1, r < b2], [2 * r / a**2, 0.0, -2 * r / span], 0.0)
-    return H / rs, dH / rs - H / rs**2
 
 
 def ring_index(r, r_max):
@@ -160,11 +148,13 @@ class Probe:
         return er, np.stack([-er[:, 1], er[:, 0]], 1)
 
     def weights(self, x, regions):
-        """Φ = e_r h(r) of ``window`` for particles at ``x``: (h, h′, e_r, e_θ, r)."""
+        """Φ = e_r h(r) of ``drop_tension``'s window for particles at ``x``: (h, h′, e_r, e_θ, r)."""
+        from jaxpic.surface_tension import _drop_window
+
         d = x - self.c
         r = np.hypot(d[:, 0], d[:, 1])
         er, et = self.units(x)
-        return (*window(r, *regions), er, et, r)
+        return (*_drop_window(r, regions[0], regions[1]), er, et, r)
 
     def forces(self, st, regions):
         """The moments (1/2π) Σ_p Φ(x_p)·F_p of the grid and pair forces, the kinetic
@@ -173,6 +163,7 @@ class Probe:
         import jax.numpy as jnp
 
         from jaxpic.grid import EVEN, ddx, ddy
+        from jaxpic.surface_tension import _drop_window
 
         x = np.asarray(st.x, np.float64)
         a_grid, rho = self._grid(self.sc.params, jnp.asarray(st.x), st.b)
@@ -188,7 +179,7 @@ class Probe:
             h, dh, er, et, r = self.weights(x, reg)
             vr, vt = np.sum(v * er, 1), np.sum(v * et, 1)
             hr = h / np.where(r > 0, r, 1.0)
-            hn, _ = window(self.rn, *reg)
+            hn, _ = _drop_window(self.rn, reg[0], reg[1])
             ux, uy = self.node_units
             q = 0.5 / math.pi
             out[name] = dict(grid=q * float(np.sum(h * np.sum(a_grid * er, 1))),
@@ -364,11 +355,6 @@ def balance(r, suf):
         out["A_" + k + "_snap"] = bs(rows, k)
     out["A_total"] = out["A_total_snap"]
     return out
-
-
-def stats(r, key):
-    t = [s["t"] for s in r["series"]]
-    return td.block_stats(t, [s[key] for s in r["series"]], BLOCK)
 
 
 def flux_summary(r):
