@@ -31,10 +31,14 @@ class Grid:
     Args:
         nx: number of periodic cells (and nodes) in x.
         ny: number of cells between the walls; there are ``ny + 1`` node rows.
+        device_axis: the name of a ``shard_map`` mesh axis over which every deposit is summed
+            (``jaxpic.slabs``: each device deposits its own particles, the nodes hold the
+            total); ``None`` (default): one device holds every particle.
     """
 
     nx: int
     ny: int
+    device_axis: str | None = None
 
     def __post_init__(self):
         for name in ("nx", "ny"):

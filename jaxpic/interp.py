@@ -73,8 +73,11 @@ class Stencil(eqx.Module):
     ghost: jax.Array  # bool [n, s]: node lies beyond a wall (value read through the mirror)
 
 
-def stencil(grid: Grid, positions: Float[Array, "n 2"], shape: Shape) -> Stencil:
-    """Stencil of every particle at ``positions`` ``[n, 2]`` (cells; y inside ``[0, ny]``)."""
+def stencil(grid: Grid, positions: Float[Array, "n 2"], shape: Shape, mass=None) -> Stencil:
+    """Stencil of every particle at ``positions`` ``[n, 2]`` (cells; y inside ``[0, ny]``).
+
+    ``mass``: each particle's mass ``[n]`` (1 a particle; 0 a slot that deposits nothing and
+    gathers zero, ``jaxpic.slabs``'s halo copies and empty slots), or ``None``: all 1."""
     bx, wx = _weights_1d(positions[:, 0], shape)
     by, wy = _weights_1d(positions[:, 1], shape)
     offsets = jnp.arange(shape.width, dtype=jnp.int32)
@@ -84,6 +87,8 @@ def stencil(grid: Grid, positions: Float[Array, "n 2"], shape: Shape) -> Stencil
     jy = jnp.where(jy < 0, -jy, jnp.where(jy > grid.ny, 2 * grid.ny - jy, jy))
     index = (ix[:, :, None] * (grid.ny + 1) + jy[:, None, :]).reshape(len(positions), -1)
     weight = (wx[:, :, None] * wy[:, None, :]).reshape(len(positions), -1)
+    if mass is not None:
+        weight = weight * mass[:, None]
     ghost = jnp.broadcast_to(ghost_y[:, None, :], (len(positions), shape.width, shape.width))
     return Stencil(index=index, weight=weight, ghost=ghost.reshape(len(positions), -1))
 
@@ -104,6 +109,8 @@ def deposit(grid: Grid, st: Stencil, values: Float[Array, "n *k"] | None = None)
     out = jax.ops.segment_sum(data.reshape(-1), st.index.reshape(-1),
                               num_segments=grid.nx * (grid.ny + 1))
     out = out.reshape(grid.nx, grid.ny + 1)
+    if grid.device_axis is not None:  # each device holds some of the particles: sum them
+        out = jax.lax.psum(out, grid.device_axis)
     return out.at[:, 0].multiply(2.0).at[:, -1].multiply(2.0)  # the wall row owns half a cell
 
 

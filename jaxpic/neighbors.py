@@ -292,6 +292,23 @@ def _update_sorted(spec: NeighborSpec, nbrs: Neighbors, x):
                      rebuilds=nbrs.rebuilds + rebuilt.astype(jnp.int32), cell_capacity=None)
 
 
+def rebuild(spec: NeighborSpec, nbrs: Neighbors, x: Float[Array, "n 2"], alive) -> Neighbors:
+    """The list rebuilt at ``x`` over the ``alive`` particles only (``[n]`` bool; the others take
+    no pair), its reference ``x``, so that ``update`` keeps it until a particle moves: the
+    ``"sorted"`` builder's (``jaxpic.slabs`` builds a device's list each step this way).
+
+    Raises:
+        ValueError: the spec's builder is jax-md's, which has no such mask.
+    """
+    if spec.strategy != "sorted":
+        raise ValueError(f"a list over some particles only needs the 'sorted' builder (sr_format "
+                         f"'ordered'); this spec's is {spec.strategy!r}.")
+    idx, error = sorted_neighbors.build(spec.lx, spec.ly, spec.r_list, _in_box(spec, x),
+                                        nbrs.capacity, alive)
+    return Neighbors(idx=idx, reference=x, error=nbrs.error | error.astype(nbrs.error.dtype),
+                     rebuilds=nbrs.rebuilds + 1, cell_capacity=None)
+
+
 _OVERFLOW_BITS = 1 | 2  # jax-md's PEC.NEIGHBOR_LIST_OVERFLOW | PEC.CELL_LIST_OVERFLOW
 
 

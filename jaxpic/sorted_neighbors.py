@@ -108,25 +108,31 @@ def _windows(lx: float, ly: float, r_list: float, xs: Float[Array, "n 2"], band,
     return jnp.stack(first, axis=1), jnp.stack(length, axis=1)
 
 
-def _sorted(lx: float, ly: float, r_list: float, x: Float[Array, "n 2"]):
-    """``(perm, xs, band, column, start)``: the sort by cell and each cell's first position."""
+def _sorted(lx: float, ly: float, r_list: float, x: Float[Array, "n 2"], alive=None):
+    """``(perm, xs, band, column, start)``: the sort by cell and each cell's first position.
+    Particles not ``alive`` go to a cell past the last (after every live one in the order),
+    which no window reaches."""
     _, h, n_bands, n_columns, cw = _grid(lx, ly, r_list)
     band = jnp.clip(jnp.floor(x[:, 1] / h).astype(jnp.int32), 0, n_bands - 1)
     column = jnp.clip(jnp.floor(x[:, 0] / cw).astype(jnp.int32), 0, n_columns - 1)
     cell = band * n_columns + column
+    n_cells = n_bands * n_columns
+    if alive is not None:
+        cell = jnp.where(alive, cell, n_cells)
+        n_cells += 1
     n = x.shape[0]
-    if n_bands * n_columns * n < 2**32:  # one key sort: XLA sorts a single uint32 key far
+    if n_cells * n < 2**32:  # one key sort: XLA sorts a single uint32 key far
         # faster than a (key, index) pair, which is what argsort sorts
         key = cell.astype(jnp.uint32) * jnp.uint32(n) + jnp.arange(n, dtype=jnp.uint32)
         perm = (jnp.sort(key) % jnp.uint32(n)).astype(jnp.int32)
     else:
         perm = jnp.argsort(cell, stable=False).astype(jnp.int32)
-    counts = jnp.zeros(n_bands * n_columns, jnp.int32).at[cell].add(1)
+    counts = jnp.zeros(n_cells, jnp.int32).at[cell].add(1)
     start = jnp.concatenate([jnp.zeros(1, jnp.int32), jnp.cumsum(counts, dtype=jnp.int32)])
     return perm, x[perm], band[perm], column[perm], start
 
 
-def build(lx: float, ly: float, r_list: float, x: Float[Array, "n 2"], capacity: int):
+def build(lx: float, ly: float, r_list: float, x: Float[Array, "n 2"], capacity: int, alive=None):
     """The OrderedSparse list of pairs closer than ``r_list`` at ``x`` ``[n, 2]`` (x in [0, lx)).
 
     Args:
@@ -134,18 +140,22 @@ def build(lx: float, ly: float, r_list: float, x: Float[Array, "n 2"], capacity:
         r_list: the list's reach r_c + skin, cells (below lx/2).
         x: positions ``[n, 2]``, cells.
         capacity: candidate slots (static).
+        alive: ``[n]`` bool, the particles that take part (the others have no pairs:
+            ``jaxpic.slabs``'s empty slots), or ``None``: all.
 
     Returns:
         ``(idx, error)``: ``idx`` ``[2, capacity]`` int32, each pair once as (i, j), padding n;
         ``error`` int32, ``NEIGHBOR_LIST_OVERFLOW`` where the candidates did not fit.
     """
-    return _build(lx, ly, r_list, x, capacity)
+    return _build(lx, ly, r_list, x, capacity, alive=alive)
 
 
-def _build(lx, ly, r_list, x, capacity, count=False):
+def _build(lx, ly, r_list, x, capacity, count=False, alive=None):
     n = x.shape[0]
-    perm, xs, band, column, start = _sorted(lx, ly, r_list, x)
+    perm, xs, band, column, start = _sorted(lx, ly, r_list, x, alive)
     first, length = _windows(lx, ly, r_list, xs, band, column, start)
+    if alive is not None:  # a dead particle looks nowhere (and no live one's window reaches it)
+        length = jnp.where(alive[perm][:, None], length, 0)
     per = jnp.sum(length, axis=1)
     ends = jnp.cumsum(per, dtype=jnp.int32)
     total = ends[-1]

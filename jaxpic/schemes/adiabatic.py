@@ -87,7 +87,7 @@ class Adiabatic(AbstractParticleScheme):
         """One step ``(x^n, v^{n−1/2}, B^n) -> (x^{n+1}, v^{n+1/2}, B^{n+1})`` (module docstring)."""
         config, grid = self, self.grid
         dt, n = params.dt, self.sr_substeps
-        st = stencil(grid, state.x, config.shape)
+        st = stencil(grid, state.x, config.shape, state.mass)
         rho = deposit(grid, st)  # (1)
         if config.grid_forces:
             a_grid = grid_acceleration(config, params, rho, state.b)  # (2)
@@ -110,8 +110,8 @@ class Adiabatic(AbstractParticleScheme):
         x_new, v_new, nbrs, (x_half, v_half) = drift_substeps(  # (9), (12): n drifts of Δt/n
             config, params, state.x, v_new, nbrs, state.species, dt / n, n, midpoint=True)
         if config.field:
-            st_half = stencil(grid, x_half, config.shape)
+            st_half = stencil(grid, x_half, config.shape, state.mass)
             vf_half = fluid_velocity(config, st_half, v_half)  # (10)
             b = induction.lax_full_step(b, b_half, vf_half, config.field, dt)  # (11)
         return PICState(x=x_new, v=v_new, b=b, t=state.t + dt, step=state.step + 1, neighbors=nbrs,
-                        species=state.species)
+                        species=state.species, mass=state.mass)

@@ -66,6 +66,8 @@ class PICState(eqx.Module):
             ``None`` when the scene has no short-range force.
         species: each particle's fluid, 0 (light) or 1 (heavy) ``[n]``, for a two-fluid pair law
             (χ = ``sr_cross`` > 0); else ``None``.
+        mass: each slot's mass for the grid ``[n]``, 1 or 0 (``jaxpic.slabs``: halo copies of a
+            neighbour's particles and empty slots deposit nothing), or ``None``: every particle 1.
     """
 
     x: Float[Array, "n 2"]
@@ -75,6 +77,7 @@ class PICState(eqx.Module):
     step: Int[Array, ""]
     neighbors: neighbors.Neighbors | None = None
     species: Float[Array, " n"] | None = None
+    mass: Float[Array, " n"] | None = None
 
 
 def check_positive(**values):
