@@ -11,13 +11,10 @@ this pays when the particles, not the grid, fill a device. Sums are reordered ac
 so the result equals the unsharded run to rounding, not bit for bit.
 
 The grid-only schemes (pressure, Lorentz, gravity; no pair force) work as they are. A
-neighbour-list short-range force would need more: its pairs cross the shards. Either every
-device all-gathers the positions each step (``O(n)`` traffic, the simple route for a few
-devices; the list itself is then built redundantly everywhere), or the domain is decomposed in
-space (each device owns a strip of x, ``shard_map`` with ``ppermute`` exchanges the halo
-particles within the cut-off plus skin with its neighbours, and particles that leave a strip
-migrate, which changes the per-device particle count and so needs padded, fixed-capacity
-buffers with an overflow flag like the neighbour list's own).
+neighbour-list short-range force cannot: its pairs cross the shards. ``jaxpic.slabs`` runs that
+case by decomposing the domain in space instead (each device owns a slab of x and its
+particles in padded buffers, ``shard_map`` with ``ppermute`` exchanges the halo particles within
+the cut-off plus skin and migrates the particles that leave a slab).
 """
 
 from __future__ import annotations

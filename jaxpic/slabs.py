@@ -1,0 +1,399 @@
+"""One run across devices: the domain cut into slabs along x, each device owning the particles of
+its slab (``shard_map`` over a 1-D mesh, axis ``"slabs"``), the pair force included.
+
+Device k of N owns x ∈ [k w, (k + 1) w), w = L_x/N, and holds its particles in fixed-capacity
+buffers of ``Capacity.particles`` slots; a slot's id is the particle's index in the one-device
+state, −1 where the slot is empty. One step on device k:
+
+1. Halo. Its particles within h = r_c + skin of either slab edge are copied to the neighbour on
+   that side (``lax.ppermute``; positions and fluid labels, at most ``Capacity.halo`` a side).
+2. Step. The scheme's own ``step`` runs on the buffer [own | halo from the left | halo from the
+   right] with ``PICState.mass`` 1 on own particles and 0 on halo copies and empty slots, and on
+   a grid whose deposits are summed over the devices (``Grid.device_axis``: a ``psum`` of each
+   ``[nx, ny + 1]`` deposit). The grid is therefore replicated: every device holds all of B and
+   solves the grid forces of the whole domain, and only the particles are divided. The
+   neighbour list is rebuilt each step over own and halo particles, empty slots excluded
+   (``neighbors.rebuild``), so each own particle feels every pair within r_c; the forces on
+   the halo copies are discarded with them.
+3. Migration. Own particles that left the slab go to the neighbour they entered
+   (``ppermute``, at most ``Capacity.migration`` a side per step) and take free slots there.
+
+A full buffer (particles, halo, migration or the neighbour list) sets a flag instead of
+dropping anything; the host then enlarges what overflowed and reruns the chunk from its start,
+as ``jaxpic.simulate`` does for the list. A particle that crosses more than one slab in a step
+is an error (dt far too large). Between chunks the state is the ordinary one-device
+``PICState`` (particles in id order), so diagnostics, snapshots and restarts are the ones
+``simulate`` makes; diagnostics are taken on that state, gathered from the devices, every
+``save_every`` steps.
+
+The same code runs on one host's devices (on a CPU, ``XLA_FLAGS=
+--xla_force_host_platform_device_count=N``) or on the devices of several ``jax.distributed``
+processes. Only the paper's scheme (``"adiabatic"``) runs this way, with one pair-force kick per
+step (``sr_substeps`` = 1) and the ``"sorted"`` list builder (``sr_format="ordered"``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax.sharding import Mesh, NamedSharding, PartitionSpec
+
+from . import neighbors
+from .diagnostics import diagnose
+from .grid import Grid
+from .record import Result, snapshot
+from .schemes.adiabatic import Adiabatic
+from .schemes.particle import PICState
+
+log = logging.getLogger("jaxpic")
+
+AXIS = "slabs"
+# flag bits, OR-ed over a chunk's steps and devices
+PARTICLES, HALO, MIGRATION, PAIRS, JUMPED = 1, 2, 4, 8, 16
+
+
+@dataclasses.dataclass(frozen=True)
+class Capacity:
+    """Buffer sizes per device (static: a change recompiles).
+
+    Args:
+        particles: slots for the device's own particles.
+        halo: halo copies received from each neighbour per step.
+        migration: particles sent to each neighbour per step.
+        pairs: candidate slots of the device's neighbour list (0 without a pair force).
+    """
+
+    particles: int
+    halo: int
+    migration: int
+    pairs: int = 0
+
+    def grown(self, flags: int) -> "Capacity":
+        """Twice the room of each buffer that overflowed (``flags``), 1.5× for the list."""
+        return Capacity(particles=self.particles * (2 if flags & PARTICLES else 1),
+                        halo=self.halo * (2 if flags & HALO else 1),
+                        migration=self.migration * (2 if flags & MIGRATION else 1),
+                        pairs=self.pairs * 3 // 2 + 1 if flags & PAIRS else self.pairs)
+
+
+class Slabs:
+    """The slab decomposition of one scene's scheme over ``n_devices`` (static geometry).
+
+    Raises:
+        ValueError: a scheme other than ``"adiabatic"``, ``sr_substeps`` > 1, a pair force on
+            jax-md's list builder, or slabs narrower than two halo widths.
+    """
+
+    def __init__(self, scheme, n_devices: int):
+        if type(scheme) is not Adiabatic:
+            raise ValueError(f"slabs run the paper's scheme ('adiabatic') only; got scheme "
+                             f"{getattr(scheme, 'NAME', type(scheme).__name__)!r}.")
+        if scheme.sr_substeps != 1:
+            raise ValueError(f"slabs kick with the pair force once per step; got sr_substeps="
+                             f"{scheme.sr_substeps} (the halo copies would need forces of their own).")
+        grid = scheme.grid
+        self.n = int(n_devices)
+        self.width = grid.lx / self.n
+        self.pairs = scheme.has_short_range
+        self.spec = scheme.sr_neighbors if self.pairs else None
+        if self.pairs and self.spec.strategy != "sorted":
+            raise ValueError("slabs build their lists with the 'sorted' builder: set "
+                             f"sr_format='ordered' (got {self.spec.format.value!r}).")
+        self.reach = self.spec.r_list if self.pairs else 0.0  # the halo's width h
+        if self.n > 1 and self.pairs and self.width <= 2.0 * self.reach:
+            raise ValueError(f"{self.n} slabs of nx={grid.nx} are {self.width:g} cells wide, not "
+                             f"more than twice the halo (r_cut + skin = {self.reach:g}): use fewer "
+                             "devices or a wider grid.")
+        self.scheme = scheme
+        self.local = dataclasses.replace(scheme, grid=Grid(grid.nx, grid.ny, device_axis=AXIS))
+
+    # -- host side: the one-device state <-> the devices' buffers ---------------------------
+
+    def owner(self, x):
+        """The slab (device) that owns each position ``[n, 2]``."""
+        return jnp.clip(jnp.floor(x[:, 0] / self.width).astype(jnp.int32), 0, self.n - 1)
+
+    def park(self, k):
+        """Where an empty slot of device ``k`` sits: its slab's centre (it carries no mass)."""
+        return jnp.stack([(k + 0.5) * self.width, 0.5 * self.scheme.grid.ly])
+
+    def capacity(self, state) -> Capacity:
+        """First buffer sizes for ``state``: 1.25× the fullest slab's particles, 1.5× the most
+        within a halo width of an edge, a migration of 1% of a slab per step, and 1.5× the
+        list's candidates per particle over own and halo particles."""
+        x = np.asarray(state.x)
+        k = np.asarray(self.owner(x))
+        per = np.bincount(k, minlength=self.n)
+        left = x[:, 0] - k * self.width
+        edge = max(np.bincount(k[left < self.reach], minlength=self.n).max(),
+                   np.bincount(k[left >= self.width - self.reach], minlength=self.n).max())
+        particles = int(1.25 * per.max()) + 16
+        halo = int(1.5 * edge) + 16
+        pairs = 0
+        if self.pairs:
+            per_particle = neighbors.allocate(self.spec, state.x, capacity_multiplier=1.0).capacity / len(x)
+            pairs = int(1.5 * per_particle * (per.max() + 2 * edge)) + 64
+        return Capacity(particles=particles, halo=halo, migration=16 + particles // 100, pairs=pairs)
+
+    def pack(self, state, cap: Capacity, mesh: Mesh) -> dict:
+        """The devices' buffers of a one-device ``state``, sharded over ``mesh``."""
+        x, v = np.asarray(state.x), np.asarray(state.v)
+        k = np.asarray(self.owner(x))
+        c = cap.particles
+        ids = np.full(self.n * c, -1, np.int32)
+        bx = np.zeros((self.n * c, 2), x.dtype)  # empty slots parked at their slab's centre
+        bx[:, 0], bx[:, 1] = np.repeat((np.arange(self.n) + 0.5) * self.width, c), 0.5 * self.scheme.grid.ly
+        bv = np.zeros((self.n * c, 2), v.dtype)
+        species = None if state.species is None else np.zeros(self.n * c, x.dtype)
+        for d in range(self.n):
+            mine = np.flatnonzero(k == d)
+            if len(mine) > c:
+                raise ValueError(f"slab {d} holds {len(mine)} particles, more than its {c} slots.")
+            slots = d * c + np.arange(len(mine))
+            ids[slots], bx[slots], bv[slots] = mine, x[mine], v[mine]
+            if species is not None:
+                species[slots] = np.asarray(state.species)[mine]
+        split = NamedSharding(mesh, PartitionSpec(AXIS))
+        whole = NamedSharding(mesh, PartitionSpec())
+        put = lambda a, s: None if a is None else jax.device_put(a, s)  # noqa: E731
+        return {"x": put(bx, split), "v": put(bv, split), "species": put(species, split),
+                "ids": put(ids, split), "flags": put(np.zeros(self.n, np.int32), split),
+                "b": put(None if state.b is None else np.asarray(state.b), whole),
+                "t": put(np.asarray(state.t), whole), "step": put(np.asarray(state.step), whole)}
+
+    def gathered(self, carry, n_particles: int, nbrs=None) -> PICState:
+        """The one-device ``PICState`` of the buffers: live slots in id order (jit-safe)."""
+        ids = carry["ids"]
+        order = jnp.argsort(jnp.where(ids >= 0, ids, jnp.iinfo(jnp.int32).max))[:n_particles]
+        species = None if carry["species"] is None else carry["species"][order]
+        return PICState(x=carry["x"][order], v=carry["v"][order], b=carry["b"], t=carry["t"],
+                        step=carry["step"], neighbors=nbrs, species=species)
+
+    # -- device side: one step on one slab --------------------------------------------------
+
+    def _send(self, arrays: dict, mask, size: int, to: int):
+        """The ``mask``-ed rows of ``arrays`` (at most ``size``, ids −1 beyond) sent ``to`` = ±1
+        slab along x; ``(received, overflowed)``."""
+        idx = jnp.nonzero(mask, size=size, fill_value=mask.shape[0])[0]
+        out = {name: None if a is None else jnp.take(a, idx, axis=0, mode="fill",
+                                                     fill_value=-1 if name == "ids" else 0)
+               for name, a in arrays.items()}
+        perm = [(i, (i + to) % self.n) for i in range(self.n)]
+        return (jax.tree_util.tree_map(lambda a: jax.lax.ppermute(a, AXIS, perm), out),
+                jnp.sum(mask) > size)
+
+    def step(self, c: dict, params, cap: Capacity) -> dict:
+        """One step of device ``lax.axis_index("slabs")``'s buffers ``c`` (inside ``shard_map``)."""
+        k = jax.lax.axis_index(AXIS)
+        x0 = k * self.width
+        own = c["ids"] >= 0
+        flags = c["flags"]
+        x, v, species = c["x"], c["v"], c["species"]
+        mass = own.astype(x.dtype)
+        nbrs = None
+        if self.pairs:
+            present = own
+            if self.n > 1:  # 1: the halo copies, positions and labels
+                part = {"x": x, "species": species, "ids": c["ids"]}
+                from_right, full_l = self._send(part, own & (x[:, 0] < x0 + self.reach), cap.halo, -1)
+                from_left, full_r = self._send(part, own & (x[:, 0] >= x0 + self.width - self.reach),
+                                               cap.halo, +1)
+                flags = flags | jnp.where(full_l | full_r, HALO, 0)
+                halo = lambda name: jnp.concatenate([from_left[name], from_right[name]])  # noqa: E731
+                x = jnp.concatenate([x, halo("x")])
+                v = jnp.concatenate([v, jnp.zeros_like(halo("x"))])
+                species = None if species is None else jnp.concatenate([species, halo("species")])
+                mass = jnp.concatenate([mass, jnp.zeros(2 * cap.halo, x.dtype)])
+                present = jnp.concatenate([own, halo("ids") >= 0])
+            empty = neighbors.Neighbors(idx=jnp.full((2, cap.pairs), x.shape[0], jnp.int32), reference=x,
+                                        error=jnp.zeros((), jnp.uint8), rebuilds=jnp.zeros((), jnp.int32))
+            nbrs = neighbors.rebuild(self.spec, empty, x, present)
+        state = PICState(x=x, v=v, b=c["b"], t=c["t"], step=c["step"], neighbors=nbrs,
+                         species=species, mass=mass)
+        new = self.local.step(state, params)  # 2: the scheme's own step
+        n_own = cap.particles
+        if self.pairs:  # the step keeps the list it was given (its reference is x): no rebuild
+            flags = flags | jnp.where(neighbors.overflowed(new.neighbors), PAIRS, 0)
+        c = {**c, "x": new.x[:n_own], "v": new.v[:n_own], "b": new.b, "t": new.t, "step": new.step,
+             "flags": flags}
+        if self.n > 1:
+            c = self._migrate(c, k, cap)
+        gone = c["ids"] < 0  # empty slots sit still at the slab's centre
+        c["x"] = jnp.where(gone[:, None], self.park(k).astype(c["x"].dtype), c["x"])
+        c["v"] = jnp.where(gone[:, None], 0.0, c["v"])
+        return c
+
+    def _migrate(self, c: dict, k, cap: Capacity) -> dict:
+        """3: own particles outside the slab to the neighbour they entered, into its free slots."""
+        own = c["ids"] >= 0
+        where = self.owner(c["x"])
+        left, right = (k - 1) % self.n, (k + 1) % self.n
+        go_left = own & (where != k) & (where == left)
+        go_right = own & (where != k) & (where == right) & ~go_left
+        flags = c["flags"] | jnp.where(jnp.any(own & (where != k) & ~go_left & ~go_right), JUMPED, 0)
+        part = {"x": c["x"], "v": c["v"], "species": c["species"], "ids": c["ids"]}
+        from_right, full_l = self._send(part, go_left, cap.migration, -1)
+        from_left, full_r = self._send(part, go_right, cap.migration, +1)
+        flags = flags | jnp.where(full_l | full_r, MIGRATION, 0)
+        ids = jnp.where(go_left | go_right, -1, c["ids"])
+        incoming = jax.tree_util.tree_map(lambda a, b: jnp.concatenate([a, b]), from_left, from_right)
+        arriving = incoming["ids"] >= 0
+        free = jnp.nonzero(ids < 0, size=2 * cap.migration, fill_value=cap.particles)[0]
+        rank = jnp.cumsum(arriving) - 1
+        target = jnp.where(arriving, free[jnp.clip(rank, 0, 2 * cap.migration - 1)], cap.particles)
+        flags = flags | jnp.where(jnp.sum(arriving) > jnp.sum(ids < 0), PARTICLES, 0)
+        out = {**c, "ids": ids.at[target].set(incoming["ids"], mode="drop"), "flags": flags}
+        for name in ("x", "v", "species"):
+            if c[name] is not None:
+                out[name] = c[name].at[target].set(incoming[name], mode="drop")
+        return out
+
+    # -- a compiled chunk -------------------------------------------------------------------
+
+    def chunk(self, mesh: Mesh, cap: Capacity, every: int, n_blocks: int, n_particles: int, mode):
+        """``run(carry, params, nbrs) -> (flags, state, diagnostics)``: ``n_blocks`` blocks of
+        ``every`` steps from the buffers ``carry``, ``diagnose`` of the gathered state after each
+        (``nbrs``: its list, or ``None``); the flags OR-ed over steps and devices, and the
+        one-device state at the end. Its outputs are replicated, so every process of a
+        ``jax.distributed`` run can read them."""
+        split, whole = PartitionSpec(AXIS), PartitionSpec()
+        specs = {"x": split, "v": split, "species": split, "ids": split, "flags": split,
+                 "b": whole, "t": whole, "step": whole}
+
+        def block(carry, params):
+            return jax.lax.fori_loop(0, every, lambda _, c: self.step(c, params, cap), carry)
+
+        blocks = jax.shard_map(block, mesh=mesh, in_specs=(specs, whole), out_specs=specs,
+                               check_vma=False)
+
+        def run(carry, params, nbrs):
+            def body(c, _):
+                c = blocks(c, params)
+                state = self.gathered(c, n_particles, nbrs)
+                ids = jnp.sort(c["ids"])[-n_particles:]
+                out = diagnose(self.scheme, params, state, mode)
+                out["slab_particles"] = jnp.sum(c["ids"] >= 0)  # migration keeps every particle:
+                out["slab_id_mismatch"] = jnp.sum(ids != jnp.arange(n_particles))  # N, and 0
+                return c, out
+
+            carry, out = jax.lax.scan(body, carry, None, length=n_blocks)
+            bits = jnp.asarray([PARTICLES, HALO, MIGRATION, PAIRS, JUMPED], jnp.int32)  # an OR
+            raised = jnp.max(((carry["flags"][:, None] & bits) != 0).astype(jnp.int32), axis=0)
+            flags = jnp.sum(bits * raised)  # across devices, as max (XLA-CPU has no OR reduce)
+            return flags, self.gathered(carry, n_particles), out
+
+        return jax.jit(run, out_shardings=NamedSharding(mesh, PartitionSpec()))
+
+
+def slab_mesh(devices=None) -> Mesh:
+    """A 1-D mesh over ``devices`` (default: all, of every process) with the axis ``"slabs"``."""
+    devices = jax.devices() if devices is None else list(devices)
+    return Mesh(np.asarray(devices), (AXIS,))
+
+
+def run_slabs(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int | None = None,
+              chunk: int = 200, devices=None, capacity: Capacity | None = None,
+              start: Result | None = None, on_snapshot=None) -> Result:
+    """Run ``scene`` for ``n_steps`` with its domain in slabs along x over ``devices``: what
+    ``jaxpic.simulate.simulate`` does on one device (its arguments, its ``Result``).
+
+    Args:
+        save_every: steps between diagnostics (the last interval is the remainder).
+        snapshot_every: steps between snapshots (a multiple of ``save_every``); ``None`` keeps
+            the first and last states.
+        chunk: steps per compiled chunk (a multiple of ``save_every``): buffers that overflow in
+            a chunk are enlarged and the chunk rerun from its start.
+        devices: the mesh's devices (default ``jax.devices()``).
+        capacity: first buffer sizes (default ``Slabs.capacity`` of the start state).
+        start: continue this run (``Result``, e.g. ``jaxpic.record.resume``).
+        on_snapshot: called with the ``Result`` so far after each snapshot (a checkpoint hook).
+
+    Returns:
+        a ``Result``: diagnostics (the initial state first; ``slab_particles`` and
+        ``slab_id_mismatch`` added, N and 0 where migration kept every particle; the list's
+        ``neighbor_rebuilds`` counts the diagnostics' own list, not the devices'), snapshots,
+        the final one-device ``state``, and each reallocation as ``(step, old Capacity, new
+        Capacity)``.
+
+    Raises:
+        ValueError: a scheme or geometry the slabs cannot run (``Slabs``), or bad step counts.
+        NonFiniteError: the state became non-finite (found at a chunk's end; the step named is
+            that chunk's last), or a particle crossed more than one slab in a step.
+    """
+    from .simulate import NonFiniteError, _compiled_diagnose
+
+    for name, value in (("n_steps", n_steps), ("save_every", save_every), ("chunk", chunk)):
+        if not (isinstance(value, int) and value > 0):
+            raise ValueError(f"{name} must be a positive integer; got {value!r}.")
+    if snapshot_every is not None and (snapshot_every <= 0 or snapshot_every % save_every):
+        raise ValueError(f"snapshot_every must be a positive multiple of save_every ({save_every}); "
+                         f"got {snapshot_every!r}.")
+    chunk = max(save_every, chunk - chunk % save_every)
+    if snapshot_every is not None:  # the largest chunk that lands on every snapshot
+        chunk = max(c for c in range(save_every, chunk + 1, save_every) if snapshot_every % c == 0)
+    mesh = slab_mesh(devices)
+    slabs = Slabs(scene.config, mesh.size)
+    config, params, mode = scene.config, scene.params, scene.mode
+    state = scene.state if start is None else start.state
+    n_particles = int(state.x.shape[0])
+    if start is None:
+        diag = jax.device_get(_compiled_diagnose(config, mode)(params, state))
+        series = {k: [np.asarray(v)[None]] for k, v in diag.items()}
+        series["slab_particles"] = [np.asarray([n_particles])]
+        series["slab_id_mismatch"] = [np.asarray([0])]
+        snaps = [snapshot(config, state)]
+    else:
+        series = {k: [np.asarray(v)] for k, v in start.diagnostics.items()}
+        snaps = list(start.snapshots)
+    so_far = lambda: {k: np.concatenate(v) for k, v in series.items()}  # noqa: E731
+    cap = slabs.capacity(state) if capacity is None else capacity
+    reallocations, compiled, done, step0 = [], {}, 0, int(state.step)
+    while done < n_steps:
+        n = min(chunk, n_steps - done)
+        every = save_every if n >= save_every else n  # the exact remainder, last
+        s0 = int(state.step)
+        nbrs = neighbors.allocate(slabs.spec, state.x) if slabs.pairs else None
+        while True:
+            key = (cap, every, n // every)
+            if key not in compiled:
+                compiled[key] = slabs.chunk(mesh, cap, every, n // every, n_particles, mode)
+            flags, end, out = compiled[key](slabs.pack(state, cap, mesh), params, nbrs)
+            flags = int(flags)
+            list_full = slabs.pairs and bool(np.any(np.asarray(out["neighbor_overflow"])))
+            if flags & JUMPED:
+                raise NonFiniteError(f"{scene.name}: a particle crossed more than one slab in a step "
+                                     f"in steps {s0}–{s0 + n}: dt is far too large.",
+                                     step=s0, quantities=["slab migration"],
+                                     result=Result(so_far(), snaps, state, reallocations))
+            if not (flags or list_full):
+                break
+            if list_full:  # the diagnostics' list
+                nbrs = neighbors.reallocate(slabs.spec, nbrs, state.x)
+            new = cap.grown(flags)
+            log.warning(f"{scene.name}: slab buffers overflowed in steps {s0}–{s0 + n} ({cap} -> "
+                        f"{new}); reallocated and reran the chunk from its start.")
+            reallocations.append((s0, cap, new))
+            cap = new
+        if not all(bool(jnp.all(jnp.isfinite(a))) for a in (end.x, end.v)):
+            raise NonFiniteError(f"{scene.name}: non-finite by step {s0 + n} (in steps {s0}–{s0 + n}).",
+                                 step=s0 + n, quantities=["positions or velocities"],
+                                 result=Result(so_far(), snaps, state, reallocations))
+        state = end
+        if slabs.pairs:
+            state = dataclasses.replace(state, neighbors=neighbors.allocate(slabs.spec, state.x))
+        for k, v in jax.device_get(out).items():
+            series[k].append(np.asarray(v))
+        done += n // every * every
+        at_snapshot = snapshot_every is not None and (step0 + done) % snapshot_every == 0
+        if at_snapshot or done == n_steps:
+            snaps.append(snapshot(config, state))
+            if on_snapshot is not None and done < n_steps:
+                on_snapshot(Result(so_far(), snaps, state, reallocations))
+    return Result(diagnostics=so_far(), snapshots=snaps, state=state, reallocations=reallocations)
+
+
+__all__ = ["AXIS", "Capacity", "Slabs", "run_slabs", "slab_mesh"]

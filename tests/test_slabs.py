@@ -1,0 +1,114 @@
+"""The slab decomposition (``jaxpic.slabs``) against the one-device run, on forced host devices.
+
+Everything runs in one subprocess with four host devices (the device count is fixed when JAX
+starts). The slabs reorder each deposit's sum across devices and each list's pairs, so the
+runs agree to rounding, not bit for bit; 1e-10 relative is the issue's bar, and what was
+measured (32 x 16, 200 steps) was 1e-15 to 1e-13 relative.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+SMALL = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, dtype="float64")
+PAIRS = dict(short_range="soft", sr_cross=0.5)  # two fluids: labels and an unlike-pair excess
+
+_RUNS = textwrap.dedent("""
+    import dataclasses, json
+    import jax, numpy as np
+    from jaxpic.scenes import rayleigh_taylor, uniform_gas
+    from jaxpic.simulate import simulate
+    from jaxpic.slabs import Slabs, run_slabs
+
+    SKIP = ("neighbor_rebuilds", "slab_particles", "slab_id_mismatch")
+
+    def compare(ref, res):
+        # largest error of each diagnostic relative to its series' largest value; momentum
+        # relative to the momentum scale sqrt(2 N E_k) (its mean is ~0, round-off sets it)
+        d, out = ref.diagnostics, {{}}
+        p_scale = np.sqrt(2 * d["n_particles"][0] * np.max(d["kinetic_energy"]))
+        for k, a in d.items():
+            if k in SKIP:
+                continue
+            scale = p_scale if k.startswith("momentum") else np.max(np.abs(a))
+            out[k] = float(np.max(np.abs(res.diagnostics[k] - a)) / max(scale, 1e-300))
+        out["x"] = float(np.max(np.abs(np.asarray(res.state.x) - np.asarray(ref.state.x))))
+        return out
+
+    def grown(res):
+        return [(s, dataclasses.asdict(a), dataclasses.asdict(b)) for s, a, b in res.reallocations]
+
+    def tiny(scene, n, **small):  # the first buffer sizes with some cut far down
+        return dataclasses.replace(Slabs(scene.config, n).capacity(scene.state), **small)
+
+    out, devices = {{}}, jax.devices()
+    scene = rayleigh_taylor(**{small})
+    ref = simulate(scene, 200, save_every=20, chunk=200, progress=False)
+    out["plain_2"] = compare(ref, run_slabs(scene, 200, save_every=20, devices=devices[:2]))
+
+    # with the pair force, on four slabs, the halo buffers a third of what they need: they
+    # overflow, are grown and the chunk rerun
+    scene = rayleigh_taylor(**{small}, **{pairs})
+    ref = simulate(scene, 200, save_every=20, chunk=200, progress=False)
+    cut = tiny(scene, 4, halo=Slabs(scene.config, 4).capacity(scene.state).halo // 3)
+    res = run_slabs(scene, 200, save_every=20, devices=devices, capacity=cut)
+    out["pairs_4"], out["pairs_4_grown"] = compare(ref, res), grown(res)
+
+    # a noisy gas (Poisson load, random velocities) across four slabs for 500 steps, the
+    # migration buffers 2 a side
+    gas = uniform_gas(nx=16, ny=8, ppc_side=2, load="random", dtype="float64")
+    v = np.random.default_rng(1).normal(0.0, 0.5, gas.state.v.shape)
+    gas = dataclasses.replace(gas, state=dataclasses.replace(gas.state, v=jax.numpy.asarray(v)))
+    ref = simulate(gas, 500, save_every=50, chunk=500, progress=False)
+    res = run_slabs(gas, 500, save_every=50, chunk=500, devices=devices, capacity=tiny(gas, 4, migration=2))
+    slab = lambda x: np.floor(np.asarray(x)[:, 0] / 4.0)
+    out["gas"], out["gas_grown"] = compare(ref, res), grown(res)
+    out["gas_ids"] = dict(n=int(gas.state.x.shape[0]),
+                          count=res.diagnostics["slab_particles"].tolist(),
+                          mismatch=res.diagnostics["slab_id_mismatch"].tolist(),
+                          moved=float(np.mean(slab(res.state.x) != slab(gas.state.x))))
+    print("RESULT" + json.dumps(out))
+""")
+
+
+@pytest.fixture(scope="module")
+def runs():
+    env = {**os.environ, "XLA_FLAGS": "--xla_force_host_platform_device_count=4",
+           "JAX_PLATFORMS": "cpu"}
+    code = _RUNS.format(small=SMALL, pairs=PAIRS)
+    proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return json.loads(proc.stdout.split("RESULT", 1)[1])
+
+
+def _within(errors: dict, x_tol: float = 1e-10):
+    assert errors["x"] < x_tol, errors  # cells, at the end
+    assert max(v for k, v in errors.items() if k != "x") < 1e-10, errors
+
+
+def test_slabs_equal_one_device(runs):
+    _within(runs["plain_2"])  # no pair force, two slabs
+    _within(runs["pairs_4"])  # two-fluid pair law, four slabs
+
+
+def test_overflow_is_reallocated_and_rerun(runs):
+    halo = runs["pairs_4_grown"]  # (step, old, new) of each reallocation
+    assert halo and halo[-1][2]["halo"] > halo[0][1]["halo"], halo
+    migration = runs["gas_grown"]
+    assert migration and migration[-1][2]["migration"] > 2, migration
+    # the noisy gas's rounding grows faster: 1e-11 cells after 500 steps measured, 1e-9 allowed
+    _within(runs["gas"], x_tol=1e-9)
+
+
+def test_migration_keeps_every_particle(runs):
+    gas = runs["gas_ids"]
+    assert set(gas["count"]) == {gas["n"]}  # the live slots, every 50 steps
+    assert set(gas["mismatch"]) == {0}  # the sorted ids are 0 … N − 1: none lost, none twice
+    assert gas["moved"] > 0.2, gas  # and migration happened: a fifth changed slab, 75 % measured
