@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import inspect
 import json
 import math
@@ -150,6 +151,14 @@ def _run(args) -> int:
     fn = SCENES[args.scene]
     if args.help_set:
         return _help_set(fn)
+    if args.devices is not None:  # before any JAX operation: on a CPU, that many host devices
+        from . import sweep
+
+        try:
+            sweep.use_every_core(args.devices)
+        except ValueError as err:
+            print(f"error: --{err}", file=sys.stderr)
+            return 2
     with warnings.catch_warnings(record=True) as caught:  # printed one line each, below
         warnings.simplefilter("always")
         try:
@@ -159,7 +168,8 @@ def _run(args) -> int:
             print(f"error: {err}", file=sys.stderr)
             return 2
     _print_warnings(caught)
-    return run_scene(**plan, progress=not args.no_progress, checkpoint_every_s=args.checkpoint_every)
+    return run_scene(**plan, progress=not args.no_progress, checkpoint_every_s=args.checkpoint_every,
+                     devices=args.devices)
 
 
 def _plan_run(args, fn) -> dict:
@@ -273,7 +283,8 @@ def _law_from(path: str, scene_name: str, sets: dict):
 
 
 def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=True, start=None,
-              restarts=(), checkpoint_every_s: float = 60.0, units: dict | None = None) -> int:
+              restarts=(), checkpoint_every_s: float = 60.0, units: dict | None = None,
+              devices: int | None = None) -> int:
     """Run to step ``n_steps`` (from ``start`` if given), measure, write the HDF5 file and the
     figure (none where ``figure`` is ``None``), print a summary. While it runs, the file is
     rewritten (whole) at a snapshot once
@@ -281,7 +292,8 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
     so a stopped run can be continued with ``--restart``. A run that goes non-finite keeps its
     file up to the last finite chunk, marked ``status = "incomplete: non-finite at step N (…)"``,
     prints one line (the step, the quantity, the likely cause and the restart to try) and
-    returns 1."""
+    returns 1. ``devices``: run over that many devices in slabs along x (``jaxpic.slabs``)
+    instead of on one."""
     from . import io
     from .diagnostics import measure_growth
     from .plot import plot_run
@@ -308,10 +320,26 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
                 f"incomplete: checkpoint at step {partial.snapshots[-1]['step']}")})
             last_write[0] = time.perf_counter()
 
+    run = functools.partial(simulate, progress=progress)
+    if devices is not None:
+        import jax
+
+        from .slabs import Slabs, run_slabs
+
+        if devices > len(jax.devices()):
+            print(f"error: --devices {devices}: JAX sees {len(jax.devices())} device(s).", file=sys.stderr)
+            return 2
+        try:
+            Slabs(scene.config, devices)
+        except ValueError as err:
+            print(f"error: --devices {devices}: {err}", file=sys.stderr)
+            return 2
+        run = functools.partial(run_slabs, devices=jax.devices()[:devices])
+        print(f"  in {devices} slabs along x, one a device ({jax.devices()[0].platform})")
     t0 = time.perf_counter()
     try:
-        result = simulate(scene, n_steps - step0, save_every=save_every, snapshot_every=snapshot_every,
-                          progress=progress, start=start, on_snapshot=checkpoint)
+        result = run(scene, n_steps - step0, save_every=save_every, snapshot_every=snapshot_every,
+                     start=start, on_snapshot=checkpoint)
     except NonFiniteError as err:
         status = f"incomplete: non-finite at step {err.step} ({', '.join(err.quantities)})"
         io.write_run(out, scene, err.result, {**attrs, "complete": False, "status": status})
@@ -656,6 +684,8 @@ def main(argv=None) -> int:
     r.add_argument("--checkpoint-every", type=float, default=60.0, metavar="SECONDS",
                    help="while running, rewrite the file at a snapshot this often (default 60 s)")
     r.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    r.add_argument("--devices", type=int, help="run in slabs along x over this many devices "
+                   "(jaxpic.slabs; on a CPU, that many host devices; the adiabatic scheme)")
     r.add_argument("--help-set", action="store_true",
                    help="list the scene's parameters with defaults, meanings and units")
     p = sub.add_parser("plot", help="draw the figure of a run file")
