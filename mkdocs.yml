@@ -85,7 +85,7 @@ nav:
       - simulate and restart: api/simulate.md
       - diagnostics: api/diagnostics.md
       - io and plot: api/io.md
-      - sweep and shard: api/sweep.md
+      - sweep, shard and slabs: api/sweep.md
       - growth and fit: api/fit.md
       - surface_tension: api/surface_tension.md
       - grid, interpolation, solvers: api/numerics.md

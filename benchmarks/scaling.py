@@ -1,0 +1,158 @@
+"""Cost of a run in slabs (``jaxpic.slabs``) over 1, 2 and 4 host devices: strong and weak scaling.
+
+One process with four host devices (``XLA_FLAGS=--xla_force_host_platform_device_count=4``);
+each case runs the Rayleigh–Taylor scene (float32, the clean pair law ``soft``, direct
+coupling, or no pair force) on the first n of them. Per case:
+
+* ns/particle-step: the wall time of one compiled chunk of ``STEPS`` steps (its second call,
+  compilation excluded), over N × STEPS;
+* compile time of that chunk (``lower`` + ``compile``);
+* bytes sent per device per step, read off the step's jaxpr: every ``ppermute`` operand (halo
+  and migration buffers, fixed by their capacity, so the bytes that move whether full or not)
+  and every ``psum`` operand (the replicated grid's deposits, each an all-reduce of
+  ``[nx, ny + 1]``);
+* XLA's memory estimate for the chunk (arguments + outputs + temporaries of the compiled
+  per-device SPMD program), where the backend reports one;
+* the one-device ``simulate`` of the same scene, the baseline.
+
+On a CPU the host devices share the machine's cores: n devices on 2 cores cannot run n times
+faster, so the strong-scaling column says what the decomposition costs, not what n GPUs would
+give. The load average is printed with the table (other jobs share this machine).
+
+Usage: ``python benchmarks/scaling.py [--quick]``; writes ``benchmarks/results/scaling.{md,json}``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import sys
+import time
+
+os.environ.setdefault("XLA_FLAGS", "--xla_force_host_platform_device_count=4")
+os.environ.setdefault("JAX_PLATFORMS", "cpu")
+
+import jax  # noqa: E402
+import numpy as np  # noqa: E402
+
+from jaxpic import neighbors  # noqa: E402
+from jaxpic.scenes import rayleigh_taylor  # noqa: E402
+from jaxpic.simulate import simulate  # noqa: E402
+from jaxpic.slabs import Slabs, slab_mesh  # noqa: E402
+
+OUT = pathlib.Path(__file__).parent / "results"
+QUICK = "--quick" in sys.argv
+STEPS = 40 if QUICK else 100
+PAIRS = dict(short_range="soft", sr_coupling="direct", sr_start="balanced")
+
+
+def comm_bytes(jaxpr) -> dict:
+    """Bytes of every ``ppermute`` and ``psum`` operand in ``jaxpr`` and its sub-jaxprs."""
+    total = {"ppermute": 0, "psum": 0}
+
+    def walk(jp):
+        for eqn in jp.eqns:
+            name = eqn.primitive.name
+            if name in total:
+                total[name] += sum(int(np.prod(v.aval.shape)) * v.aval.dtype.itemsize for v in eqn.invars)
+            for p in eqn.params.values():
+                for sub in (p if isinstance(p, (list, tuple)) else [p]):
+                    inner = getattr(sub, "jaxpr", sub)
+                    if hasattr(inner, "eqns"):
+                        walk(inner)
+
+    walk(jaxpr.jaxpr)
+    return total
+
+
+def case(scene, n: int) -> dict:
+    slabs = Slabs(scene.config, n)
+    mesh = slab_mesh(jax.devices()[:n])
+    state, params = scene.state, scene.params
+    n_particles = int(state.x.shape[0])
+    cap = slabs.capacity(state)
+    nbrs = neighbors.allocate(slabs.spec, state.x) if slabs.pairs else None
+    run = slabs.chunk(mesh, cap, STEPS, 1, n_particles, scene.mode)
+    carry = slabs.pack(state, cap, mesh)
+    t0 = time.perf_counter()
+    compiled = run.lower(carry, params, nbrs).compile()
+    compile_s = time.perf_counter() - t0
+    flags, _, _ = compiled(carry, params, nbrs)
+    if int(flags):
+        raise RuntimeError(f"buffers overflowed (flags {int(flags)}) at {cap}")
+    t0 = time.perf_counter()
+    jax.block_until_ready(compiled(carry, params, nbrs))
+    wall = time.perf_counter() - t0
+    one_step = jax.make_jaxpr(lambda c, p: jax.shard_map(
+        lambda c, p: slabs.step(c, p, cap), mesh=mesh, in_specs=(_specs(), jax.sharding.PartitionSpec()),
+        out_specs=_specs(), check_vma=False)(c, p))(carry, params)
+    sent = comm_bytes(one_step)
+    mem = None
+    try:
+        m = compiled.memory_analysis()
+        mem = int(m.argument_size_in_bytes + m.output_size_in_bytes + m.temp_size_in_bytes)
+    except Exception:  # not every backend reports one
+        pass
+    return dict(devices=n, particles=n_particles, grid=f"{scene.config.grid.nx}x{scene.config.grid.ny}",
+                ns_per_particle_step=wall / (n_particles * STEPS) * 1e9, compile_s=compile_s,
+                halo_migration_bytes_per_step=sent["ppermute"], grid_allreduce_bytes_per_step=sent["psum"],
+                memory_bytes=mem, capacity=dict(particles=cap.particles, halo=cap.halo,
+                                                migration=cap.migration, pairs=cap.pairs))
+
+
+def _specs():
+    split, whole = jax.sharding.PartitionSpec("slabs"), jax.sharding.PartitionSpec()
+    return {"x": split, "v": split, "species": split, "ids": split, "flags": split,
+            "b": whole, "t": whole, "step": whole}
+
+
+def baseline(scene) -> float:
+    """ns/particle-step of the one-device ``simulate`` (a second, compiled run)."""
+    simulate(scene, STEPS, save_every=STEPS, chunk=STEPS, progress=False)
+    t0 = time.perf_counter()
+    simulate(scene, STEPS, save_every=STEPS, chunk=STEPS, progress=False)
+    return (time.perf_counter() - t0) / (int(scene.state.x.shape[0]) * STEPS) * 1e9
+
+
+def main():
+    load0 = os.getloadavg()
+    sizes = [(32, 32)] if QUICK else [(32, 32), (64, 64)]
+    rows = []
+    for pairs in (False, True):
+        for nx, ny in sizes:  # strong scaling: one scene, more devices
+            scene = rayleigh_taylor(nx=nx, ny=ny, y_int=ny / 2, **(PAIRS if pairs else {}))
+            base = baseline(scene)
+            for n in (1, 2, 4):
+                r = case(scene, n) | dict(pairs=pairs, kind="strong", simulate_ns=base)
+                rows.append(r)
+                print(json.dumps(r), flush=True)
+        if not QUICK:  # weak scaling: nx grows with the devices, 32 columns of cells each
+            for n in (1, 2, 4):
+                scene = rayleigh_taylor(nx=32 * n, ny=32, y_int=16.0, **(PAIRS if pairs else {}))
+                r = case(scene, n) | dict(pairs=pairs, kind="weak", simulate_ns=None)
+                rows.append(r)
+                print(json.dumps(r), flush=True)
+    load1 = os.getloadavg()
+    OUT.mkdir(exist_ok=True)
+    (OUT / "scaling.json").write_text(json.dumps(dict(rows=rows, steps=STEPS, load_before=load0,
+                                                      load_after=load1), indent=1))
+    lines = ["# Slabs over host devices: strong and weak scaling", "",
+             f"`benchmarks/scaling.py{' --quick' if QUICK else ''}`, {STEPS} steps a chunk, float32, "
+             f"4 host devices on {os.cpu_count()} cores; load average {load0[0]:.1f} before, "
+             f"{load1[0]:.1f} after (other jobs on the same cores: timings good to a factor ~2).", "",
+             "| pair force | scaling | grid | particles | devices | ns/particle-step | one-device simulate | "
+             "compile s | halo+migration B/step/device | grid all-reduce B/step/device | XLA memory MiB/device |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        mem = "–" if r["memory_bytes"] is None else f"{r['memory_bytes'] / 2**20:.1f}"
+        sim = "–" if r["simulate_ns"] is None else f"{r['simulate_ns']:.0f}"
+        lines.append(f"| {'soft' if r['pairs'] else 'none'} | {r['kind']} | {r['grid']} | {r['particles']} | "
+                     f"{r['devices']} | {r['ns_per_particle_step']:.0f} | {sim} | {r['compile_s']:.1f} | "
+                     f"{r['halo_migration_bytes_per_step']} | {r['grid_allreduce_bytes_per_step']} | {mem} |")
+    (OUT / "scaling.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
