@@ -48,21 +48,23 @@ PAIRS = dict(short_range="soft", sr_coupling="direct", sr_start="balanced")
 
 
 def comm_bytes(jaxpr) -> dict:
-    """Bytes of every ``ppermute`` and ``psum`` operand in ``jaxpr`` and its sub-jaxprs."""
-    total = {"ppermute": 0, "psum": 0}
+    """Bytes of every ``ppermute`` and ``psum`` operand in ``jaxpr`` and its sub-jaxprs: those
+    of every step, and those a step with a list rebuild (a ``cond`` branch) adds."""
+    total = {"ppermute": 0, "psum": 0, "rebuild_ppermute": 0}
 
-    def walk(jp):
+    def walk(jp, in_cond):
         for eqn in jp.eqns:
             name = eqn.primitive.name
-            if name in total:
-                total[name] += sum(int(np.prod(v.aval.shape)) * v.aval.dtype.itemsize for v in eqn.invars)
+            if name in ("ppermute", "psum"):
+                key = "rebuild_ppermute" if in_cond and name == "ppermute" else name
+                total[key] += sum(int(np.prod(v.aval.shape)) * v.aval.dtype.itemsize for v in eqn.invars)
             for p in eqn.params.values():
                 for sub in (p if isinstance(p, (list, tuple)) else [p]):
                     inner = getattr(sub, "jaxpr", sub)
                     if hasattr(inner, "eqns"):
-                        walk(inner)
+                        walk(inner, in_cond or name == "cond")
 
-    walk(jaxpr.jaxpr)
+    walk(jaxpr.jaxpr, False)
     return total
 
 
@@ -73,20 +75,20 @@ def case(scene, n: int) -> dict:
     n_particles = int(state.x.shape[0])
     cap = slabs.capacity(state)
     nbrs = neighbors.allocate(slabs.spec, state.x) if slabs.pairs else None
-    run = slabs.chunk(mesh, cap, STEPS, 1, n_particles, scene.mode)
     carry = slabs.pack(state, cap, mesh)
+    run = slabs.chunk(mesh, cap, STEPS, 1, n_particles, scene.mode, carry)
     t0 = time.perf_counter()
     compiled = run.lower(carry, params, nbrs).compile()
     compile_s = time.perf_counter() - t0
-    flags, _, _ = compiled(carry, params, nbrs)
+    flags, _, out = compiled(carry, params, nbrs)
     if int(flags):
         raise RuntimeError(f"buffers overflowed (flags {int(flags)}) at {cap}")
     t0 = time.perf_counter()
     jax.block_until_ready(compiled(carry, params, nbrs))
     wall = time.perf_counter() - t0
     one_step = jax.make_jaxpr(lambda c, p: jax.shard_map(
-        lambda c, p: slabs.step(c, p, cap), mesh=mesh, in_specs=(_specs(), jax.sharding.PartitionSpec()),
-        out_specs=_specs(), check_vma=False)(c, p))(carry, params)
+        lambda c, p: slabs.step(c, p, cap), mesh=mesh, in_specs=(slabs.specs(carry), jax.sharding.PartitionSpec()),
+        out_specs=slabs.specs(carry), check_vma=False)(c, p))(carry, params)
     sent = comm_bytes(one_step)
     mem = None
     try:
@@ -96,15 +98,11 @@ def case(scene, n: int) -> dict:
         pass
     return dict(devices=n, particles=n_particles, grid=f"{scene.config.grid.nx}x{scene.config.grid.ny}",
                 ns_per_particle_step=wall / (n_particles * STEPS) * 1e9, compile_s=compile_s,
-                halo_migration_bytes_per_step=sent["ppermute"], grid_allreduce_bytes_per_step=sent["psum"],
-                memory_bytes=mem, capacity=dict(particles=cap.particles, halo=cap.halo,
+                halo_migration_bytes_per_step=sent["ppermute"], rebuild_bytes=sent["rebuild_ppermute"],
+                grid_allreduce_bytes_per_step=sent["psum"],
+                memory_bytes=mem, rebuilds_per_step=float(out["slab_rebuilds"][-1]) / STEPS if slabs.pairs else None,
+                capacity=dict(particles=cap.particles, halo=cap.halo,
                                                 migration=cap.migration, pairs=cap.pairs))
-
-
-def _specs():
-    split, whole = jax.sharding.PartitionSpec("slabs"), jax.sharding.PartitionSpec()
-    return {"x": split, "v": split, "species": split, "ids": split, "flags": split,
-            "b": whole, "t": whole, "step": whole}
 
 
 def baseline(scene) -> float:

@@ -3,20 +3,28 @@ its slab (``shard_map`` over a 1-D mesh, axis ``"slabs"``), the pair force inclu
 
 Device k of N owns x ∈ [k w, (k + 1) w), w = L_x/N, and holds its particles in fixed-capacity
 buffers of ``Capacity.particles`` slots; a slot's id is the particle's index in the one-device
-state, −1 where the slot is empty. One step on device k:
+state, −1 where the slot is empty. With a pair force, one step on device k:
 
-1. Halo. Its particles within h = r_c + skin of either slab edge are copied to the neighbour on
-   that side (``lax.ppermute``; positions and fluid labels, at most ``Capacity.halo`` a side).
-2. Step. The scheme's own ``step`` runs on the buffer [own | halo from the left | halo from the
-   right] with ``PICState.mass`` 1 on own particles and 0 on halo copies and empty slots, and on
-   a grid whose deposits are summed over the devices (``Grid.device_axis``: a ``psum`` of each
-   ``[nx, ny + 1]`` deposit). The grid is therefore replicated: every device holds all of B and
-   solves the grid forces of the whole domain, and only the particles are divided. The
-   neighbour list is rebuilt each step over own and halo particles, empty slots excluded
-   (``neighbors.rebuild``), so each own particle feels every pair within r_c; the forces on
-   the halo copies are discarded with them.
-3. Migration. Own particles that left the slab go to the neighbour they entered
-   (``ppermute``, at most ``Capacity.migration`` a side per step) and take free slots there.
+1. Rebuild, only when some pair may have come within r_c unseen (the two largest displacements
+   since the last rebuild, over own and halo particles of every device, sum past the skin:
+   ``neighbors.needs_rebuild``'s test made global). Every device then at once: (a) migrates the
+   own particles that left its slab to the neighbour they entered (``lax.ppermute``, at most
+   ``Capacity.migration`` a side) into free slots there; (b) picks as its halo the own
+   particles within h = r_c + skin of either edge (at most ``Capacity.halo`` a side); (c)
+   rebuilds its neighbour list over own and halo particles, empty slots excluded
+   (``neighbors.rebuild``). Between rebuilds the slots stay put: a particle may stray past its
+   slab edge by less than the skin, which the halo's width h covers.
+2. Halo. The picked particles' current positions and fluid labels go to the neighbours
+   (``ppermute``), every step.
+3. Step. The scheme's own ``step`` runs on the buffer [own | halo from the left | halo from the
+   right] with ``PICState.mass`` 1 on own particles and 0 on halo copies and empty slots, on a
+   grid whose deposits are summed over the devices (``Grid.device_axis``: a ``psum`` of each
+   ``[nx, ny + 1]`` deposit), and with the list valid at its positions (the step keeps it; a
+   step that rebuilt it would be a bug, and raises). The grid is therefore replicated: every
+   device holds all of B and solves the grid forces of the whole domain, and only the
+   particles are divided. The forces on the halo copies are discarded with them.
+
+Without a pair force there is no halo and no list, and migration runs every step.
 
 A full buffer (particles, halo, migration or the neighbour list) sets a flag instead of
 dropping anything; the host then enlarges what overflowed and reruns the chunk from its start,
@@ -53,7 +61,7 @@ log = logging.getLogger("jaxpic")
 
 AXIS = "slabs"
 # flag bits, OR-ed over a chunk's steps and devices
-PARTICLES, HALO, MIGRATION, PAIRS, JUMPED = 1, 2, 4, 8, 16
+PARTICLES, HALO, MIGRATION, PAIRS, JUMPED, REBUILT = 1, 2, 4, 8, 16, 32
 
 
 @dataclasses.dataclass(frozen=True)
@@ -157,13 +165,25 @@ class Slabs:
             ids[slots], bx[slots], bv[slots] = mine, x[mine], v[mine]
             if species is not None:
                 species[slots] = np.asarray(state.species)[mine]
-        split = NamedSharding(mesh, PartitionSpec(AXIS))
-        whole = NamedSharding(mesh, PartitionSpec())
-        put = lambda a, s: None if a is None else jax.device_put(a, s)  # noqa: E731
-        return {"x": put(bx, split), "v": put(bv, split), "species": put(species, split),
-                "ids": put(ids, split), "flags": put(np.zeros(self.n, np.int32), split),
-                "b": put(None if state.b is None else np.asarray(state.b), whole),
-                "t": put(np.asarray(state.t), whole), "step": put(np.asarray(state.step), whole)}
+        carry = {"x": bx, "v": bv, "species": species, "ids": ids, "flags": np.zeros(self.n, np.int32),
+                 "b": None if state.b is None else np.asarray(state.b), "t": np.asarray(state.t),
+                 "step": np.asarray(state.step)}
+        if self.pairs:  # no halo picked and no list yet: the reference far off forces a rebuild
+            n_local = c + (2 * cap.halo if self.n > 1 else 0)
+            carry |= {"send_left": np.full(self.n * cap.halo, c, np.int32),
+                      "send_right": np.full(self.n * cap.halo, c, np.int32),
+                      "reference": np.full((self.n * n_local, 2), 1e6, x.dtype),
+                      "idx": np.full((2 * self.n, cap.pairs), n_local, np.int32),
+                      "rebuilds": np.zeros(self.n, np.int32)}
+        specs = self.specs(carry)
+        return {name: None if a is None else jax.device_put(a, NamedSharding(mesh, specs[name]))
+                for name, a in carry.items()}
+
+    @staticmethod
+    def specs(carry: dict) -> dict:
+        """Each buffer's ``PartitionSpec``: split over the slabs, but B, t and the step count."""
+        return {name: PartitionSpec() if name in ("b", "t", "step") else PartitionSpec(AXIS)
+                for name in carry}
 
     def gathered(self, carry, n_particles: int, nbrs=None) -> PICState:
         """The one-device ``PICState`` of the buffers: live slots in id order (jit-safe)."""
@@ -189,43 +209,85 @@ class Slabs:
     def step(self, c: dict, params, cap: Capacity) -> dict:
         """One step of device ``lax.axis_index("slabs")``'s buffers ``c`` (inside ``shard_map``)."""
         k = jax.lax.axis_index(AXIS)
-        x0 = k * self.width
-        own = c["ids"] >= 0
-        flags = c["flags"]
-        x, v, species = c["x"], c["v"], c["species"]
-        mass = own.astype(x.dtype)
-        nbrs = None
-        if self.pairs:
-            present = own
-            if self.n > 1:  # 1: the halo copies, positions and labels
-                part = {"x": x, "species": species, "ids": c["ids"]}
-                from_right, full_l = self._send(part, own & (x[:, 0] < x0 + self.reach), cap.halo, -1)
-                from_left, full_r = self._send(part, own & (x[:, 0] >= x0 + self.width - self.reach),
-                                               cap.halo, +1)
-                flags = flags | jnp.where(full_l | full_r, HALO, 0)
-                halo = lambda name: jnp.concatenate([from_left[name], from_right[name]])  # noqa: E731
-                x = jnp.concatenate([x, halo("x")])
-                v = jnp.concatenate([v, jnp.zeros_like(halo("x"))])
-                species = None if species is None else jnp.concatenate([species, halo("species")])
+        if not self.pairs:
+            c = self._migrate(c, k, cap) if self.n > 1 else c
+            x, v, species, mass, nbrs = c["x"], c["v"], c["species"], (c["ids"] >= 0).astype(c["x"].dtype), None
+        else:
+            halo = self._forward(c, cap)
+            x = jnp.concatenate([c["x"], halo["x"]]) if self.n > 1 else c["x"]
+            c = jax.lax.cond(self._moved_past_skin(c, x, halo),
+                             lambda c: self._rebuild(c, k, cap), lambda c: c, c)
+            halo = self._forward(c, cap)  # positions of the halo chosen at the last rebuild
+            own = c["ids"] >= 0
+            x, v, species, mass = c["x"], c["v"], c["species"], own.astype(c["x"].dtype)
+            if self.n > 1:
+                x = jnp.concatenate([x, halo["x"]])
+                v = jnp.concatenate([v, jnp.zeros_like(halo["x"])])
+                species = None if species is None else jnp.concatenate([species, halo["species"]])
                 mass = jnp.concatenate([mass, jnp.zeros(2 * cap.halo, x.dtype)])
-                present = jnp.concatenate([own, halo("ids") >= 0])
-            empty = neighbors.Neighbors(idx=jnp.full((2, cap.pairs), x.shape[0], jnp.int32), reference=x,
-                                        error=jnp.zeros((), jnp.uint8), rebuilds=jnp.zeros((), jnp.int32))
-            nbrs = neighbors.rebuild(self.spec, empty, x, present)
+            # the list as the step should see it: built over own and halo particles, and valid
+            # at x (its reference), so that the step's own update keeps it
+            nbrs = neighbors.Neighbors(idx=c["idx"], reference=x, error=jnp.zeros((), jnp.uint8),
+                                       rebuilds=jnp.zeros((), jnp.int32))
         state = PICState(x=x, v=v, b=c["b"], t=c["t"], step=c["step"], neighbors=nbrs,
                          species=species, mass=mass)
-        new = self.local.step(state, params)  # 2: the scheme's own step
+        new = self.local.step(state, params)  # the scheme's own step
         n_own = cap.particles
-        if self.pairs:  # the step keeps the list it was given (its reference is x): no rebuild
-            flags = flags | jnp.where(neighbors.overflowed(new.neighbors), PAIRS, 0)
-        c = {**c, "x": new.x[:n_own], "v": new.v[:n_own], "b": new.b, "t": new.t, "step": new.step,
-             "flags": flags}
+        if self.pairs:
+            c["flags"] = c["flags"] | jnp.where(new.neighbors.rebuilds > 0, REBUILT, 0)
+        return {**c, "x": new.x[:n_own], "v": new.v[:n_own], "b": new.b, "t": new.t, "step": new.step}
+
+    def _forward(self, c: dict, cap: Capacity) -> dict:
+        """The halo copies from both neighbours, ``[2 halo]`` (left's first): the positions and
+        labels now of the slots each picked at the last rebuild (``send_left``, ``send_right``)."""
+        if self.n == 1:
+            return {}
+        part = {"x": c["x"], "species": c["species"], "ids": c["ids"]}
+        take = lambda idx: {name: None if a is None else jnp.take(a, idx, axis=0, mode="fill",  # noqa: E731
+                                                                   fill_value=-1 if name == "ids" else 0)
+                            for name, a in part.items()}
+        shift = lambda tree, to: jax.tree_util.tree_map(  # noqa: E731
+            lambda a: jax.lax.ppermute(a, AXIS, [(i, (i + to) % self.n) for i in range(self.n)]), tree)
+        from_right, from_left = shift(take(c["send_left"]), -1), shift(take(c["send_right"]), +1)
+        return jax.tree_util.tree_map(lambda a, b: jnp.concatenate([a, b]), from_left, from_right)
+
+    def _moved_past_skin(self, c: dict, x, halo: dict):
+        """True on every device when some pair may have come within r_c since the last rebuild:
+        the two largest displacements of own and halo particles, over all devices, sum past the
+        skin (``neighbors.needs_rebuild``'s test, made global)."""
+        present = c["ids"] >= 0
+        if self.n > 1:
+            present = jnp.concatenate([present, halo["ids"] >= 0])
+        d = jnp.sqrt(jnp.sum(jax.vmap(neighbors.periodic_x(self.spec.lx))(x, c["reference"]) ** 2, axis=1))
+        d = jnp.where(present, d, 0.0)
+        top = jax.lax.top_k(d, 2)[0]
+        top = jax.lax.top_k(jax.lax.all_gather(top, AXIS).reshape(-1), 2)[0]
+        return top[0] + top[1] > self.spec.skin
+
+    def _rebuild(self, c: dict, k, cap: Capacity) -> dict:
+        """Migrate, pick the halo (own particles within r_c + skin of each edge) and rebuild the
+        list over own and halo particles: the slots change only here."""
         if self.n > 1:
             c = self._migrate(c, k, cap)
-        gone = c["ids"] < 0  # empty slots sit still at the slab's centre
-        c["x"] = jnp.where(gone[:, None], self.park(k).astype(c["x"].dtype), c["x"])
-        c["v"] = jnp.where(gone[:, None], 0.0, c["v"])
-        return c
+        own, x = c["ids"] >= 0, c["x"]
+        x0 = k * self.width
+        flags = c["flags"]
+        if self.n > 1:
+            near_left = own & (x[:, 0] < x0 + self.reach)
+            near_right = own & (x[:, 0] >= x0 + self.width - self.reach)
+            pick = lambda near: jnp.nonzero(near, size=cap.halo,  # noqa: E731
+                                            fill_value=cap.particles)[0].astype(jnp.int32)
+            c["send_left"], c["send_right"] = pick(near_left), pick(near_right)
+            flags = flags | jnp.where((jnp.sum(near_left) > cap.halo) | (jnp.sum(near_right) > cap.halo),
+                                      HALO, 0)
+            halo = self._forward(c, cap)
+            x = jnp.concatenate([x, halo["x"]])
+            own = jnp.concatenate([own, halo["ids"] >= 0])
+        empty = neighbors.Neighbors(idx=c["idx"], reference=x, error=jnp.zeros((), jnp.uint8),
+                                    rebuilds=jnp.zeros((), jnp.int32))
+        nbrs = neighbors.rebuild(self.spec, empty, x, own)
+        flags = flags | jnp.where(neighbors.overflowed(nbrs), PAIRS, 0)
+        return {**c, "idx": nbrs.idx, "reference": x, "flags": flags, "rebuilds": c["rebuilds"] + 1}
 
     def _migrate(self, c: dict, k, cap: Capacity) -> dict:
         """3: own particles outside the slab to the neighbour they entered, into its free slots."""
@@ -250,19 +312,23 @@ class Slabs:
         for name in ("x", "v", "species"):
             if c[name] is not None:
                 out[name] = c[name].at[target].set(incoming[name], mode="drop")
+        gone = out["ids"] < 0  # empty slots sit still at the slab's centre
+        out["x"] = jnp.where(gone[:, None], self.park(k).astype(out["x"].dtype), out["x"])
+        out["v"] = jnp.where(gone[:, None], 0.0, out["v"])
         return out
 
     # -- a compiled chunk -------------------------------------------------------------------
 
-    def chunk(self, mesh: Mesh, cap: Capacity, every: int, n_blocks: int, n_particles: int, mode):
+    def chunk(self, mesh: Mesh, cap: Capacity, every: int, n_blocks: int, n_particles: int, mode,
+              carry: dict):
         """``run(carry, params, nbrs) -> (flags, state, diagnostics)``: ``n_blocks`` blocks of
         ``every`` steps from the buffers ``carry``, ``diagnose`` of the gathered state after each
         (``nbrs``: its list, or ``None``); the flags OR-ed over steps and devices, and the
         one-device state at the end. Its outputs are replicated, so every process of a
-        ``jax.distributed`` run can read them."""
-        split, whole = PartitionSpec(AXIS), PartitionSpec()
-        specs = {"x": split, "v": split, "species": split, "ids": split, "flags": split,
-                 "b": whole, "t": whole, "step": whole}
+        ``jax.distributed`` run can read them. ``carry``: buffers of the layout it will take
+        (``pack``'s)."""
+        whole = PartitionSpec()
+        specs = self.specs(carry)
 
         def block(carry, params):
             return jax.lax.fori_loop(0, every, lambda _, c: self.step(c, params, cap), carry)
@@ -278,10 +344,12 @@ class Slabs:
                 out = diagnose(self.scheme, params, state, mode)
                 out["slab_particles"] = jnp.sum(c["ids"] >= 0)  # migration keeps every particle:
                 out["slab_id_mismatch"] = jnp.sum(ids != jnp.arange(n_particles))  # N, and 0
+                if self.pairs:  # every device rebuilds at once
+                    out["slab_rebuilds"] = jnp.max(c["rebuilds"])
                 return c, out
 
             carry, out = jax.lax.scan(body, carry, None, length=n_blocks)
-            bits = jnp.asarray([PARTICLES, HALO, MIGRATION, PAIRS, JUMPED], jnp.int32)  # an OR
+            bits = jnp.asarray([PARTICLES, HALO, MIGRATION, PAIRS, JUMPED, REBUILT], jnp.int32)  # an OR
             raised = jnp.max(((carry["flags"][:, None] & bits) != 0).astype(jnp.int32), axis=0)
             flags = jnp.sum(bits * raised)  # across devices, as max (XLA-CPU has no OR reduce)
             return flags, self.gathered(carry, n_particles), out
@@ -345,9 +413,16 @@ def run_slabs(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int 
         series = {k: [np.asarray(v)[None]] for k, v in diag.items()}
         series["slab_particles"] = [np.asarray([n_particles])]
         series["slab_id_mismatch"] = [np.asarray([0])]
+        if slabs.pairs:
+            series["slab_rebuilds"] = [np.asarray([0])]
         snaps = [snapshot(config, state)]
     else:
         series = {k: [np.asarray(v)] for k, v in start.diagnostics.items()}
+        saved = len(start.diagnostics["t"])  # a one-device run's file has no slab counters
+        for name, before in (("slab_particles", n_particles), ("slab_id_mismatch", 0),
+                             ("slab_rebuilds", 0)):
+            if name not in series and (name != "slab_rebuilds" or slabs.pairs):
+                series[name] = [np.full(saved, before)]
         snaps = list(start.snapshots)
     so_far = lambda: {k: np.concatenate(v) for k, v in series.items()}  # noqa: E731
     cap = slabs.capacity(state) if capacity is None else capacity
@@ -359,10 +434,14 @@ def run_slabs(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int 
         nbrs = neighbors.allocate(slabs.spec, state.x) if slabs.pairs else None
         while True:
             key = (cap, every, n // every)
+            carry = slabs.pack(state, cap, mesh)
             if key not in compiled:
-                compiled[key] = slabs.chunk(mesh, cap, every, n // every, n_particles, mode)
-            flags, end, out = compiled[key](slabs.pack(state, cap, mesh), params, nbrs)
+                compiled[key] = slabs.chunk(mesh, cap, every, n // every, n_particles, mode, carry)
+            flags, end, out = compiled[key](carry, params, nbrs)
             flags = int(flags)
+            if flags & REBUILT:
+                raise RuntimeError("the scheme's step rebuilt a slab's neighbour list (it must keep "
+                                   "the one it is given): a bug in jaxpic.slabs.")
             list_full = slabs.pairs and bool(np.any(np.asarray(out["neighbor_overflow"])))
             if flags & JUMPED:
                 raise NonFiniteError(f"{scene.name}: a particle crossed more than one slab in a step "
