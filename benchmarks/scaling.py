@@ -7,10 +7,12 @@ coupling, or no pair force) on the first n of them. Per case:
 * ns/particle-step: the wall time of one compiled chunk of ``STEPS`` steps (its second call,
   compilation excluded), over N × STEPS;
 * compile time of that chunk (``lower`` + ``compile``);
-* bytes sent per device per step, read off the step's jaxpr: every ``ppermute`` operand (halo
-  and migration buffers, fixed by their capacity, so the bytes that move whether full or not)
-  and every ``psum`` operand (the replicated grid's deposits, each an all-reduce of
-  ``[nx, ny + 1]``);
+* bytes sent per device per step, read off the step's jaxpr: every ``ppermute`` operand (the
+  buffers have fixed capacity, so these bytes move whether full or not) outside the rebuild's
+  ``cond`` (the halo's positions, every step; without a pair force the migration, every
+  step), those a rebuild adds (migration and the new halo), and every ``psum`` operand (the
+  replicated grid's deposits, each an all-reduce of ``[nx, ny + 1]``);
+* rebuilds per step of the devices' lists over the chunk (pair force only);
 * XLA's memory estimate for the chunk (arguments + outputs + temporaries of the compiled
   per-device SPMD program), where the backend reports one;
 * the one-device ``simulate`` of the same scene, the baseline.
@@ -140,14 +142,17 @@ def main():
              f"4 host devices on {os.cpu_count()} cores; load average {load0[0]:.1f} before, "
              f"{load1[0]:.1f} after (other jobs on the same cores: timings good to a factor ~2).", "",
              "| pair force | scaling | grid | particles | devices | ns/particle-step | one-device simulate | "
-             "compile s | halo+migration B/step/device | grid all-reduce B/step/device | XLA memory MiB/device |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "compile s | sent B/step/device (halo; migration without a pair force) | a rebuild adds (migration, halo) B | rebuilds/step | "
+             "grid all-reduce B/step/device | XLA memory MiB/device |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         mem = "–" if r["memory_bytes"] is None else f"{r['memory_bytes'] / 2**20:.1f}"
         sim = "–" if r["simulate_ns"] is None else f"{r['simulate_ns']:.0f}"
+        per = "–" if r["rebuilds_per_step"] is None else f"{r['rebuilds_per_step']:.2f}"
         lines.append(f"| {'soft' if r['pairs'] else 'none'} | {r['kind']} | {r['grid']} | {r['particles']} | "
                      f"{r['devices']} | {r['ns_per_particle_step']:.0f} | {sim} | {r['compile_s']:.1f} | "
-                     f"{r['halo_migration_bytes_per_step']} | {r['grid_allreduce_bytes_per_step']} | {mem} |")
+                     f"{r['halo_migration_bytes_per_step']} | {r['rebuild_bytes']} | {per} | "
+                     f"{r['grid_allreduce_bytes_per_step']} | {mem} |")
     (OUT / "scaling.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

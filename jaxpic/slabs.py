@@ -213,11 +213,10 @@ class Slabs:
             c = self._migrate(c, k, cap) if self.n > 1 else c
             x, v, species, mass, nbrs = c["x"], c["v"], c["species"], (c["ids"] >= 0).astype(c["x"].dtype), None
         else:
-            halo = self._forward(c, cap)
+            halo = self._forward(c, cap)  # positions of the halo picked at the last rebuild
             x = jnp.concatenate([c["x"], halo["x"]]) if self.n > 1 else c["x"]
-            c = jax.lax.cond(self._moved_past_skin(c, x, halo),
-                             lambda c: self._rebuild(c, k, cap), lambda c: c, c)
-            halo = self._forward(c, cap)  # positions of the halo chosen at the last rebuild
+            c, halo = jax.lax.cond(self._moved_past_skin(c, x, halo),
+                                   lambda c: self._rebuild(c, k, cap), lambda c: (c, halo), c)
             own = c["ids"] >= 0
             x, v, species, mass = c["x"], c["v"], c["species"], own.astype(c["x"].dtype)
             if self.n > 1:
@@ -264,9 +263,10 @@ class Slabs:
         top = jax.lax.top_k(jax.lax.all_gather(top, AXIS).reshape(-1), 2)[0]
         return top[0] + top[1] > self.spec.skin
 
-    def _rebuild(self, c: dict, k, cap: Capacity) -> dict:
+    def _rebuild(self, c: dict, k, cap: Capacity):
         """Migrate, pick the halo (own particles within r_c + skin of each edge) and rebuild the
-        list over own and halo particles: the slots change only here."""
+        list over own and halo particles: the slots change only here. ``(c, halo)``, the halo
+        as ``_forward`` gives it."""
         if self.n > 1:
             c = self._migrate(c, k, cap)
         own, x = c["ids"] >= 0, c["x"]
@@ -280,17 +280,18 @@ class Slabs:
             c["send_left"], c["send_right"] = pick(near_left), pick(near_right)
             flags = flags | jnp.where((jnp.sum(near_left) > cap.halo) | (jnp.sum(near_right) > cap.halo),
                                       HALO, 0)
-            halo = self._forward(c, cap)
+        halo = self._forward(c, cap)
+        if self.n > 1:
             x = jnp.concatenate([x, halo["x"]])
             own = jnp.concatenate([own, halo["ids"] >= 0])
         empty = neighbors.Neighbors(idx=c["idx"], reference=x, error=jnp.zeros((), jnp.uint8),
                                     rebuilds=jnp.zeros((), jnp.int32))
         nbrs = neighbors.rebuild(self.spec, empty, x, own)
         flags = flags | jnp.where(neighbors.overflowed(nbrs), PAIRS, 0)
-        return {**c, "idx": nbrs.idx, "reference": x, "flags": flags, "rebuilds": c["rebuilds"] + 1}
+        return {**c, "idx": nbrs.idx, "reference": x, "flags": flags, "rebuilds": c["rebuilds"] + 1}, halo
 
     def _migrate(self, c: dict, k, cap: Capacity) -> dict:
-        """3: own particles outside the slab to the neighbour they entered, into its free slots."""
+        """Own particles outside the slab to the neighbour they entered, into its free slots."""
         own = c["ids"] >= 0
         where = self.owner(c["x"])
         left, right = (k - 1) % self.n, (k + 1) % self.n

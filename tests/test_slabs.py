@@ -26,7 +26,7 @@ _RUNS = textwrap.dedent("""
     from jaxpic.simulate import simulate
     from jaxpic.slabs import Slabs, run_slabs
 
-    SKIP = ("neighbor_rebuilds", "slab_particles", "slab_id_mismatch")
+    SKIP = ("neighbor_rebuilds",)  # the diagnostics' own list, rebuilt on its own schedule
 
     def compare(ref, res):
         # largest error of each diagnostic relative to its series' largest value; momentum
@@ -59,6 +59,7 @@ _RUNS = textwrap.dedent("""
     cut = tiny(scene, 4, halo=Slabs(scene.config, 4).capacity(scene.state).halo // 3)
     res = run_slabs(scene, 200, save_every=20, devices=devices, capacity=cut)
     out["pairs_4"], out["pairs_4_grown"] = compare(ref, res), grown(res)
+    out["rebuilds"] = [int(res.diagnostics["slab_rebuilds"][-1]), int(ref.diagnostics["neighbor_rebuilds"][-1])]
 
     # a noisy gas (Poisson load, random velocities) across four slabs for 500 steps, the
     # migration buffers 2 a side
@@ -96,6 +97,13 @@ def _within(errors: dict, x_tol: float = 1e-10):
 def test_slabs_equal_one_device(runs):
     _within(runs["plain_2"])  # no pair force, two slabs
     _within(runs["pairs_4"])  # two-fluid pair law, four slabs
+
+
+def test_list_is_rebuilt_only_when_needed(runs):
+    # rebuilds over the 200 steps (slabs, one device): fewer than half the steps, where a list
+    # rebuilt every step (slots that churn) would take 200
+    slabs, _ = runs["rebuilds"]
+    assert 1 <= slabs < 100, runs["rebuilds"]
 
 
 def test_overflow_is_reallocated_and_rerun(runs):
