@@ -383,8 +383,10 @@ def run_slabs(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int 
 
     Returns:
         a ``Result``: diagnostics (the initial state first; ``slab_particles`` and
-        ``slab_id_mismatch`` added, N and 0 where migration kept every particle; the list's
-        ``neighbor_rebuilds`` counts the diagnostics' own list, not the devices'), snapshots,
+        ``slab_id_mismatch`` added, N and 0 where migration kept every particle, and with a pair
+        force ``slab_rebuilds``, the devices' list rebuilds since the chunk began, the first
+        step of a chunk always being one; ``neighbor_rebuilds`` counts the diagnostics' own
+        list), snapshots,
         the final one-device ``state``, and each reallocation as ``(step, old Capacity, new
         Capacity)``.
 
