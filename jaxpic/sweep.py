@@ -97,11 +97,13 @@ BATCHING = ("auto", "vmap", "map")
 
 
 @functools.lru_cache(maxsize=16)
-def _batched_run(config, n_steps: int, save_every: int, seeded: bool, batching: str = "vmap"):
+def _batched_run(config, n_steps: int, save_every: int, seeded: bool, batching: str = "vmap", mesh=None):
     """jit(vmap(run)) for one static configuration: ``(states, params, modes) → (finite [B],
     diagnostics {name: [B, n_steps/save_every + 1]})``, the initial state first. With
     ``batching="map"`` the members of each device's shard run one after another
-    (``lax.map``) instead of side by side: the same results in the memory of one member
+    (``lax.map`` inside ``shard_map`` over ``mesh``'s ``"batch"`` axis, so that each device maps
+    over its own members only; a ``lax.map`` left to the SPMD partitioner runs every member on
+    every device) instead of side by side: the same results in the memory of one member
     (``benchmarks/results/sweep.md`` compares the two speeds)."""
     from .schemes import make_step
 
@@ -121,7 +123,13 @@ def _batched_run(config, n_steps: int, save_every: int, seeded: bool, batching: 
         return finite, series
 
     if batching == "map":
-        return jax.jit(lambda *args: jax.lax.map(lambda a: one(*a), args))
+        def mapped(*args):
+            return jax.lax.map(lambda a: one(*a), args)
+
+        if mesh is not None and mesh.size > 1:
+            batch = jax.sharding.PartitionSpec("batch")
+            mapped = jax.shard_map(mapped, mesh=mesh, in_specs=batch, out_specs=batch, check_vma=False)
+        return jax.jit(mapped)
     return jax.jit(jax.vmap(one))
 
 
@@ -184,8 +192,10 @@ def run_group(scenes, n_steps: int, *, save_every: int = 10, devices=None, batch
     ``batching``: ``"vmap"`` (members side by side), ``"map"`` (one after another on each
     device; see ``_batched_run``) or ``"auto"`` (default): ``"map"`` for a scene with a
     neighbour list, whose rebuild-or-not ``cond`` ``vmap`` turns into a select that rebuilds
-    the list at every step (measured in a fit: 4.5 s against 0.9 s per gradient), else
-    ``"vmap"``.
+    the list at every step (measured in a fit: 4.5 s against 0.9 s per gradient), and on
+    several CPU devices, one member stream per core (B = 8 of the paper's scene on two cores:
+    1.77× the serial runs, against 1.40× with ``vmap``; ``benchmarks/results/sweep.md``), else
+    ``"vmap"`` (one device, or accelerators).
 
     Returns:
         (finite ``[B]`` bool, diagnostics ``{name: [B, n_steps // save_every + 1]}``) as NumPy.
@@ -197,10 +207,12 @@ def run_group(scenes, n_steps: int, *, save_every: int = 10, devices=None, batch
         raise ValueError(f"n_steps ({n_steps}) must be a positive multiple of save_every ({save_every}).")
     if batching not in BATCHING:
         raise ValueError(f"batching must be one of {', '.join(BATCHING)}; got {batching!r}.")
-    if batching == "auto":
-        batching = "map" if getattr(scenes[0].config, "has_short_range", False) else "vmap"
     sharding = batch_sharding(devices)
     n_dev = sharding.mesh.size
+    if batching == "auto":
+        one_stream_per_core = n_dev > 1 and sharding.mesh.devices.flat[0].platform == "cpu"
+        batching = ("map" if one_stream_per_core or getattr(scenes[0].config, "has_short_range", False)
+                    else "vmap")
     b = len(scenes)
     pad = [scenes[-1]] * (-b % n_dev)
     seeded = scenes[0].mode is not None
@@ -208,7 +220,7 @@ def run_group(scenes, n_steps: int, *, save_every: int = 10, devices=None, batch
     batch = [(s.state, s.params, np.asarray(s.mode if seeded else 0, dtype)) for s in scenes + pad]
     stacked = jax.tree.map(lambda *xs: np.stack([np.asarray(x) for x in xs]), *batch)
     stacked = jax.tree.map(lambda x: _put(x, sharding), stacked)
-    run = _batched_run(scenes[0].config, n_steps, save_every, seeded, batching)
+    run = _batched_run(scenes[0].config, n_steps, save_every, seeded, batching, sharding.mesh)
     finite, series = _gather(run(*stacked))
     return np.asarray(finite)[:b], {k: np.asarray(v)[:b] for k, v in series.items()}
 

@@ -130,10 +130,10 @@ _TWO_DEVICES = textwrap.dedent("""
     out = {{}}
     # batch axis: 5 members on 2 devices (padded to 6)
     members = sweep.grid(g=[0.04, 0.06], mode=[1, 2]) + [dict(g=0.05, mode=3)]
-    a = sweep.sweep(rayleigh_taylor, members, 100, base=small, measure=False)
+    a = sweep.sweep(rayleigh_taylor, members, 100, base=small, measure=False, batching="vmap")
     b = sweep.sweep(rayleigh_taylor, members, 100, base=small, measure=False,
                     devices=jax.devices()[:1])
-    c = sweep.sweep(rayleigh_taylor, members, 100, base=small, measure=False, batching="map")
+    c = sweep.sweep(rayleigh_taylor, members, 100, base=small, measure=False)  # auto: map, a stream a device
     out["batch_devices"] = sweep.batch_sharding().mesh.size
     out["map_rel"] = max(float(np.max(np.abs(dc[k] - db[k])) / max(np.max(np.abs(db[k])), 1.0))
                          for dc, db in zip(c.diagnostics, b.diagnostics) for k in dc if k != "t")
