@@ -207,24 +207,15 @@ def thermal_start(cache, phys, T, t_eq=None, rng_seed=0):
     return dict(np.load(f, allow_pickle=True)), checks
 
 
-def production(cache, phys, T, mode, amplitude, t_run=T_RUN, t_eq=None, rng_seed=0):
-    """t (from the end of the equilibration), x, v snapshots every unit of the thermostat-free run
-    from ``phys``'s thermal start at T, seeded with mode ``mode`` at ``amplitude`` (0: unseeded)."""
+def seeded_state(sc, eq, mode, amplitude):
+    """``sc``'s state at t = 0 on the equilibrated ``eq`` (x, v, b), with the RT seed of mode
+    ``mode`` at ``amplitude`` added to v (0: unseeded) and the neighbour list built at x."""
     import jax.numpy as jnp
 
-    import jaxpic
     from jaxpic.grid import Grid
     from jaxpic.interp import Shape, gather, stencil
     from jaxpic.scenes.rayleigh_taylor import seed_nodes
 
-    t_eq = T_EQ if t_eq is None else t_eq
-    key = dict(kind="run", phys=phys, T=T, t_eq=t_eq, mode=mode, amp=amplitude, t_run=t_run, every=EVERY,
-               **({"rng": rng_seed} if rng_seed else {}))
-    f = _file(cache, key)
-    if f.exists():
-        return dict(np.load(f))
-    eq, _ = thermal_start(cache, phys, T, t_eq, rng_seed)
-    sc = scene(phys, mode=mode if amplitude > 0 else 2)
     st = sc.state
     x = jnp.asarray(eq["x"], st.x.dtype)
     v = eq["v"].copy()
@@ -241,6 +232,23 @@ def production(cache, phys, T, mode, amplitude, t_run=T_RUN, t_eq=None, rng_seed
         nb = nl.allocate(sc.config.sr_neighbors, x)
     st = dataclasses.replace(st, x=x, v=jnp.asarray(v, st.v.dtype), b=jnp.asarray(eq["b"], st.v.dtype),
                              t=jnp.asarray(0.0, st.t.dtype), step=jnp.asarray(0, st.step.dtype), neighbors=nb)
+    return st
+
+
+def production(cache, phys, T, mode, amplitude, t_run=T_RUN, t_eq=None, rng_seed=0):
+    """t (from the end of the equilibration), x, v snapshots every unit of the thermostat-free run
+    from ``phys``'s thermal start at T, seeded with mode ``mode`` at ``amplitude`` (0: unseeded)."""
+    import jaxpic
+
+    t_eq = T_EQ if t_eq is None else t_eq
+    key = dict(kind="run", phys=phys, T=T, t_eq=t_eq, mode=mode, amp=amplitude, t_run=t_run, every=EVERY,
+               **({"rng": rng_seed} if rng_seed else {}))
+    f = _file(cache, key)
+    if f.exists():
+        return dict(np.load(f))
+    eq, _ = thermal_start(cache, phys, T, t_eq, rng_seed)
+    sc = scene(phys, mode=mode if amplitude > 0 else 2)
+    st = seeded_state(sc, eq, mode, amplitude)
     every = int(round(1.0 / float(sc.params.dt)))
     t0 = time.time()
     res = jaxpic.simulate(dataclasses.replace(sc, state=st), every * int(round(t_run)), save_every=every,

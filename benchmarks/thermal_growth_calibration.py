@@ -48,12 +48,7 @@ MODES = (2, 3, 4)
 def csf_production(cache, T, mode, amplitude, sigma, rng_seed, phys="chi0", csf_filter=None):
     """``liquid_start.production`` of ``phys`` (χ = 0, or ``none``: no pair force) from its own
     thermal start, run with CSF σ added."""
-    import jax.numpy as jnp
-
     import jaxpic
-    from jaxpic.grid import Grid
-    from jaxpic.interp import Shape, gather, stencil
-    from jaxpic.scenes.rayleigh_taylor import seed_nodes
 
     mode = mode if amplitude > 0 else 2  # the unseeded run serves every mode
     key = dict(kind="run_csf", phys=phys, sigma=sigma, T=T, t_eq=ls.T_EQ, mode=mode, amp=amplitude,
@@ -66,22 +61,7 @@ def csf_production(cache, T, mode, amplitude, sigma, rng_seed, phys="chi0", csf_
     if csf_filter:  # the RT scene takes no csf_filter knob: set the compiled CSF's own choice
         csf = dataclasses.replace(sc.scheme.csf, compensate=csf_filter == "compensated")
         sc = dataclasses.replace(sc, scheme=dataclasses.replace(sc.scheme, csf=csf))
-    st = sc.state
-    x = jnp.asarray(eq["x"], st.x.dtype)
-    v = eq["v"].copy()
-    if amplitude > 0:
-        s = qh.SCENE
-        grid = Grid(s["nx"], s["ny"])
-        nodes = seed_nodes(grid, mode=mode, amplitude=amplitude, y_int=s["y_int"], y_size=s["y_size"])
-        v = v + np.asarray(gather(stencil(grid, x, Shape.parse(sc.settings["shape"])), jnp.asarray(nodes, st.x.dtype),
-                                  (1.0, -1.0)), np.float64)
-    nb = st.neighbors
-    if nb is not None:
-        from jaxpic import neighbors as nl
-
-        nb = nl.allocate(sc.config.sr_neighbors, x)
-    st = dataclasses.replace(st, x=x, v=jnp.asarray(v, st.v.dtype), b=jnp.asarray(eq["b"], st.v.dtype),
-                             t=jnp.asarray(0.0, st.t.dtype), step=jnp.asarray(0, st.step.dtype), neighbors=nb)
+    st = ls.seeded_state(sc, eq, mode, amplitude)
     every = int(round(1.0 / float(sc.params.dt)))
     t0 = time.time()
     res = jaxpic.simulate(dataclasses.replace(sc, state=st), every * int(round(ls.T_RUN)), save_every=every,
