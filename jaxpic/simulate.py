@@ -142,6 +142,22 @@ def _compiled_diagnose(config, mode):
     return jax.jit(lambda params, state: diagnose(config, params, state, mode))
 
 
+def chunk_length(n_steps: int, save_every: int, snapshot_every: int | None, chunk: int) -> int:
+    """The steps of one compiled chunk: ``chunk`` cut to a multiple of ``save_every`` and, with
+    snapshots, to the largest such length that divides ``snapshot_every`` (so every snapshot
+    lands on a chunk's end). ``ValueError`` names a bad step count."""
+    for name, value in (("n_steps", n_steps), ("save_every", save_every), ("chunk", chunk)):
+        if not (isinstance(value, int) and value > 0):
+            raise ValueError(f"{name} must be a positive integer; got {value!r}.")
+    if snapshot_every is not None and (snapshot_every <= 0 or snapshot_every % save_every):
+        raise ValueError(f"snapshot_every must be a positive multiple of save_every ({save_every}); "
+                         f"got {snapshot_every!r}.")
+    chunk = max(save_every, chunk - chunk % save_every)
+    if snapshot_every is not None:
+        chunk = max(c for c in range(save_every, chunk + 1, save_every) if snapshot_every % c == 0)
+    return chunk
+
+
 def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int | None = None,
              chunk: int = 500, progress: bool = True, params=None, start: Result | None = None,
              on_snapshot: Callable[[Result], None] | None = None) -> Result:
@@ -172,18 +188,9 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
 
     from .stability import likely_cause
 
-    for name, value in (("n_steps", n_steps), ("save_every", save_every), ("chunk", chunk)):
-        if not (isinstance(value, int) and value > 0):
-            raise ValueError(f"{name} must be a positive integer; got {value!r}.")
-    if snapshot_every is not None and (snapshot_every <= 0 or snapshot_every % save_every):
-        raise ValueError(f"snapshot_every must be a positive multiple of save_every ({save_every}); "
-                         f"got {snapshot_every!r}.")
+    chunk = chunk_length(n_steps, save_every, snapshot_every, chunk)
     params = scene.params if params is None else params
     config, mode = scene.config, scene.mode
-    chunk = max(save_every, chunk - chunk % save_every)
-    if snapshot_every is not None:  # the largest chunk that lands on every snapshot
-        chunk = max(c for c in range(save_every, max(chunk, save_every) + 1, save_every)
-                    if snapshot_every % c == 0)
 
     if start is None:
         state = scene.state

@@ -395,17 +395,9 @@ def run_slabs(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int 
         NonFiniteError: the state became non-finite (found at a chunk's end; the step named is
             that chunk's last), or a particle crossed more than one slab in a step.
     """
-    from .simulate import NonFiniteError, _compiled_diagnose
+    from .simulate import NonFiniteError, _compiled_diagnose, chunk_length
 
-    for name, value in (("n_steps", n_steps), ("save_every", save_every), ("chunk", chunk)):
-        if not (isinstance(value, int) and value > 0):
-            raise ValueError(f"{name} must be a positive integer; got {value!r}.")
-    if snapshot_every is not None and (snapshot_every <= 0 or snapshot_every % save_every):
-        raise ValueError(f"snapshot_every must be a positive multiple of save_every ({save_every}); "
-                         f"got {snapshot_every!r}.")
-    chunk = max(save_every, chunk - chunk % save_every)
-    if snapshot_every is not None:  # the largest chunk that lands on every snapshot
-        chunk = max(c for c in range(save_every, chunk + 1, save_every) if snapshot_every % c == 0)
+    chunk = chunk_length(n_steps, save_every, snapshot_every, chunk)
     mesh = slab_mesh(devices)
     slabs = Slabs(scene.config, mesh.size)
     config, params, mode = scene.config, scene.params, scene.mode
