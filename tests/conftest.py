@@ -79,7 +79,10 @@ def pytest_collection_modifyitems(config, items):
     # ones fill in behind them. The long ones are marked slow; the notebooks and the
     # paper-scale groups, the longest measured, lead. The sort is stable: otherwise the order
     # is the files'. A unit is one test, or the tests of one xdist_group: the tests that share
-    # an expensive module fixture are grouped, so that it is built once, on one worker.
+    # a module fixture are grouped (_group_module_fixtures), so that it is built once, on one
+    # worker.
+    _group_module_fixtures(items)
+
     def rank(item):
         if item.get_closest_marker("slow") is None:
             return 2
@@ -89,3 +92,38 @@ def pytest_collection_modifyitems(config, items):
 
 
 _LONGEST = ("test_notebooks.py", "test_energy_rayleigh_taylor.py", "test_sweep.py")
+
+
+def _group_module_fixtures(items):
+    """Put the tests that share a module-scoped fixture in one xdist_group, with the group a test
+    already names: each module fixture is then built on one worker only (ungrouped, loadgroup
+    hands its tests to both workers, and each builds it). Groups are the connected components
+    of tests and the module fixtures and explicit groups they use."""
+    parent = {}
+
+    def find(a):
+        while parent.setdefault(a, a) != a:
+            a = parent[a]
+        return a
+
+    links = {}
+    for item in items:
+        defs = item._fixtureinfo.name2fixturedefs
+        nodes = [("fixture", item.path.name, name) for name in item.fixturenames
+                 if defs.get(name) and defs[name][-1].scope == "module"]
+        nodes += [("group", m.args[0] if m.args else m.kwargs.get("name", "default"))
+                  for m in item.iter_markers("xdist_group")]
+        links[item] = nodes
+        for a, b in zip(nodes, nodes[1:]):
+            parent[find(a)] = find(b)
+    names = {}
+    for item, nodes in links.items():
+        if not nodes:
+            continue
+        root = find(nodes[0])
+        if root not in names:  # an explicit group's name if it has one, else its first fixture's
+            members = [n for n in parent if find(n) == root]
+            named = sorted(n[1] for n in members if n[0] == "group")
+            names[root] = named[0] if named else f"{root[1]}::{root[2]}"
+        if not any(m.args[:1] == (names[root],) for m in item.iter_markers("xdist_group")):
+            item.add_marker(pytest.mark.xdist_group(names[root]))
