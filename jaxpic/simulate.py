@@ -177,7 +177,8 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
         start: continue a run: its ``state`` is the start, and its diagnostics and snapshots
             come first in the result (``jaxpic.record.resume`` reads one back from a file). The
             continuation is bit-for-bit the uninterrupted run when ``start`` ends on a snapshot
-            of the same ``save_every`` and ``snapshot_every``.
+            of the same ``save_every`` and ``snapshot_every``. A slab run's counters
+            (``jaxpic.slabs``) go on with their one-device values.
         on_snapshot: called with the ``Result`` so far after each snapshot (a checkpoint hook).
 
     Raises:
@@ -201,6 +202,11 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
         state = start.state
         series = {k: [np.asarray(v)] for k, v in start.diagnostics.items()}
         snaps = list(start.snapshots)
+    fill = {}  # series of the start that this run does not make: a slab run's counters
+    if start is not None and "slab_particles" in series:
+        from .slabs import one_device_counters
+
+        fill = one_device_counters(int(state.x.shape[0]))
     step0 = int(state.step)
     carry = (state, jnp.asarray(-1, jnp.int32), jnp.asarray(0, jnp.int32))
     done = 0
@@ -243,6 +249,8 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
                     step=bad_step, t=t_bad, quantities=what, result=so_far)
             for k, v in jax.device_get(out).items():
                 series[k].append(np.asarray(v))
+            for k in series.keys() - out.keys():
+                series[k].append(np.full(n // every, fill[k], series[k][0].dtype))
             done += n // every * every
             bar.update(n // every * every)
             at_snapshot = snapshot_every is not None and (step0 + done) % snapshot_every == 0

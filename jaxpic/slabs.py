@@ -358,6 +358,13 @@ class Slabs:
         return jax.jit(run, out_shardings=NamedSharding(mesh, PartitionSpec()))
 
 
+def one_device_counters(n_particles: int) -> dict:
+    """The slab counters' values over a stretch of a run made on one device (a slab run's
+    restart from a one-device file, or the reverse): every particle kept (N, no id missing) and
+    no slab list rebuilt."""
+    return {"slab_particles": n_particles, "slab_id_mismatch": 0, "slab_rebuilds": 0}
+
+
 def slab_mesh(devices=None) -> Mesh:
     """A 1-D mesh over ``devices`` (default: all, of every process) with the axis ``"slabs"``."""
     devices = jax.devices() if devices is None else list(devices)
@@ -414,8 +421,7 @@ def run_slabs(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int 
     else:
         series = {k: [np.asarray(v)] for k, v in start.diagnostics.items()}
         saved = len(start.diagnostics["t"])  # a one-device run's file has no slab counters
-        for name, before in (("slab_particles", n_particles), ("slab_id_mismatch", 0),
-                             ("slab_rebuilds", 0)):
+        for name, before in one_device_counters(n_particles).items():
             if name not in series and (name != "slab_rebuilds" or slabs.pairs):
                 series[name] = [np.full(saved, before)]
         snaps = list(start.snapshots)
@@ -470,4 +476,4 @@ def run_slabs(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int 
     return Result(diagnostics=so_far(), snapshots=snaps, state=state, reallocations=reallocations)
 
 
-__all__ = ["AXIS", "Capacity", "Slabs", "run_slabs", "slab_mesh"]
+__all__ = ["AXIS", "Capacity", "Slabs", "one_device_counters", "run_slabs", "slab_mesh"]

@@ -16,6 +16,8 @@ import textwrap
 
 import pytest
 
+pytestmark = pytest.mark.slow  # one subprocess of 1–2 CPU minutes: start it early
+
 SMALL = dict(nx=16, ny=16, y_int=8.0, y_size=2.0, rho1=2.0, rho2=6.0, pm_top=6.0, dtype="float64")
 PAIRS = dict(short_range="soft", sr_cross=0.5)  # two fluids: labels and an unlike-pair excess
 
@@ -52,6 +54,22 @@ _RUNS = textwrap.dedent("""
     ref = simulate(scene, 200, save_every=20, chunk=200, progress=False)
     out["plain_2"] = compare(ref, run_slabs(scene, 200, save_every=20, devices=devices[:2]))
 
+    # restarts, through the CLI's file: 100 steps on two slabs, continued to 200 on one device
+    # and on two slabs again
+    from jaxpic import cli, io
+    sets = [a for k, v in {small}.items() for a in ("--set", f"{{k}}={{v}}")]
+    common = ["--save-every", "20", "--snapshot-every", "100", "--no-progress", "--no-figure"]
+    assert cli.main(["run", "rayleigh-taylor", "--steps", "100", "--devices", "2", "--out", "half.h5"]
+                    + common + sets) == 0
+    for name, more in (("restart_one", []), ("restart_slabs", ["--devices", "2"])):
+        assert cli.main(["run", "rayleigh-taylor", "--restart", "half.h5", "--steps", "200",
+                         "--out", name + ".h5"] + more + common) == 0
+        d = io.read_run(name + ".h5")["diagnostics"]
+        res = type(ref)(diagnostics=d, snapshots=[], state=ref.state)
+        out[name] = {{k: v for k, v in compare(ref, res).items() if k != "x"}}
+        out[name + "_lengths"] = sorted({{len(v) for v in d.values()}})
+        out[name + "_counters"] = [sorted(set(d["slab_particles"].tolist())), sorted(set(d["slab_id_mismatch"].tolist()))]
+
     # with the pair force, on four slabs, the halo buffers a third of what they need: they
     # overflow, are grown and the chunk rerun
     scene = rayleigh_taylor(**{small}, **{pairs})
@@ -79,12 +97,12 @@ _RUNS = textwrap.dedent("""
 
 
 @pytest.fixture(scope="module")
-def runs():
+def runs(tmp_path_factory):
     env = {**os.environ, "XLA_FLAGS": "--xla_force_host_platform_device_count=4",
            "JAX_PLATFORMS": "cpu"}
     code = _RUNS.format(small=SMALL, pairs=PAIRS)
     proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
-                          timeout=600)
+                          timeout=600, cwd=tmp_path_factory.mktemp("slabs"))
     assert proc.returncode == 0, proc.stderr[-3000:]
     return json.loads(proc.stdout.split("RESULT", 1)[1])
 
@@ -97,6 +115,16 @@ def _within(errors: dict, x_tol: float = 1e-10):
 def test_slabs_equal_one_device(runs):
     _within(runs["plain_2"])  # no pair force, two slabs
     _within(runs["pairs_4"])  # two-fluid pair law, four slabs
+
+
+def test_a_slab_run_restarts_on_one_device_and_on_slabs(runs):
+    # the CLI's file of a 100-step two-slab run, continued to step 200 without --devices and
+    # with it: the one-device 200-step run to the same 1e-10, and every series as long as t
+    # (the slab counters go on at N and 0 on one device)
+    for name in ("restart_one", "restart_slabs"):
+        assert max(runs[name].values()) < 1e-10, (name, runs[name])
+        assert runs[name + "_lengths"] == [11], (name, runs[name + "_lengths"])
+        assert len(runs[name + "_counters"][0]) == 1 and runs[name + "_counters"][1] == [0], runs[name + "_counters"]
 
 
 def test_list_is_rebuilt_only_when_needed(runs):
