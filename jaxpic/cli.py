@@ -505,21 +505,29 @@ def parse_vary(scene_name: str, fn, items) -> dict:
     return out
 
 
-def _sweep(args) -> int:
-    from . import io, sweep
-    from .plot import plot_sweep
-    from .scenes import SCENES
+def _use_every_core(args) -> bool:
+    """Before any JAX operation, one host device per core, so that the members (of a sweep, of a
+    fit) run one stream per core. Only where the process is the command's own, or --devices asks:
+    an in-process call (a notebook, a test) keeps its caller's devices. False (and the error
+    printed) for a bad --devices."""
+    from . import sweep
 
-    # Before any JAX operation, the members' streams run one per core. Only where the process is
-    # the command's own, or --devices asks: an in-process call (a notebook, a test) keeps its
-    # caller's devices.
     if args.devices is not None or getattr(args, "own_process", False):
         try:
             sweep.use_every_core(args.devices)
         except ValueError as err:
             print(f"error: --{err}", file=sys.stderr)
-            return 2
+            return False
+    return True
 
+
+def _sweep(args) -> int:
+    from . import io, sweep
+    from .plot import plot_sweep
+    from .scenes import SCENES
+
+    if not _use_every_core(args):
+        return 2
     if args.scene not in SCENES:
         print(f"error: unknown scene {args.scene!r}; choose from {', '.join(SCENES)}.", file=sys.stderr)
         return 2
@@ -586,10 +594,14 @@ def _parse_list(text: str, kind, flag: str) -> list:
 
 
 def _fit(args) -> int:
+    import jax
+
     from . import fit, io
     from .plot import plot_fit
     from .scenes import SCENES, scene_parameters
 
+    if not _use_every_core(args):
+        return 2
     if args.scene not in SCENES:
         print(f"error: unknown scene {args.scene!r}; choose from {', '.join(SCENES)}.", file=sys.stderr)
         return 2
@@ -623,7 +635,7 @@ def _fit(args) -> int:
               f"{', '.join(map(str, modes))} with sigma = {args.sigma_target:g} "
               f"({len(modes) * len(seeds)} runs of "
               + (f"{args.steps} steps" if args.steps else "5 e-folds of the slowest mode without tension")
-              + " per iteration)")
+              + f" per iteration, sharded over {len(jax.devices())} device(s))")
         t0 = time.perf_counter()
         result = fit.fit(fn, names, sigma_target=args.sigma_target, modes=modes, base=base, start=start,
                          n_steps=args.steps, save_every=args.save_every, seeds=seeds,
@@ -732,6 +744,8 @@ def main(argv=None) -> int:
     ft.add_argument("--learning-rate", type=float, default=1.5, help="sgd: step on log(param) per unit gradient")
     ft.add_argument("--out", help="HDF5 file (default runs/SCENE-fit.h5)")
     ft.add_argument("--figure", help="PNG file (default: beside --out)")
+    ft.add_argument("--devices", type=int, help="on a CPU, host devices to shard the runs (modes × "
+                    "seeds) over, one stream each (as for sweep)")
     args = parser.parse_args(argv)
     args.own_process = argv is None  # the console script: the process is the command's alone
     if args.command in ("sweep", "fit") and args.save_every <= 0:

@@ -3,7 +3,8 @@
 The target: the growth rates γ_σ(k_m), m = 1…M, of ``jaxpic.theory.diffuse_compressible`` with
 surface tension σ_target for the scene's own profile, equilibrium and equation of state. The
 model: the simulated rate of each mode (``jaxpic.growth``), all modes and loading seeds in one
-batch (``jax.vmap``; ``lax.map`` for a scene with a neighbour list). The residuals:
+batch sharded over the devices (``jax.shard_map``, one member stream per CPU core as in
+``jaxpic.sweep``; ``jax.vmap`` or ``lax.map`` on each device). The residuals:
 r_m = ⟨γ_m⟩_seeds / γ_σ,m − 1; the loss: their mean square. The fitted params move in log space
 (they are positive scales: the unlike excess χ of two immiscible fluids, amplitude, range,
 gravity), by one of two optimisers:
@@ -108,6 +109,21 @@ def shifted_state(state, delta: float, lx: float):
     return eqx.tree_at(lambda s: s.x, state, state.x.at[:, 0].set(jnp.mod(state.x[:, 0] + delta, lx)))
 
 
+def seeded_scenes(scenes, seeds: Sequence[float]) -> list:
+    """The fit's members: each scene (one a mode) at each loading seed (``shifted_state``),
+    mode-major, seeds inner."""
+    return [dataclasses.replace(s, state=shifted_state(s.state, d, s.config.grid.lx))
+            for s in scenes for d in seeds]
+
+
+def derivative_inputs(members, target) -> tuple:
+    """``(params, states, modes, target)`` of ``_derivative`` for ``seeded_scenes`` members
+    (their params are shared: the first member's) and the target rates ``[M]``."""
+    dtype = members[0].params.dt.dtype
+    return (members[0].params, jax.tree.map(lambda *xs: jnp.stack(xs), *[s.state for s in members]),
+            jnp.asarray([s.mode for s in members], dtype), jnp.asarray(target, dtype))
+
+
 @dataclasses.dataclass
 class FitResult:
     """What ``fit`` returns.
@@ -148,7 +164,7 @@ METHODS = ("gauss-newton", "sgd")
 
 @functools.lru_cache(maxsize=8)
 def _derivative(config, pm_top: float, sr_start: str, n_steps: int, save_every: int,
-                window: tuple, names: tuple, n_modes: int, method: str):
+                window: tuple, names: tuple, n_modes: int, method: str, batching: str = "auto", mesh=None):
     """The fit's compiled derivative, for members stacked mode-major (seeds inner), as a function
     of ``(log_values, params, states, modes, target)``:
 
@@ -158,22 +174,25 @@ def _derivative(config, pm_top: float, sr_start: str, n_steps: int, save_every: 
     - ``"sgd"``: ``((loss, γ [M, S]), {name: dloss})`` by reverse mode (checkpointed per block),
       loss = mean r², one backward pass whatever the number of params.
 
-    Members with a neighbour list run one after another (``lax.map``): under ``vmap`` the list's
-    rebuild-or-not ``cond`` becomes a select that rebuilds every step. Cached on the static setup,
-    so a second start (or a new target) reuses the compiled derivative."""
+    The members are sharded over ``mesh``'s devices (``sweep.over_members``: params replicated,
+    the member count padded with copies of the last member, whose rates are dropped before the
+    mean), side by side or one after another on each device (``sweep.choose_batching``; members
+    with a neighbour list run one after another: under ``vmap`` the list's rebuild-or-not
+    ``cond`` becomes a select that rebuilds every step). Cached on the static setup, so a second
+    start (or a new target) reuses the compiled derivative."""
     from .scenes import Scene
 
     stub = Scene("fit", config, None, None, {"pm_top": pm_top, "sr_start": sr_start}, {})
     rate = growth.make_growth_rate(config, n_steps, save_every=save_every, window=window,
                                    setup=growth.balanced_setup(stub))
+    n_devices = 1 if mesh is None else mesh.size
+    rates = sweep.over_members(lambda params, member: rate(params, *member),
+                               sweep.choose_batching(batching, config, mesh), mesh)
 
     def residuals(log_values, params, states, modes, target):
         for name in names:
             params = eqx.tree_at(_where(params, name), params, jnp.exp(log_values[name]))
-        if config.has_short_range:
-            gam = jax.lax.map(lambda member: rate(params, *member), (states, modes))
-        else:
-            gam = jax.vmap(rate, in_axes=(None, 0, 0))(params, states, modes)
+        gam = rates(params, sweep.padded((states, modes), n_devices))[:modes.shape[0]]
         gam = gam.reshape(n_modes, -1)
         r = gam.mean(axis=1) / target - 1.0
         return r, (r, gam)
@@ -192,7 +211,8 @@ def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes:
         base: dict | None = None, start: dict | None = None, n_steps: int | None = None, save_every: int = 10,
         seeds: Sequence[float] = (0.0,), n_iter: int = 20, method: str = "gauss-newton",
         learning_rate: float = 1.5, clip: float = 1.0, window: tuple | None = None,
-        tol: float = 1e-8, progress: Callable | None = None) -> FitResult:
+        tol: float = 1e-8, progress: Callable | None = None, devices=None,
+        batching: str = "auto") -> FitResult:
     """Fit ``names`` so that the simulated growth rates of ``modes`` match γ_σ_target.
 
     Args:
@@ -220,6 +240,10 @@ def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes:
             window), shared by the modes.
         tol: stop when the loss falls below this.
         progress: ``f(iteration, loss, values)`` called each iteration, or None.
+        devices: devices to shard the members (modes × seeds) over (default ``jax.devices()``;
+            on a CPU, ``jaxpic.sweep.use_every_core`` makes one per core).
+        batching: ``"auto"``, ``"vmap"`` or ``"map"``: the members of each device side by side
+            or one after another (``sweep.choose_batching``).
 
     Raises:
         ValueError: bad names, values or modes (before anything runs).
@@ -227,6 +251,8 @@ def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes:
     base = dict(base or {})
     if method not in METHODS:
         raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}.")
+    mesh = sweep.batch_sharding(devices).mesh
+    sweep.choose_batching(batching, None, mesh)  # refused before anything runs
     if not (np.isfinite(sigma_target) and sigma_target >= 0):
         raise ValueError(f"sigma_target must be a finite number >= 0; got {sigma_target!r}.")
     if not modes:
@@ -245,12 +271,12 @@ def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes:
     lx = scenes0[0].config.grid.lx
     if n_steps is None:
         n_steps = default_n_steps(scenes0[0], modes, save_every)
-    scenes = [dataclasses.replace(s, state=shifted_state(s.state, d, lx)) for s in scenes0 for d in seeds]
+    scenes = seeded_scenes(scenes0, seeds)
     target = target_growth_rates(scenes0[0], modes, sigma_target)
     if window is None:  # the linear phase of the scene's own params, the shortest over the modes
         setup = growth.balanced_setup(scenes[0])
         fwd = [dataclasses.replace(s, state=setup(s.params, s.state)) for s in scenes]
-        ok, series = sweep.run_group(fwd, n_steps, save_every=save_every)
+        ok, series = sweep.run_group(fwd, n_steps, save_every=save_every, devices=devices)
         if not ok.all():
             raise ValueError("the forward run at the scene's params went non-finite or overflowed its "
                              "neighbour list; the gradient runs would drop pairs silently.")
@@ -268,10 +294,9 @@ def fit(scene_fn: Callable, names: Sequence[str], *, sigma_target: float, modes:
     scenes = [dataclasses.replace(s, params=with_values(s.params, start)) for s in scenes]
     derivative = _derivative(scenes[0].config, float(scenes[0].settings["pm_top"]),
                              scenes[0].settings.get("sr_start", "paper"), n_steps, save_every,
-                             tuple(window), tuple(names), len(modes), method)
-    dtype = scenes[0].params.dt.dtype
-    data = (scenes[0].params, jax.tree.map(lambda *xs: jnp.stack(xs), *[s.state for s in scenes]),
-            jnp.asarray([m for m in modes for _ in seeds], dtype), jnp.asarray(target, dtype))
+                             tuple(window), tuple(names), len(modes), method, batching, mesh)
+    data = derivative_inputs(scenes, target)
+    dtype = data[0].dt.dtype
     u = {n: jnp.asarray(math.log(v), dtype) for n, v in start.items() if n in names}
     steps = _levenberg_marquardt if method == "gauss-newton" else _gradient_steps
     losses, history, gam_start, gam = [], {n: [] for n in names}, None, None

@@ -10,8 +10,8 @@ is data, not configuration, so members that differ only in ``mode`` share one ba
 
 The batch axis is sharded over every device JAX sees (``jax.sharding.NamedSharding`` on a 1-D
 mesh): one CPU, one GPU, or many. A batch that does not divide the device count is padded with
-copies of its last member, whose results are dropped. Members do not talk to each other, so XLA
-partitions the vmapped run with no communication at all.
+copies of its last member, whose results are dropped. Members do not talk to each other: each
+device runs its own shard (``jax.shard_map``, ``over_members``), with no communication at all.
 
 Several hosts: call ``jax.distributed.initialize()`` on every host before anything else (same
 script, same arguments on each; see the JAX docs on multi-process). ``jax.devices()`` then lists
@@ -96,21 +96,65 @@ def member_diagnostics(config, params, state, mode):
 BATCHING = ("auto", "vmap", "map")
 
 
+def choose_batching(batching: str, config, mesh) -> str:
+    """``"vmap"`` or ``"map"`` for ``batching`` (one of ``BATCHING``) of members of ``config``
+    on ``mesh``. ``"auto"``: ``"map"`` for a scene with a neighbour list, whose rebuild-or-not
+    ``cond`` ``vmap`` turns into a select that rebuilds the list at every step (measured in a
+    fit: 4.5 s against 0.9 s per gradient), and on several CPU devices, one member stream per
+    core (B = 8 of the paper's scene on two cores: 1.77× the serial runs, against 1.40× with
+    ``vmap``; ``benchmarks/results/sweep.md``), else ``"vmap"`` (one device, or accelerators)."""
+    if batching not in BATCHING:
+        raise ValueError(f"batching must be one of {', '.join(BATCHING)}; got {batching!r}.")
+    if batching != "auto":
+        return batching
+    one_stream_per_core = mesh.size > 1 and mesh.devices.flat[0].platform == "cpu"
+    return "map" if one_stream_per_core or getattr(config, "has_short_range", False) else "vmap"
+
+
+def padded(members, n_devices: int):
+    """``members`` (a pytree with a leading member axis of B) with copies of its last member
+    appended up to a multiple of ``n_devices``, so that the axis shards evenly; the padding's
+    results are to be dropped (those past B). NumPy or JAX leaves (a gather: a padded copy's
+    cotangent flows back to the member it copies, zero once its results are dropped)."""
+    b = jax.tree.leaves(members)[0].shape[0]
+    idx = np.minimum(np.arange(b + -b % n_devices), b - 1)
+    return jax.tree.map(lambda x: x[idx], members)
+
+
+def over_members(one: Callable, batching: str, mesh=None) -> Callable:
+    """``one(shared, member) -> out`` made ``f(shared, members) -> outs`` over the leading axis
+    of ``members``: side by side (``batching="vmap"``) or one after another (``"map"``,
+    ``jax.lax.map``: the memory of one member). On a ``mesh`` of several devices each device
+    runs its own shard of the members only (``jax.shard_map`` over the ``"batch"`` axis,
+    ``shared`` replicated); a ``lax.map`` left to the SPMD partitioner would run every member on
+    every device. The member count must then divide ``mesh.size`` (``padded``). Differentiable
+    in forward and reverse mode, as ``one`` is."""
+
+    def batched(shared, members):
+        if batching == "map":
+            return jax.lax.map(lambda m: one(shared, m), members)
+        return jax.vmap(one, in_axes=(None, 0))(shared, members)
+
+    if mesh is None or mesh.size == 1:
+        return batched
+    spec = jax.sharding.PartitionSpec
+    return jax.shard_map(batched, mesh=mesh, in_specs=(spec(), spec("batch")), out_specs=spec("batch"),
+                         check_vma=False)
+
+
 @functools.lru_cache(maxsize=16)
 def _batched_run(config, n_steps: int, save_every: int, seeded: bool, batching: str = "vmap", mesh=None):
-    """jit(vmap(run)) for one static configuration: ``(states, params, modes) → (finite [B],
-    diagnostics {name: [B, n_steps/save_every + 1]})``, the initial state first. With
-    ``batching="map"`` the members of each device's shard run one after another
-    (``lax.map`` inside ``shard_map`` over ``mesh``'s ``"batch"`` axis, so that each device maps
-    over its own members only; a ``lax.map`` left to the SPMD partitioner runs every member on
-    every device) instead of side by side: the same results in the memory of one member
-    (``benchmarks/results/sweep.md`` compares the two speeds)."""
+    """jit of ``over_members(run)`` for one static configuration: ``(states, params, modes) →
+    (finite [B], diagnostics {name: [B, n_steps/save_every + 1]})``, the initial state first,
+    the members side by side (``"vmap"``) or one after another on each device of ``mesh``
+    (``"map"``): the same results (``benchmarks/results/sweep.md`` compares the two speeds)."""
     from .schemes import make_step
 
     def diag(s, p, m):
         return member_diagnostics(config, p, s, m if seeded else None)
 
-    def one(state, params, mode):
+    def one(_, member):
+        state, params, mode = member
         run = trajectory(make_step(config), n_steps, save_every=save_every,
                          post_process=lambda s, p: diag(s, p, mode))
         final, series = run(state, params)
@@ -122,15 +166,8 @@ def _batched_run(config, n_steps: int, save_every: int, seeded: bool, batching: 
             finite = finite & ~(jnp.any(series["neighbor_overflow"] > 0) | neighbors.overflowed(final.neighbors))
         return finite, series
 
-    if batching == "map":
-        def mapped(*args):
-            return jax.lax.map(lambda a: one(*a), args)
-
-        if mesh is not None and mesh.size > 1:
-            batch = jax.sharding.PartitionSpec("batch")
-            mapped = jax.shard_map(mapped, mesh=mesh, in_specs=batch, out_specs=batch, check_vma=False)
-        return jax.jit(mapped)
-    return jax.jit(jax.vmap(one))
+    run = over_members(one, batching, mesh)
+    return jax.jit(lambda *members: run((), members))
 
 
 def cpu_cores() -> int:
@@ -190,12 +227,8 @@ def run_group(scenes, n_steps: int, *, save_every: int = 10, devices=None, batch
     """Run scenes of one group (equal ``group_key``) as one batch sharded over ``devices``.
 
     ``batching``: ``"vmap"`` (members side by side), ``"map"`` (one after another on each
-    device; see ``_batched_run``) or ``"auto"`` (default): ``"map"`` for a scene with a
-    neighbour list, whose rebuild-or-not ``cond`` ``vmap`` turns into a select that rebuilds
-    the list at every step (measured in a fit: 4.5 s against 0.9 s per gradient), and on
-    several CPU devices, one member stream per core (B = 8 of the paper's scene on two cores:
-    1.77× the serial runs, against 1.40× with ``vmap``; ``benchmarks/results/sweep.md``), else
-    ``"vmap"`` (one device, or accelerators).
+    device; see ``over_members``) or ``"auto"`` (default; see ``choose_batching``): ``"map"``
+    for a scene with a neighbour list and on several CPU devices, else ``"vmap"``.
 
     Returns:
         (finite ``[B]`` bool, diagnostics ``{name: [B, n_steps // save_every + 1]}``) as NumPy.
@@ -205,20 +238,14 @@ def run_group(scenes, n_steps: int, *, save_every: int = 10, devices=None, batch
                          "use sweep(), which groups them.")
     if n_steps <= 0 or n_steps % save_every:
         raise ValueError(f"n_steps ({n_steps}) must be a positive multiple of save_every ({save_every}).")
-    if batching not in BATCHING:
-        raise ValueError(f"batching must be one of {', '.join(BATCHING)}; got {batching!r}.")
     sharding = batch_sharding(devices)
-    n_dev = sharding.mesh.size
-    if batching == "auto":
-        one_stream_per_core = n_dev > 1 and sharding.mesh.devices.flat[0].platform == "cpu"
-        batching = ("map" if one_stream_per_core or getattr(scenes[0].config, "has_short_range", False)
-                    else "vmap")
+    batching = choose_batching(batching, scenes[0].config, sharding.mesh)
     b = len(scenes)
-    pad = [scenes[-1]] * (-b % n_dev)
     seeded = scenes[0].mode is not None
     dtype = scenes[0].state.x.dtype
-    batch = [(s.state, s.params, np.asarray(s.mode if seeded else 0, dtype)) for s in scenes + pad]
-    stacked = jax.tree.map(lambda *xs: np.stack([np.asarray(x) for x in xs]), *batch)
+    batch = [(s.state, s.params, np.asarray(s.mode if seeded else 0, dtype)) for s in scenes]
+    stacked = padded(jax.tree.map(lambda *xs: np.stack([np.asarray(x) for x in xs]), *batch),
+                     sharding.mesh.size)
     stacked = jax.tree.map(lambda x: _put(x, sharding), stacked)
     run = _batched_run(scenes[0].config, n_steps, save_every, seeded, batching, sharding.mesh)
     finite, series = _gather(run(*stacked))

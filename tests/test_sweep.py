@@ -1,6 +1,6 @@
 """Sweeps: vmapped members equal single runs; bad members are refused first; sharding over two
-forced host devices (batch axis, vmapped or mapped, and one run's particle axis) equals the
-unsharded run."""
+forced host devices (batch axis, vmapped or mapped, one run's particle axis, and the fit's
+members with their derivatives) equals the unsharded run."""
 
 import dataclasses
 import json
@@ -119,10 +119,10 @@ def test_cli_sweep_refuses_a_bad_member_and_writes_nothing(tmp_path, capsys):
 
 
 _TWO_DEVICES = textwrap.dedent("""
-    import json, jax, numpy as np
+    import json, math, jax, jax.numpy as jnp, numpy as np
     jax.config.update("jax_enable_x64", True)
     import jaxpic
-    from jaxpic import shard, sweep
+    from jaxpic import fit, shard, sweep
     from jaxpic.diagnostics import diagnose
     from jaxpic.scenes import rayleigh_taylor
     small = json.loads({small!r})
@@ -151,6 +151,30 @@ _TWO_DEVICES = textwrap.dedent("""
     out["particle_b_rel"] = float(np.max(np.abs(fs.b - fu.b)) / np.max(np.abs(fu.b)))
     out["particle_diag_rel"] = max(float(np.max(np.abs(ds[k] - du[k])) / max(np.max(np.abs(du[k])), 1.0))
                                    for k in ds if k != "t")
+    # the fit's derivative: 3 members (m = 2, 3 seeds; padded to 4), grid-only scene, 50 steps
+    kw = dict(sigma_target=0.5, modes=(2,), seeds=(0.0, 1 / 3, 2 / 3), base=small | {{"dt": 0.1}},
+              n_steps=50, window=(1, 5))
+    s = rayleigh_taylor(**kw["base"], mode=2)
+    data = fit.derivative_inputs(fit.seeded_scenes([s], kw["seeds"]),
+                                 fit.target_growth_rates(s, kw["modes"], kw["sigma_target"]))
+    u = {{"g": jnp.log(s.params.g)}}
+
+    def derivative(method, devices):
+        d = fit._derivative(s.config, small["pm_top"], "paper", 50, 10, (1, 5), ("g",), 1,
+                            method, "auto", sweep.batch_sharding(devices).mesh)
+        return jax.tree.map(np.asarray, d(u, *data))
+
+    def rel(a, b):
+        return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+
+    jac1, (r1, gam1) = derivative("gauss-newton", jax.devices()[:1])  # vmap on one device
+    jac2, (r2, gam2) = derivative("gauss-newton", jax.devices())  # lax.map a device (auto)
+    (loss2, gam_sgd), grad2 = derivative("sgd", jax.devices())
+    whole = fit.fit(rayleigh_taylor, ["g"], n_iter=0, **kw)  # every device by default
+    out["fit_rel"] = {{"r": rel(r2, r1), "gamma": rel(gam2, gam1), "jacobian": rel(jac2["g"], jac1["g"]),
+                      "gamma_sgd": rel(gam_sgd, gam1), "loss": rel(loss2, np.mean(r1**2)),
+                      "loss_gradient": rel(grad2["g"], 2 * np.mean(r1 * jac1["g"])),
+                      "gamma_fit": rel(whole.gamma_start, gam1.mean(axis=1))}}
     print("RESULT", json.dumps(out))
 """)
 
@@ -159,7 +183,11 @@ _TWO_DEVICES = textwrap.dedent("""
 def test_sharded_equals_unsharded_on_two_host_devices():
     # Separate process: the device count is fixed when JAX starts. The batch split changes only
     # the vectorised sums' order (measured 4e-16 relative); the particle split reorders each
-    # deposit across devices (measured 2e-14 in x after 100 steps). Both: 1e-12.
+    # deposit across devices (measured 2e-14 in x after 100 steps). Both: 1e-12. The fit's
+    # derivative on two devices (3 members padded to 4, lax.map a device) against one (vmap):
+    # r, γ and the forward-mode Jacobian measured 1e-15 apart, the reverse-mode loss gradient
+    # 2e-14 from 2⟨r ∂r/∂log g⟩ of the one-device Jacobian (the two modes round differently
+    # through the growth-rate fit's Newton steps); 1e-10 leaves the chaotic runs' rounding room.
     env = {**os.environ, "XLA_FLAGS": "--xla_force_host_platform_device_count=2",
            "JAX_PLATFORMS": "cpu"}
     code = _TWO_DEVICES.format(small=json.dumps(SMALL))
@@ -171,3 +199,4 @@ def test_sharded_equals_unsharded_on_two_host_devices():
     assert out["batch_rel"] < 1e-12 and out["map_rel"] < 1e-12  # lax.map: members one by one
     assert out["particle_x"] < 1e-12 and out["particle_v"] < 1e-12
     assert out["particle_b_rel"] < 1e-12 and out["particle_diag_rel"] < 1e-12
+    assert max(out["fit_rel"].values()) < 1e-10, out["fit_rel"]
