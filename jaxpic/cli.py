@@ -745,7 +745,7 @@ def main(argv=None) -> int:
     ft.add_argument("--out", help="HDF5 file (default runs/SCENE-fit.h5)")
     ft.add_argument("--figure", help="PNG file (default: beside --out)")
     ft.add_argument("--devices", type=int, help="on a CPU, host devices to shard the runs (modes × "
-                    "seeds) over, one stream each (as for sweep)")
+                    "seeds) over, one stream each (default as for sweep: every core)")
     args = parser.parse_args(argv)
     args.own_process = argv is None  # the console script: the process is the command's alone
     if args.command in ("sweep", "fit") and args.save_every <= 0:
