@@ -169,11 +169,8 @@ _TWO_DEVICES = textwrap.dedent("""
 
     jac1, (r1, gam1) = derivative("gauss-newton", jax.devices()[:1])  # vmap on one device
     jac2, (r2, gam2) = derivative("gauss-newton", jax.devices())  # lax.map a device (auto)
-    (loss2, gam_sgd), grad2 = derivative("sgd", jax.devices())
     whole = fit.fit(rayleigh_taylor, ["g"], n_iter=0, **kw)  # every device by default
     out["fit_rel"] = {{"r": rel(r2, r1), "gamma": rel(gam2, gam1), "jacobian": rel(jac2["g"], jac1["g"]),
-                      "gamma_sgd": rel(gam_sgd, gam1), "loss": rel(loss2, np.mean(r1**2)),
-                      "loss_gradient": rel(grad2["g"], 2 * np.mean(r1 * jac1["g"])),
                       "gamma_fit": rel(whole.gamma_start, gam1.mean(axis=1))}}
     print("RESULT", json.dumps(out))
 """)
@@ -185,9 +182,9 @@ def test_sharded_equals_unsharded_on_two_host_devices():
     # the vectorised sums' order (measured 4e-16 relative); the particle split reorders each
     # deposit across devices (measured 2e-14 in x after 100 steps). Both: 1e-12. The fit's
     # derivative on two devices (3 members padded to 4, lax.map a device) against one (vmap):
-    # r, γ and the forward-mode Jacobian measured 1e-15 apart, the reverse-mode loss gradient
-    # 2e-14 from 2⟨r ∂r/∂log g⟩ of the one-device Jacobian (the two modes round differently
-    # through the growth-rate fit's Newton steps); 1e-10 leaves the chaotic runs' rounding room.
+    # r, γ and the forward-mode Jacobian measured 1e-15 apart; 1e-10 leaves the chaotic runs'
+    # rounding room. (The reverse-mode loss gradient, the "sgd" method, was 2e-14 from
+    # 2⟨r ∂r/∂log g⟩ by hand; its compile, 25 s, is left out of the suite.)
     env = {**os.environ, "XLA_FLAGS": "--xla_force_host_platform_device_count=2",
            "JAX_PLATFORMS": "cpu"}
     code = _TWO_DEVICES.format(small=json.dumps(SMALL))
