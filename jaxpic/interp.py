@@ -16,6 +16,7 @@ weights, which is what makes the pressure force conserve momentum.
 from __future__ import annotations
 
 import enum
+import functools
 
 import equinox as eqx
 import jax
@@ -132,3 +133,13 @@ def gather(st: Stencil, field, parity=EVEN):
         sign = jnp.asarray(signs, field.dtype)[:, None, None]
         vals = jnp.where(st.ghost[None], sign * vals, vals)
     return jnp.einsum("ns,kns->nk", st.weight, vals)
+
+
+@functools.partial(jax.jit, static_argnums=(0, 2))
+def density(grid: Grid, positions: Float[Array, "n 2"], shape: Shape):
+    """``deposit(grid, stencil(grid, positions, shape))``, the density ``[nx, ny + 1]`` of unit
+    particles (particles per cell), as one compiled call per grid, shape and particle count.
+
+    For a scene's build: run eagerly, its stencil and deposit are about forty small operations,
+    each compiled on its own in a new process (issue 21, item 6). The values are the eager ones."""
+    return deposit(grid, stencil(grid, positions, shape))

@@ -22,7 +22,7 @@ import json
 import jax
 import numpy as np
 
-from .interp import deposit, stencil
+from .interp import density
 
 @dataclasses.dataclass
 class Result:
@@ -49,7 +49,7 @@ def snapshot(config, state) -> dict:
     pressure where the scheme has one (cell centres ``[nx, ny]``, the incompressible scheme's
     p^{n−1+θ})."""
     grid = config.grid
-    rho = deposit(grid, stencil(grid, state.x, config.shape))
+    rho = density(grid, state.x, config.shape)
     leaves = state_arrays(state)
     return {
         "step": int(state.step), "t": float(state.t), "state": leaves,

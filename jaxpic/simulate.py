@@ -118,9 +118,13 @@ def _first_nonfinite(step_fn, save_every):
 
 @functools.lru_cache(maxsize=32)
 def _compiled_blocks(config, mode, save_every):
-    """``run(carry, params, n_blocks)``: n_blocks guarded blocks with diagnostics after each.
+    """``run(carry, params, n_blocks)``: n_blocks guarded blocks; the diagnostics ``[n_blocks + 1]``
+    of the start and after each block.
 
-    Cached on the static configuration, so repeated ``simulate`` calls of one scene compile once.
+    The start's are the run's first entry (a later chunk drops them: the chunk before ended
+    there). They are computed here, not by a ``diagnose`` compiled on its own: one compile fewer
+    before a run's first step (issue 21, item 6), and the same numbers. Cached on the static configuration, so
+    repeated ``simulate`` calls of one scene compile once.
     """
     block = _first_nonfinite(config.step, save_every)
 
@@ -130,7 +134,11 @@ def _compiled_blocks(config, mode, save_every):
             c = block(c, params)
             return c, diagnose(config, params, c[0], mode)
 
-        return jax.lax.scan(body, carry, None, length=n_blocks)
+        # fenced off from the steps, or XLA shares work with them and the numbers move an ulp
+        fenced = jax.lax.optimization_barrier
+        first = fenced(diagnose(config, *fenced((params, carry[0])), mode))
+        carry, out = jax.lax.scan(body, carry, None, length=n_blocks)
+        return carry, jax.tree.map(lambda a, b: jnp.concatenate([a[None], b]), first, out)
 
     return run_blocks
 
@@ -192,10 +200,9 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
     params = scene.params if params is None else params
     config, mode = scene.config, scene.mode
 
-    if start is None:
+    if start is None:  # the first chunk's diagnostics of its start are the run's first entry
         state = scene.state
-        diag = jax.device_get(_compiled_diagnose(config, mode)(params, state))
-        series = {k: [np.asarray(v)[None]] for k, v in diag.items()}
+        series = None
         snaps = [snapshot(config, state)]
     else:
         state = start.state
@@ -230,6 +237,9 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
                 (carry, out), _ = neighbors.run_reallocating(
                     config.sr_neighbors, chunk_on, start_carry[0].x, start_carry[0].neighbors,
                     lambda result: _overflowed(*result), note)
+            out = jax.device_get(out)
+            if series is None:
+                series = {k: [np.asarray(v[:1])] for k, v in out.items()}
             bad_step, bad_what = int(carry[1]), int(carry[2])
             if bad_step >= 0:
                 last = previous[0]  # the chunk's start: the last finite state
@@ -241,8 +251,8 @@ def simulate(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int |
                     f"{scene.name}: non-finite at step {bad_step} (t = {t_bad:.4g}) in "
                     f"{', '.join(what)}; likely cause: {likely_cause(scene.settings)}.",
                     step=bad_step, t=t_bad, quantities=what, result=so_far)
-            for k, v in jax.device_get(out).items():
-                series[k].append(np.asarray(v))
+            for k, v in out.items():
+                series[k].append(np.asarray(v[1:]))
             done += n // every * every
             bar.update(n // every * every)
             at_snapshot = snapshot_every is not None and (step0 + done) % snapshot_every == 0

@@ -246,14 +246,14 @@ def drop_pressure_jump(scene, state, r_in: float | None = None, r_out: float | N
         ``{"grid": Δ(p + B_z²/8π), "pair": ΔP_pair (0 without a pair law), "total": their sum}``,
         particles/cell c_s² (against ``scene.theory["pressure_jump"]``).
     """
-    from .interp import deposit, stencil
+    from .interp import density
 
     grid = scene.config.grid
     R = float(scene.settings["radius"])
     r_in = R - 4.0 if r_in is None else r_in
     r_out = R + 4.0 if r_out is None else r_out
     c = np.asarray(scene.equilibrium["centre"], float)
-    rho = np.asarray(deposit(grid, stencil(grid, jnp.asarray(state.x), scene.config.shape)))
+    rho = np.asarray(density(grid, jnp.asarray(state.x), scene.config.shape))
     pr = scene.params
     total = float(pr.p0) * (rho / float(pr.rho0)) ** float(pr.gamma) + np.asarray(state.b[0]) ** 2 / (8 * math.pi)
     x, y = (np.asarray(v) for v in grid.node_coordinates())

@@ -33,18 +33,29 @@ _RUN = """
 import json, sys
 import jaxpic
 after_import = sorted(m for m in ("jax_md", "matplotlib", "scipy", "optax", "h5py") if m in sys.modules)
+from jax import monitoring
+compiles = []  # every XLA compile (the cache is empty: none is read back), by function name
+monitoring.register_event_duration_secs_listener(lambda event, secs, **kw: compiles.append(
+    kw["fun_name"]) if event == "/jax/core/compile/backend_compile_duration" else None)
 from jaxpic import cli
 code = cli.main(["run", "rayleigh-taylor", "--steps", "4", "--save-every", "2", "--no-progress",
                  "--out", "rt.h5"] + [a for s in {small} for a in ("--set", s)])
-print("RESULT", json.dumps({{"code": code, "after_import": after_import,
+print("RESULT", json.dumps({{"code": code, "after_import": after_import, "compiles": compiles,
                              "jax_md_after_run": "jax_md" in sys.modules}}))
 """
+
+# The XLA compiles of a short run without a pair force, from an empty cache, are most of its
+# start. Measured: 10 (the scan; the scene build's density, seeded velocities and total
+# pressure, one call each; six host-to-device conversions). Eager, the build's stencils and
+# deposits compiled op by op, 73 in all (issue 21, item 6): more than 12 means that is back.
+MAX_COMPILES = 12
 
 
 def test_a_run_without_a_pair_force_never_imports_jax_md(tmp_path):
     # jax-md's package imports its neural-network and rigid-body modules, seconds of start-up
-    # (issue 21, item 6): only a scene with a pair force may pay them. Also checks that the
-    # CLI's compilation cache is written where JAXPIC_COMPILATION_CACHE says.
+    # (issue 21, item 6): only a scene with a pair force may pay them. Also counts the run's XLA
+    # compiles (``MAX_COMPILES``) and checks that the CLI's compilation cache is written where
+    # JAXPIC_COMPILATION_CACHE says.
     cache = tmp_path / "xla"
     out = _python(_RUN.format(small=SMALL), tmp_path, JAXPIC_COMPILATION_CACHE=str(cache),
                   JAX_COMPILATION_CACHE_DIR=None, JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=None)
@@ -52,7 +63,12 @@ def test_a_run_without_a_pair_force_never_imports_jax_md(tmp_path):
     assert out["after_import"] == ["h5py"]  # no jax_md, matplotlib, scipy or optax on import
     assert not out["jax_md_after_run"]
     assert (tmp_path / "rt.h5").exists() and (tmp_path / "rt.png").exists()
-    assert len(list(cache.iterdir())) > 10  # the run's executables, the small eager ones too
+    compiles = out["compiles"]
+    assert len(compiles) <= MAX_COMPILES, compiles
+    assert compiles.count("jit(run_blocks)") == 1 and compiles.count("jit(density)") == 1, compiles
+    assert "jit(<lambda>)" not in compiles  # the start's diagnostics: in the scan's
+    written = {f.name.split("-")[0] for f in cache.iterdir()}  # the executables, by name
+    assert {"jit_run_blocks", "jit_density", "jit_seeded_start"} <= written, written
 
 
 _PAIRS = """

@@ -27,7 +27,7 @@ import numpy as np
 from .. import theory
 from ..balance import total_pressure_rows_host
 from ..grid import Grid
-from ..interp import Shape, deposit, gather, stencil
+from ..interp import Shape, density, gather, stencil
 from ..schemes import Physics, Start
 from ..schemes.kernels import reflect_and_wrap
 from ..stability import (GROWTH_STEP, AdaptedDefaults, LimitWarning, check_amplitude,
@@ -484,18 +484,17 @@ def rayleigh_taylor(
     config, params = cls.create(physics, dt_, **knobs)
 
     def balance(x, force_rows=None):
-        st = stencil(grid, x, config.shape)
-        rho = np.asarray(deposit(grid, st), np.float64)
+        rho = np.asarray(density(grid, x, config.shape), np.float64)
         p = (rho_mean / gamma) * (rho / rho_mean) ** gamma
-        return st, rho, p, magnetohydrostatic_bz(rho, p, g, pm_top, force_rows)
+        return rho, p, magnetohydrostatic_bz(rho, p, g, pm_top, force_rows)
 
-    st, rho, p, (bz, P) = balance(x)
+    rho, p, (bz, P) = balance(x)
     if pairs.on and sr_start == "relaxed":
         x = relaxed_positions(config, params, x, jnp.asarray(bz[None], dt_), sr_relax_steps,
                               species=species)
-        st, rho, p, (bz, P) = balance(x)
+        rho, p, (bz, P) = balance(x)
     if pairs.on and sr_start in ("balanced", "relaxed"):
-        st, rho, p, (bz, P) = balance(x, np.asarray(row_force_density(config, params, x, species), np.float64))
+        rho, p, (bz, P) = balance(x, np.asarray(row_force_density(config, params, x, species), np.float64))
     fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
     settings |= check_time_step(dt, float(fast.max()), scheme=config, layered=True, force=force)
 

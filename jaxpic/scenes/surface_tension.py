@@ -28,7 +28,7 @@ import numpy as np
 from .. import surface_tension as pair_tension
 from ..theory import surface_tension as st_theory
 from ..grid import Grid
-from ..interp import deposit, stencil
+from ..interp import density
 from ..schemes import Physics, Start
 from ..stability import check_time_step
 from ._csf import csf_physics, csf_settings, mean_density_across
@@ -240,8 +240,7 @@ def laplace_drop(
                       eos=(gamma, rho_mean / gamma, rho_mean), csf=csf, pairs=pairs if pairs.on else None)
     config, params = select_scheme().create(physics, dt_)
     x = jnp.asarray(x0, dt_)
-    st = stencil(grid, x, config.shape)
-    rho = np.asarray(deposit(grid, st), np.float64)
+    rho = np.asarray(density(grid, x, config.shape), np.float64)
     p = (rho_mean / gamma) * (rho / rho_mean) ** gamma
     jump = sigma / radius
     P = jump * (rho - rho_out) / (rho_in - rho_out)  # + P_out below
@@ -387,7 +386,7 @@ def capillary_wave(
     x = jnp.asarray(x0, dt_)
 
     def balance(x, force_rows=None):  # B_z at the least level that keeps B_z² >= 0, plus pm_top
-        rho = np.asarray(deposit(grid, stencil(grid, x, config.shape)), np.float64)
+        rho = np.asarray(density(grid, x, config.shape), np.float64)
         p = (rho_mean / gamma) * (rho / rho_mean) ** gamma
         bz0, _ = magnetohydrostatic_bz(rho, p, g, 1e9, force_rows)  # any level: find the least one
         need = 1e9 - (bz0**2 / (8.0 * math.pi)).min()

@@ -67,7 +67,8 @@ from ..interp import Shape, deposit, gather, stencil
 from ..stability import check_precision
 from .base import AbstractScheme, Start, register
 from .kernels import (FIELD_COMPONENTS, SR_COUPLINGS, drift_substeps, fluid_velocity,
-                      node_acceleration, pair_accelerations, reflect_and_wrap, with_neighbors)
+                      node_acceleration, pair_accelerations, reflect_and_wrap, seeded_start,
+                      with_neighbors)
 from .kernels import wall_normal_zero as _wall_normal_zero
 from .particle import SR_SUBSTEPS_DOC, check_nu, check_positive, check_sr_substeps
 
@@ -251,8 +252,7 @@ class Incompressible(AbstractScheme):
         a = lambda q: None if q is None else jnp.asarray(q, dtype)  # noqa: E731
         x = a(start.x)
         if start.v_nodes is not None:
-            v = gather(stencil(grid, x, self.shape), jnp.asarray(start.v_nodes, dtype), VECTOR_PARITY)
-            x, v = reflect_and_wrap(grid, x, v)
+            x, v = seeded_start(grid, self.shape, x, jnp.asarray(start.v_nodes, dtype))
         else:
             v = a(start.v)
         u = None

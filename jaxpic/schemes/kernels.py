@@ -7,6 +7,8 @@ takes the scheme (for its grid, shape, field components and pair law) and plain 
 
 from __future__ import annotations
 
+import functools
+
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -31,6 +33,15 @@ def reflect_and_wrap(grid: Grid, x, v):
     y = jnp.where(below, -y, jnp.where(above, 2 * grid.ly - y, y))
     vy = jnp.where(below | above, -v[:, 1], v[:, 1])
     return jnp.stack([jnp.mod(x[:, 0], grid.lx), y], axis=1), jnp.stack([v[:, 0], vy], axis=1)
+
+
+@functools.partial(jax.jit, static_argnums=(0, 1))
+def seeded_start(grid: Grid, shape, x, v_nodes):
+    """``(x, v)`` at the start: the node velocities ``v_nodes`` ``[2, nx, ny + 1]`` gathered at
+    ``x`` ``[n, 2]`` with ``shape``, then ``reflect_and_wrap``; one compiled call per grid, shape
+    and particle count (eagerly, some twenty small operations each compiled in a new process)."""
+    v = gather(stencil(grid, x, shape), v_nodes, VECTOR_PARITY)
+    return reflect_and_wrap(grid, x, v)
 
 
 def grid_acceleration(config, params, rho, b):

@@ -21,11 +21,9 @@ from ..forces import adiabatic_pressure, magnetic_pressure
 from ..forces import short_range as sr
 from ..forces.csf import CSFConfig, CSFParams
 from ..grid import Grid
-from ..interp import Shape, deposit, gather, stencil
+from ..interp import Shape, deposit, stencil
 from .base import AbstractScheme
-from .kernels import FIELD_COMPONENTS, SR_COUPLINGS, reflect_and_wrap, with_neighbors
-
-VECTOR_PARITY = (1.0, -1.0)
+from .kernels import FIELD_COMPONENTS, SR_COUPLINGS, seeded_start, with_neighbors
 
 
 class AdiabaticParams(eqx.Module):
@@ -207,9 +205,7 @@ class AbstractParticleScheme(AbstractScheme):
         reflected, x wrapped)."""
         if start.v_nodes is None:
             return x, start.v
-        v = gather(stencil(self.grid, x, self.shape), jnp.asarray(start.v_nodes, start.dtype),
-                   VECTOR_PARITY)
-        return reflect_and_wrap(self.grid, x, v)
+        return seeded_start(self.grid, self.shape, x, jnp.asarray(start.v_nodes, start.dtype))
 
     def init(self, start, params) -> PICState:
         """The ``PICState`` at t = 0, with a neighbour list where the scheme has a pair force."""
