@@ -5,19 +5,20 @@ what is measured is what a new process pays. For each case it records the wall t
 CPU time (user + sys of the child, ``resource.getrusage``), and reports the median of
 ``--repeats`` runs (default 3), with the load average beside it: the cores are shared.
 
-Cases, for this checkout ("after") and for ``--before REF`` (default ``38a2337``, the commit
-before the start-up work, unpacked with ``git archive`` into a temporary directory), both run
-in the same invocation so they share the machine's load:
+Cases, for this checkout ("after") and for ``--before REF`` (default ``92f7752``, the commit
+before the second round of start-up work, unpacked with ``git archive`` into a temporary
+directory), both run in the same invocation so they share the machine's load:
 
 * ``import jax``, ``import jax_md`` (after jax), ``import jaxpic``;
-* the stages of ``jaxpic run rayleigh-taylor --steps 10`` timed in one process: import, scene
-  build, the first ``simulate`` (compile + run), a second one (run only: the difference is the
-  compile), ``io.write_run``, ``plot.plot_run``; and whether ``jax_md`` was imported;
-* the CLI itself, ``jaxpic run rayleigh-taylor --steps 10``: "before" as it was, and "after"
-  with the persistent compilation cache off (``JAXPIC_COMPILATION_CACHE=0``), on a cold cache
-  (a fresh empty directory: the first run on a machine) and warm (the runs after it).
+* the stages of ``jaxpic run rayleigh-taylor --steps 10`` timed in one process, wall and CPU
+  (``time.process_time``): import, scene build, the first ``simulate`` (compile + run), a
+  second one (run only: the difference is the compile), ``io.write_run``, ``plot.plot_run``;
+  the number of XLA compiles (``jax.monitoring``); and whether ``jax_md`` was imported;
+* the CLI itself, ``jaxpic run rayleigh-taylor --steps 10``, on a cold cache (a fresh empty
+  directory: the first run on a machine), and for "after" also warm (the runs after it).
 
-A pair-force run (``--set short_range=soft``) is timed too, since it must still import jax-md.
+A ref whose CLI has no compilation cache (``38a2337``) runs with none. A pair-force run
+(``--set short_range=soft``) is timed too, since it must still import jax-md.
 
 Run: ``python benchmarks/startup.py`` (≈10 minutes on 2 busy cores); ``--quick`` for a smoke
 run (one of each, to ``results/quick/``). Writes ``benchmarks/results/startup.md`` and
@@ -39,38 +40,44 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-BEFORE = "38a2337"  # main before the start-up work (issue 21, item 6)
+BEFORE = "92f7752"  # main before the second round of start-up work (issue 21, item 6)
 
 # The stages of ``jaxpic run rayleigh-taylor --steps 10``, in one process, as the CLI does them.
 STAGES = r"""
 import json, sys, time
-t = {}
-t0 = time.perf_counter()
+t, cpu = {}, {}
+clock = lambda: (time.perf_counter(), time.process_time())
+def stage(name, since):
+    now = clock()
+    t[name], cpu[name] = now[0] - since[0], now[1] - since[1]
+    return now
+t0 = clock()
 import jaxpic
-t["import"] = time.perf_counter() - t0
+from jax import monitoring
+compiles = []
+monitoring.register_event_duration_secs_listener(lambda event, secs, **kw: compiles.append(
+    event) if event == "/jax/core/compile/backend_compile_duration" else None)
+t1 = stage("import", t0)
 from jaxpic import cli, io, plot
-getattr(cli, "compilation_cache", lambda: None)()  # as the CLI does (not in "before")
+getattr(cli, "compilation_cache", lambda: None)()  # as the CLI does (not in 38a2337)
 from jaxpic.simulate import simulate
 from jaxpic.scenes import rayleigh_taylor
-t1 = time.perf_counter()
+t1 = clock()
 scene = rayleigh_taylor(SETS)
-t["scene build"] = time.perf_counter() - t1
-t1 = time.perf_counter()
+t1 = stage("scene build", t1)
 result = simulate(scene, 10, save_every=10, progress=False)
-t["simulate, first (compile + run)"] = time.perf_counter() - t1
-t["started: import + build + first simulate"] = time.perf_counter() - t0
-t1 = time.perf_counter()
+stage("simulate, first (compile + run)", t1)
+t1 = stage("started: import + build + first simulate", t0)
+t["XLA compiles to here"] = len(compiles)
 simulate(scene, 10, save_every=10, progress=False)
-t["simulate, again (run)"] = time.perf_counter() - t1
-t1 = time.perf_counter()
+t1 = stage("simulate, again (run)", t1)
 path = io.write_run(OUT, scene, result, {"n_steps": 10})
-t["write"] = time.perf_counter() - t1
-t1 = time.perf_counter()
+t1 = stage("write", t1)
 plot.plot_run(io.read_run(path), OUT[:-3] + ".png")
-t["read + plot"] = time.perf_counter() - t1
-t["total"] = time.perf_counter() - t0
+stage("read + plot", t1)
+stage("total", t0)
 t["jax_md imported"] = "jax_md" in sys.modules
-print("STAGES " + json.dumps(t))
+print("STAGES " + json.dumps({"wall": t, "cpu": cpu}))
 """
 
 
@@ -126,35 +133,39 @@ def measure(before: Path, repeats: int, work: Path) -> dict:
     cli = ["-m", "jaxpic.cli", "run", "rayleigh-taylor", "--steps", "10", "--no-progress"]
     warm = str(work / "warm-cache")
 
-    def stages(label, code, cache="off"):
+    def stages(label, code, cache="off", fresh_cache=False):
         runs = case(label, code, [py, "-c", STAGES.replace("SETS", "").replace(
-            "OUT", repr(str(work / "stages.h5")))], cache=cache)
+            "OUT", repr(str(work / "stages.h5")))], cache=cache, fresh_cache=fresh_cache)
         each = [json.loads(r["stdout"].split("STAGES ", 1)[1]) for r in runs]
-        out[label]["stages"] = {k: (statistics.median(s[k] for s in each)
-                                    if k != "jax_md imported" else each[0][k]) for k in each[0]}
+        walls, cpus = [s["wall"] for s in each], [s["cpu"] for s in each]
+        out[label]["stages"] = {k: (statistics.median(s[k] for s in walls)
+                                    if k != "jax_md imported" else walls[0][k]) for k in walls[0]}
+        out[label]["stages_cpu"] = {k: statistics.median(s[k] for s in cpus) for k in cpus[0]}
+
+    def has_cache(code):  # 38a2337's CLI keeps no compilation cache: it runs with none
+        return "def compilation_cache" in (code / "jaxpic" / "cli.py").read_text()
 
     for label, code in (("before", before), ("after", ROOT)):
+        cold = dict(fresh_cache=True) if has_cache(code) else dict(cache=None)
         case(f"{label}: import jax", code, [py, "-c", "import jax"])
         case(f"{label}: import jaxpic", code, [py, "-c", "import jaxpic"])
-        stages(f"{label}: stages", code, cache=None if label == "before" else "off")
+        stages(f"{label}: stages, cold cache", code, **cold)
+        case(f"{label}: cli run --steps 10, cold cache", code,
+             [py, *cli, "--out", str(work / f"{label}.h5")], **cold)
     timed([py, *cli, "--out", str(work / "w.h5")], environment(ROOT, warm), str(work))  # fills it
     stages("after: stages, warm cache", ROOT, cache=warm)
+    case("after: cli run --steps 10, warm cache", ROOT, [py, *cli, "--out", str(work / "w.h5")],
+         cache=warm)
     case("import jax_md (after jax)", ROOT,
          [py, "-c", "import jax, time; t = time.perf_counter(); import jax_md; "
                     "print('T', time.perf_counter() - t)"])
     out["import jax_md (after jax)"]["self"] = statistics.median(
         float(r["stdout"].split("T ", 1)[1]) for r in out["import jax_md (after jax)"]["runs"])
-    case("before: cli run --steps 10", before, [py, *cli, "--out", str(work / "b.h5")], cache=None)
-    case("after: cli run --steps 10, cache off", ROOT, [py, *cli, "--out", str(work / "a.h5")])
-    case("after: cli run --steps 10, cold cache", ROOT, [py, *cli, "--out", str(work / "c.h5")],
-         fresh_cache=True)
-    case("after: cli run --steps 10, warm cache", ROOT, [py, *cli, "--out", str(work / "w.h5")],
-         cache=warm)
     pair = [*cli[:-1], "--set", "short_range=soft", "--no-progress"]
-    case("before: cli run --steps 10, short_range=soft", before,
-         [py, *pair, "--out", str(work / "bp.h5")], cache=None)
-    case("after: cli run --steps 10, short_range=soft, cache off", ROOT,
-         [py, *pair, "--out", str(work / "ap.h5")])
+    for label, code in (("before", before), ("after", ROOT)):
+        case(f"{label}: cli run --steps 10, short_range=soft, cold cache", code,
+             [py, *pair, "--out", str(work / f"{label}p.h5")],
+             **(dict(fresh_cache=True) if has_cache(code) else dict(cache=None)))
     return out
 
 
@@ -173,13 +184,18 @@ def report(res: dict, meta: dict) -> str:
     lines += [row(name) for name in res if "stages" not in name]
     lines += ["", f"`import jax_md` alone, after `import jax`: {res['import jax_md (after jax)']['self']:.2f} s "
               "(median, timed inside the process).", "",
-              "Stages of the run in one process (median wall s; the compile is the first "
-              "`simulate` minus the second; \"warm\": the CLI's cache, filled by one run before):", "",
-              "| stage | before | after, no cache | after, warm cache |", "|---|---|---|---|"]
-    cols = [res[k]["stages"] for k in ("before: stages", "after: stages", "after: stages, warm cache")]
-    for k in cols[0]:
-        fmt = (lambda v: str(v)) if k == "jax_md imported" else (lambda v: f"{v:.2f}")
-        lines.append(f"| {k} | " + " | ".join(fmt(c[k]) for c in cols) + " |")
+              "Stages of the run in one process, median wall s (CPU s in brackets); the compile "
+              "is the first `simulate` minus the second; \"cold\": an empty compilation cache, "
+              "\"warm\": the CLI's cache, filled by one run before:", "",
+              "| stage | before, cold | after, cold | after, warm |", "|---|---|---|---|"]
+    names = ("before: stages, cold cache", "after: stages, cold cache", "after: stages, warm cache")
+    for k in res[names[0]]["stages"]:
+        cells = []
+        for name in names:
+            v, c = res[name]["stages"][k], res[name]["stages_cpu"].get(k)
+            cells.append(str(v) if k == "jax_md imported" else f"{v:.0f}" if c is None
+                         else f"{v:.2f} ({c:.2f})")
+        lines.append(f"| {k} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 

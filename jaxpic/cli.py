@@ -28,8 +28,8 @@ def compilation_cache() -> str | None:
     """Switch on JAX's persistent compilation cache for this process; returns its directory
     (``None``: off).
 
-    A new process otherwise compiles every executable again, the scene build's eager ops and
-    the run's scan, which is most of a short run's start (``benchmarks/results/startup.md``).
+    A new process otherwise compiles every executable again, the scene build's few and the
+    run's scan, which is most of a short run's start (``benchmarks/results/startup.md``).
     The cache lives in ``$JAXPIC_COMPILATION_CACHE`` if that names a directory, else in
     ``$XDG_CACHE_HOME/jaxpic/xla`` (``~/.cache/jaxpic/xla``); ``JAXPIC_COMPILATION_CACHE=0``
     (or ``off``) turns it off. A cache directory already set, by ``JAX_COMPILATION_CACHE_DIR``
