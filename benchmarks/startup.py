@@ -20,7 +20,7 @@ directory), both run in the same invocation so they share the machine's load:
 A ref whose CLI has no compilation cache (``38a2337``) runs with none. A pair-force run
 (``--set short_range=soft``) is timed too, since it must still import jax-md.
 
-Run: ``python benchmarks/startup.py`` (≈10 minutes on 2 busy cores); ``--quick`` for a smoke
+Run: ``python benchmarks/startup.py`` (≈20 minutes on 2 cores at load 6); ``--quick`` for a smoke
 run (one of each, to ``results/quick/``). Writes ``benchmarks/results/startup.md`` and
 ``startup.json``.
 """
