@@ -123,8 +123,8 @@ def _compiled_blocks(config, mode, save_every):
 
     The start's are the run's first entry (a later chunk drops them: the chunk before ended
     there). They are computed here, not by a ``diagnose`` compiled on its own: one compile fewer
-    before a run's first step (issue 21, item 6), and the same numbers. Cached on the static configuration, so
-    repeated ``simulate`` calls of one scene compile once.
+    before a run's first step (issue 21, item 6), and the same numbers. Cached on the static
+    configuration, so repeated ``simulate`` calls of one scene compile once.
     """
     block = _first_nonfinite(config.step, save_every)
 
