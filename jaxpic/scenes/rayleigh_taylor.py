@@ -27,9 +27,8 @@ import numpy as np
 from .. import theory
 from ..balance import total_pressure_rows_host
 from ..grid import Grid
-from ..interp import Shape, deposit, gather, stencil
+from ..interp import Shape, density
 from ..schemes import Physics, Start
-from ..schemes.kernels import reflect_and_wrap
 from ..stability import (GROWTH_STEP, AdaptedDefaults, LimitWarning, check_amplitude,
                          check_direct_lattice, check_energy_scene, check_growth_step,
                          check_incompressible_time_step, check_interface, check_mode,
@@ -203,14 +202,6 @@ def seed_nodes(grid: Grid, *, mode, amplitude, y_int, y_size):
                           lx=grid.lx, ly=grid.ly)
     vy[:, 0] = vy[:, -1] = 0.0
     return np.stack([vx, vy])
-
-
-def seeded_velocities(grid: Grid, shape, x, dtype, *, mode, amplitude, y_int, y_size):
-    """Particle velocities ``[n, 2]`` interpolated from the node values of eqs. 24–25 (paper §III),
-    and the positions (x wrapped, walls reflected): ``(x, v)``."""
-    nodes = seed_nodes(grid, mode=mode, amplitude=amplitude, y_int=y_int, y_size=y_size)
-    v = gather(stencil(grid, x, shape), jnp.asarray(nodes, dtype), (1.0, -1.0))
-    return reflect_and_wrap(grid, x, v)
 
 
 def magnetohydrostatic_bz(rho, p, g, pm_top, force_rows=None):
@@ -484,18 +475,17 @@ def rayleigh_taylor(
     config, params = cls.create(physics, dt_, **knobs)
 
     def balance(x, force_rows=None):
-        st = stencil(grid, x, config.shape)
-        rho = np.asarray(deposit(grid, st), np.float64)
+        rho = np.asarray(density(grid, x, config.shape), np.float64)
         p = (rho_mean / gamma) * (rho / rho_mean) ** gamma
-        return st, rho, p, magnetohydrostatic_bz(rho, p, g, pm_top, force_rows)
+        return rho, p, magnetohydrostatic_bz(rho, p, g, pm_top, force_rows)
 
-    st, rho, p, (bz, P) = balance(x)
+    rho, p, (bz, P) = balance(x)
     if pairs.on and sr_start == "relaxed":
         x = relaxed_positions(config, params, x, jnp.asarray(bz[None], dt_), sr_relax_steps,
                               species=species)
-        st, rho, p, (bz, P) = balance(x)
+        rho, p, (bz, P) = balance(x)
     if pairs.on and sr_start in ("balanced", "relaxed"):
-        st, rho, p, (bz, P) = balance(x, np.asarray(row_force_density(config, params, x, species), np.float64))
+        rho, p, (bz, P) = balance(x, np.asarray(row_force_density(config, params, x, species), np.float64))
     fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
     settings |= check_time_step(dt, float(fast.max()), scheme=config, layered=True, force=force)
 
