@@ -14,7 +14,7 @@ import numpy as np
 
 from . import neighbors
 from .forces import short_range as sr
-from .interp import deposit, stencil
+from .interp import Shape, deposit, stencil
 
 
 def kinetic_energy(state):
@@ -35,6 +35,38 @@ def mode_amplitude(state, mode: int, lx: float):
     c = jnp.sum(vy * jnp.cos(k * state.x[:, 0]))
     s = jnp.sum(vy * jnp.sin(k * state.x[:, 0]))
     return jnp.sqrt(c**2 + s**2) / state.v.shape[0]
+
+
+def _shape_weight(d, shape):
+    """The 1-D weight of a particle at distance ``d`` (cells) from a node, for ``interp.Shape``."""
+    a = jnp.abs(d)
+    if shape is Shape.NGP:
+        return jnp.where(a < 0.5, 1.0, 0.0)
+    if shape is Shape.CIC:
+        return jnp.maximum(1.0 - a, 0.0)
+    return jnp.where(a <= 0.5, 0.75 - a * a, jnp.where(a < 1.5, 0.5 * (1.5 - a) ** 2, 0.0))
+
+
+def deposited_density_profile(y_particles, y, lx: float, ly: float, shape="tsc"):
+    """Row mean of the density the grid deposits, at any heights: ``[len(y)]``, particles/cell.
+
+    ρ(y) = (1/L_x) Σ_p [W(y − y_p) + W(y + y_p) + W(2L_y − y − y_p)], with W the 1-D weight of
+    ``shape`` and the mirror images of ``interp.deposit``'s wall folding. At a node row it is
+    the x-mean of ``deposit`` there (the density the pressure is computed from); between nodes
+    it is the density a node at that height would get. So it is the equilibrium profile the
+    grid's pressure sees, continuous in y, where the particles' own (binned) density is a step.
+
+    Args:
+        y_particles: particle heights ``[n]``, cells, in [0, ly].
+        y: heights ``[m]`` to evaluate at, cells.
+        lx, ly: box width and wall separation, cells.
+        shape: the deposit's ``interp.Shape`` (or its name).
+    """
+    shape = Shape.parse(shape)
+    yp = jnp.asarray(y_particles)[None, :]
+    yy = jnp.asarray(y)[:, None]
+    w = _shape_weight(yy - yp, shape) + _shape_weight(yy + yp, shape) + _shape_weight(2 * ly - yy - yp, shape)
+    return jnp.sum(w, axis=1) / lx
 
 
 def short_range_energy(config, params, state):

@@ -22,7 +22,7 @@ Each reads top to bottom; every public name is re-exported here (``jaxpic.theory
 * :mod:`~jaxpic.theory.paper` — the paper's numbers and the defaults.
 * :mod:`~jaxpic.theory.sharp` — sharp interface between uniform layers, with walls and σ
   (Chandrasekhar): ``γ² = [g k (ρ2 − ρ1) − σ k³] / (ρ1 coth k h1 + ρ2 coth k h2)``.
-* :mod:`~jaxpic.theory.profiles` — density profiles (the paper's tanh, or any callable).
+* :mod:`~jaxpic.theory.profiles` — density profiles (the paper's tanh, a measured table, or any callable).
 * :mod:`~jaxpic.theory.diffuse_incompressible` — continuous density, incompressible, walls,
   CSF σ: the growth rate of the incompressible θ-scheme's physics (0.0477 for the paper's m = 1).
 * :mod:`~jaxpic.theory.equilibrium` — the magnetohydrostatic balance of the compressible scene.
@@ -72,7 +72,7 @@ from .waves import (
     capillary_frequency as capillary_frequency,
     interfacial_wave_frequency as interfacial_wave_frequency,
 )
-from .profiles import TanhProfile as TanhProfile, paper_profile as paper_profile
+from .profiles import TabulatedProfile as TabulatedProfile, TanhProfile as TanhProfile, paper_profile as paper_profile
 from .diffuse_incompressible import (
     short_wave_limit as short_wave_limit,
     IncompressibleMode as IncompressibleMode,
@@ -116,6 +116,7 @@ __all__ = [
     "capillary_frequency",
     "interfacial_wave_frequency",
     "TanhProfile",
+    "TabulatedProfile",
     "paper_profile",
     "short_wave_limit",
     "IncompressibleMode",

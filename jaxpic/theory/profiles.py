@@ -1,4 +1,4 @@
-"""Density profiles ρ(y) for the diffuse theories: the paper's tanh, or any callable."""
+"""Density profiles ρ(y) for the diffuse theories: the paper's tanh, a measured table, or any callable."""
 
 from __future__ import annotations
 
@@ -52,6 +52,41 @@ class TanhProfile:
 
     def __call__(self, y):
         return self.rho(y)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class TabulatedProfile:
+    """A measured density profile: ρ(y) linearly interpolated between tabulated heights.
+
+    For the diffuse solvers on an equilibrium read off a run (e.g. the row mean of the density
+    the grid deposits, :func:`jaxpic.diagnostics.deposited_density_profile`, on a fine table of
+    heights) in place of the nominal :class:`TanhProfile`.  Outside the table ρ is held at its
+    end values.
+
+    Attributes:
+        y: heights ``[n]``, cells, strictly increasing, n >= 2.
+        rho: densities ``[n]`` at ``y``, particles/cell, finite and > 0.
+    """
+
+    y: np.ndarray
+    rho: np.ndarray
+
+    def __post_init__(self):
+        y = np.asarray(self.y, dtype=float)
+        rho = np.asarray(self.rho, dtype=float)
+        if y.ndim != 1 or y.size < 2 or rho.shape != y.shape:
+            raise ValueError(f"y and rho must be 1-D arrays of one length >= 2 (got shapes "
+                             f"{y.shape} and {rho.shape})")
+        if not np.all(np.diff(y) > 0):
+            raise ValueError("y must be strictly increasing")
+        if not np.all(np.isfinite(rho) & (rho > 0)):
+            raise ValueError(f"rho must be finite and > 0 (min {np.nanmin(rho):g})")
+        object.__setattr__(self, "y", y)
+        object.__setattr__(self, "rho", rho)
+
+    def __call__(self, y):
+        """Density at height ``y`` (cells), particles/cell."""
+        return np.interp(np.asarray(y, dtype=float), self.y, self.rho)
 
 
 def paper_profile() -> TanhProfile:

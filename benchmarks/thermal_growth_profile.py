@@ -1,0 +1,286 @@
+"""Route (d) on the running interface's own equilibrium: the theory's slope on the profile the grid sees (issue 16).
+
+``thermal_tension`` turns the labels' Δγ² of ``liquid_start``'s seeded thermal runs into σ through
+S_m = dΔγ²/dσ of ``diffuse_compressible`` on the scene's *nominal* tanh (y_size 0.5). The grid does
+not see that tanh: it sees the particles' density deposited through TSC. Here the theory is built
+on what the grid sees, read from ``liquid_start``'s cache (no new runs):
+
+* **Measured equilibrium** (per T and physics none / χ = 0 / law, five thermal draws, the unseeded
+  thermostat-free runs at t = ``TIMES``, every unit; t = 0 is the equilibrated state): the row mean
+  of the deposited density ρ_dep(y) (``diagnostics.deposited_density_profile``, the scheme's TSC,
+  continuous in y, equal to ``interp.deposit``'s row means at the nodes); the two labels'
+  particle-binned densities (0.25-cell bins; light = loaded below y_int); the kinetic temperature
+  per 1-cell bin (2-cell band means removed, as ``liquid_start``); B_z²/8π at the nodes (the
+  equilibrated states; the runs store no B); and the pair pressure Π = (ρ/4)⟨Σ_q a r F⟩ of each
+  bulk (``surface_tension.particle_virials``, equilibrated states).
+* **Theory on it** (chosen before computing σ; the reasons are in docs/sweeps-and-fits.md
+  #growth-profile): ``diffuse_compressible`` with ``profile = TabulatedProfile`` of ρ_dep (0.05-cell
+  table), the scene's own EOS (γ 5/3, ρ0 = the nominal mean 7.5056, p0 = ρ0/γ), g 0.1, L_y 32,
+  n = 256, and ``pm_top`` such that the theory's B_z²/8π is the measured one plus Π over the heavy
+  bulk (rows 20–28): the pair pressure enters the balance as the extra pressure it is, and its
+  compressibility through the theory's index-2 B_z term (Π ∝ ρ^2 in mean field; measured index
+  below). nT (≤ 0.01) is left out. (i) γ at σ = 0 of each physics' profile against its measured
+  rate (``thermal_tension``'s common-window rates, mean over draws). (ii) S_m two ways: **A** the
+  secant of ``diffuse_compressible`` at σ 0 → 0.05 on the law's profile (σ spread over ρ_dep'/[ρ],
+  the brief's recipe); **B** first order in σ, S = k² Σ_j w_j ξ_j² / Σ ρ|ξ|² on the law's σ = 0
+  eigenmode, with w the labels' measured tension density (``thermal_tension``'s virial profiles,
+  law − χ 0 at g 10⁻⁶, shifted to the label crossing of these runs): where the direct pair force
+  puts the tension. (iii) σ = (Δγ²_labels + γ0²(law profile) − γ0²(χ 0 profile)) / S per draw
+  (the two profiles' own σ = 0 difference removed), mean ± s.e. over the draws, weighted over m.
+  The reading fixed before any σ was computed: slope B with the profile correction (the labels'
+  force is a direct pair force, so its tension sits at the label interface, not on the grid's
+  smoothed ρ'); A, and both without the correction, are shown beside it.
+
+Units: cells Δ, c_s, Δ/c_s; ρ particles/cell; T and pressures c_s² (per unit mass) and
+(particles/cell) c_s²; γ in c_s/Δ; σ in (particles/cell) c_s² Δ.
+
+Usage: ``python benchmarks/thermal_growth_profile.py [--cache /tmp/liquid_start]``; writes
+``benchmarks/results/thermal_growth_profile.{md,json,png}``. Needs the cache that
+``python benchmarks/thermal_tension.py --only growth`` (via ``liquid_start.production``) fills, and
+``benchmarks/results/thermal_tension.json``. About 3 min on two loaded cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import pathlib
+import sys
+
+import numpy as np
+
+sys.path.insert(0, str(pathlib.Path(__file__).parent))
+import direct_swings as ds  # noqa: E402,F401  (sets jax_enable_x64)
+import liquid_start as ls  # noqa: E402
+import pair_sigma_scene as ps  # noqa: E402
+import quiet_hex as qh  # noqa: E402
+
+from jaxpic.diagnostics import deposited_density_profile  # noqa: E402
+from jaxpic.theory import TabulatedProfile, TanhProfile, diffuse_compressible  # noqa: E402
+
+OUT = pathlib.Path(__file__).parent / "results"
+TEMPS, PHYS, DRAWS, MODES = (3e-4, 1e-3), ("none", "chi0", "law"), (0, 1, 2, 3, 4), (2, 3, 4)
+TIMES = tuple(range(0, 21))  # unseeded snapshots averaged (every unit; the growth windows start at 0)
+LX, LY, YI, G = float(qh.SCENE["nx"]), float(qh.SCENE["ny"]), float(qh.SCENE["y_int"]), float(qh.SCENE["g"])
+Y_FINE = np.linspace(0.0, LY, 641)  # 0.05-cell table of ρ_dep
+LABEL_EDGES = np.arange(0.0, LY + 0.125, 0.25)
+T_EDGES = np.arange(0.0, LY + 0.5, 1.0)
+BULK = {"light": (4.0, 12.0), "heavy": (20.0, 28.0)}
+HEAVY_ROWS = np.arange(20, 29)
+N, SIGMA_SECANT = ps.N_FINE, 0.05
+RHO0 = ps.fluid_kw(qh.CFG)["rho0"]
+GAMMA = ps.GAMMA
+CACHE_HINT = ("python benchmarks/liquid_start.py && python benchmarks/thermal_tension.py --only growth "
+              "(liquid_start's equilibrated states and unseeded runs, draws 0–4 at T 3e-4 and 1e-3)")
+
+
+def _run_key(phys, T, rng):
+    return dict(kind="run", phys=phys, T=T, t_eq=ls.T_EQ, mode=2, amp=0.0, t_run=ls.T_RUN, every=ls.EVERY,
+                **({"rng": rng} if rng else {}))
+
+
+def _eq_key(phys, T, rng):
+    return dict(kind="eq", phys=phys, T=T, t_eq=ls.T_EQ, rng=rng, every=ls.EVERY, band=ls.BAND)
+
+
+def need(cache):
+    """Fail with the cache and the command that fills it if any needed run is absent."""
+    missing = [f for T in TEMPS for w in PHYS for n in DRAWS
+               for f in (ls._file(cache, _run_key(w, T, n)), ls._file(cache, _eq_key(w, T, n))) if not f.exists()]
+    if missing:
+        raise SystemExit(f"{len(missing)} cached runs missing from {cache} (first: {missing[0].name}); "
+                         f"fill it with: {CACHE_HINT}")
+    if not (OUT / "thermal_tension.json").exists():
+        raise SystemExit(f"{OUT / 'thermal_tension.json'} missing; write it with: python benchmarks/thermal_tension.py")
+
+
+def temperature_profile(x, v):
+    """½⟨|v − band mean|²⟩ per 1-cell bin (2-cell row bands' means removed), c_s²."""
+    w = np.array(v, np.float64)
+    b = ls.bands(x[:, 1])
+    for i in np.unique(b):
+        s = b == i
+        w[s] -= w[s].mean(axis=0)
+    e = 0.5 * np.sum(w**2, axis=1)
+    n = np.histogram(x[:, 1], T_EDGES)[0]
+    return np.histogram(x[:, 1], T_EDGES, weights=e)[0] / np.maximum(n, 1)
+
+
+def pair_pressure(phys, x):
+    """Π of each bulk: (ρ/4) ⟨Σ_q a_pq r F⟩ over its particles, (particles/cell) c_s²."""
+    from jaxpic import surface_tension as st
+
+    if phys == "none":
+        return {k: 0.0 for k in BULK}
+    sc = ls.scene(phys)
+    sp = None if sc.state.species is None else np.asarray(sc.state.species)
+    vir = st.particle_virials(sc.config, sc.params, x, sp)
+    out = {}
+    for k, (a, b) in BULK.items():
+        s = (x[:, 1] > a) & (x[:, 1] < b)
+        out[k] = float(s.sum() / (LX * (b - a)) / 4.0 * vir[s].mean())
+    return out
+
+
+def measure(cache, T, phys):
+    """The x- and time-averaged equilibrium of ``phys`` at T (module docstring), per draw and mean."""
+    per = []
+    for n in DRAWS:
+        r = dict(np.load(ls._file(cache, _run_key(phys, T, n))))
+        eq = dict(np.load(ls._file(cache, _eq_key(phys, T, n)), allow_pickle=True))
+        light = eq["x0"][:, 1] < YI
+        idx = [int(np.argmin(np.abs(r["t"] - t))) for t in TIMES]
+        rho = np.array([np.asarray(deposited_density_profile(r["x"][i][:, 1], Y_FINE, LX, LY, "tsc")) for i in idx])
+        lab = np.array([[np.histogram(r["x"][i][sel, 1], LABEL_EDGES)[0] / (LX * 0.25) for sel in (light, ~light)]
+                        for i in idx])
+        temp = np.array([temperature_profile(r["x"][i], r["v"][i]) for i in idx])
+        pm = (eq["b"][0] ** 2 / (8 * math.pi)).mean(axis=0)
+        per.append(dict(rho=rho.mean(axis=0), rho_early=rho[:6].mean(axis=0), rho_late=rho[-6:].mean(axis=0),
+                        labels=lab.mean(axis=0), temp=temp.mean(axis=0), pm=pm, pair=pair_pressure(phys, eq["x"])))
+    mean = {k: np.mean([q[k] for q in per], axis=0) for k in ("rho", "rho_early", "rho_late", "labels", "temp", "pm")}
+    mean["pair"] = {k: float(np.mean([q["pair"][k] for q in per])) for k in BULK}
+    return per, mean
+
+
+def shape_numbers(rho):
+    """Centre (ρ at the mean of the bulks), 10–90 % rise and the equivalent tanh y_size (ΔΡ/2 max ρ') of a profile on Y_FINE."""
+    lo = rho[(Y_FINE > 8) & (Y_FINE < 12)].mean()
+    hi = rho[(Y_FINE > 20) & (Y_FINE < 24)].mean()
+    f = (rho - lo) / (hi - lo)
+    win = (Y_FINE > 12) & (Y_FINE < 20)
+    cross = lambda q: float(np.interp(q, np.maximum.accumulate(f[win]), Y_FINE[win]))  # noqa: E731
+    return dict(centre=cross(0.5), rise_10_90=cross(0.9) - cross(0.1),
+                y_size_equiv=float((hi - lo) / (2 * np.max(np.gradient(rho, Y_FINE)))), rho_lo=float(lo), rho_hi=float(hi))
+
+
+def smoothed(rho):
+    """ρ_dep convolved once more with the TSC kernel (the gather's view of node fields), walls mirrored."""
+    h = Y_FINE[1] - Y_FINE[0]
+    d = np.arange(-1.5, 1.5 + h / 2, h)
+    from jaxpic.diagnostics import _shape_weight
+    from jaxpic.interp import Shape
+
+    w = np.asarray(_shape_weight(d, Shape.TSC))
+    w /= w.sum()
+    m = len(d) // 2
+    ext = np.concatenate([rho[m:0:-1], rho, rho[-2:-m - 2:-1]])
+    return np.convolve(ext, w, mode="valid")
+
+
+def theory_kw(pm_top):
+    return dict(pm_top=pm_top, gamma=GAMMA, rho0=RHO0, p0=RHO0 / GAMMA, n=N)
+
+
+def match_pm_top(rho, pm_meas, pair):
+    """pm_top at which the theory's B_z²/8π on ``rho`` equals the measured one plus the pair pressure Π
+    over the heavy bulk's rows (least squares; the theory's pm is pm_top + a fixed profile)."""
+    from jaxpic.theory import magnetohydrostatic_equilibrium
+
+    e = magnetohydrostatic_equilibrium(TabulatedProfile(Y_FINE, rho), G, LY, n=int(LY), **{k: v for k, v in theory_kw(0.0).items() if k != "n"})
+    target = pm_meas[HEAVY_ROWS] + pair["heavy"]
+    pm_top = float(np.mean(target - e.pm[HEAVY_ROWS]))
+    e = magnetohydrostatic_equilibrium(TabulatedProfile(Y_FINE, rho), G, LY, n=int(LY), **{k: v for k, v in theory_kw(pm_top).items() if k != "n"})
+    return pm_top, e
+
+
+def modes(rho, k, pm_top, sigma=0.0):
+    return diffuse_compressible(k, G, TabulatedProfile(Y_FINE, rho), LY, sigma=sigma, **theory_kw(pm_top))
+
+
+def first_order_slope(md, weight_cdf):
+    """S = dΔγ²/dσ = k² Σ_j w_j ξ_j² / Σ ρ|ξ|², first order in σ on the σ = 0 mode ``md``: a tension
+    density s = σ w adds ½k²∫ s ξ_y² to the energy; w_j is its share in node j's cell, from its
+    cumulative share ``weight_cdf(y)`` below y. With w = ρ'/[ρ] it is ``diffuse_compressible``'s own σ."""
+    y, xi, X = md.y, md.xi_y, md.xi_x
+    h = y[1] - y[0]
+    rho_n = md.equilibrium.rho
+    rho_m = np.interp(md.y_mid, y, rho_n)
+    w = weight_cdf(y[1:-1] + h / 2) - weight_cdf(y[1:-1] - h / 2)
+    ke = h * (np.sum(rho_n[1:-1] * xi[1:-1] ** 2) + np.sum(rho_m * X**2))
+    return md.k**2 * float(np.sum(w * xi[1:-1] ** 2)) / ke
+
+
+def tension_weight(virial, T, y_label_runs):
+    """Cumulative share of the labels' tension below y (the virial profiles law − χ 0 at g 1e-6 and T,
+    summed over |y − y_L| ≤ 5, shifted so that their y_L sits at the runs' label crossing)."""
+    got = {v["phys"]: v for v in virial if v["T"] == T and v["g"] == 1e-6}
+    y = np.asarray(got["law"]["profile"]["y"])
+    s = np.asarray(got["law"]["profile"]["aniso"]) - np.asarray(got["chi0"]["profile"]["aniso"])
+    y_l = got["law"]["y_label"]
+    keep = np.abs(y - y_l) <= 5.0
+    s = np.where(keep, s, 0.0)
+    edges = np.concatenate([y - 0.125, [y[-1] + 0.125]]) + (y_label_runs - y_l)
+    cdf = np.concatenate([[0.0], np.cumsum(s)]) / s.sum()
+    return (lambda q: np.interp(q, edges, cdf)), dict(y=(y + y_label_runs - y_l).tolist(), s=s.tolist(), sigma=float(s.sum()))
+
+
+def label_crossing(lab):
+    c = 0.5 * (LABEL_EDGES[1:] + LABEL_EDGES[:-1])
+    f = lab[0] / np.maximum(lab[0] + lab[1], 1e-12)
+    sel = (c > YI - 3) & (c < YI + 3)
+    return float(np.interp(0.5, f[sel][::-1], c[sel][::-1]))
+
+
+def analyse(cache, T, tension, growth):
+    meas = {w: measure(cache, T, w) for w in PHYS}
+    pm_top, eqs = {}, {}
+    for w in PHYS:
+        pm_top[w], eqs[w] = match_pm_top(meas[w][1]["rho"], meas[w][1]["pm"], meas[w][1]["pair"])
+    y_lab = label_crossing(meas["law"][1]["labels"])
+    cdf, s_prof = tension_weight(tension, T, y_lab)
+    rates = {r["m"]: r for r in growth["rows"]}
+    pl = meas["law"][1]["pair"]
+    index = math.log(pl["heavy"] / pl["light"]) / math.log(qh.RHO2 / qh.RHO1)  # Π ∝ ρ^index between the bulks
+    dk = (index - 2.0) * pl["heavy"]  # K_Π − 2Π of the heavy bulk: what the index-2 term misses of ρc²
+    rows = []
+    for m in MODES:
+        k = 2 * math.pi * m / LX
+        g0 = {w: modes(meas[w][1]["rho"], k, pm_top[w]).interface_gamma for w in PHYS}
+        g0_smooth = {w: modes(smoothed(meas[w][1]["rho"]), k, pm_top[w]).interface_gamma for w in PHYS}
+        nominal = diffuse_compressible(k, G, TanhProfile(qh.RHO1, qh.RHO2, YI, 0.5), LY, **theory_kw(qh.SCENE["pm_top"]))
+        md = modes(meas["law"][1]["rho"], k, pm_top["law"])
+        sa = (md.interface_gamma2 - modes(meas["law"][1]["rho"], k, pm_top["law"], SIGMA_SECANT).interface_gamma2) / SIGMA_SECANT
+        prof_cdf = lambda q: (np.interp(q, Y_FINE, meas["law"][1]["rho"]) - meas["law"][1]["rho"][0]) / (  # noqa: E731
+            meas["law"][1]["rho"][-1] - meas["law"][1]["rho"][0])
+        sa_first = first_order_slope(md, prof_cdf)
+        sb = first_order_slope(md, cdf)
+        c2_test = modes(meas["law"][1]["rho"], k, pm_top["law"] + 0.5 * dk)  # rc2 + ΔK everywhere
+        draws = []
+        for q in rates[m]["draws"]:
+            n = q["draw"]
+            gl = modes(meas["law"][0][n]["rho"], k, pm_top["law"]).interface_gamma2
+            gc = modes(meas["chi0"][0][n]["rho"], k, pm_top["chi0"]).interface_gamma2
+            draws.append(dict(draw=n, labels=q["labels"], profile_corr=gl - gc, measured=q["common"]))
+        lab = np.array([d["labels"] for d in draws])
+        corr = np.array([d["profile_corr"] for d in draws])
+        se = lambda v: float(np.std(v, ddof=1) / math.sqrt(len(v)))  # noqa: E731
+        meas_g = {w: (float(np.mean([d["measured"][w] for d in draws])), se(np.array([d["measured"][w] for d in draws])))
+                  for w in PHYS}
+        out = dict(m=m, k=k, gamma0=g0, gamma0_smoothed=g0_smooth, gamma0_nominal=nominal.interface_gamma,
+                   gamma_measured=meas_g, slope_nominal=rates[m]["slope"], slope_A=sa, slope_A_first_order=sa_first,
+                   slope_B=sb, slope_B_c2=first_order_slope(c2_test, cdf), gamma0_c2=c2_test.interface_gamma, labels=(float(lab.mean()), se(lab)), profile_corr=(float(corr.mean()), se(corr)),
+                   draws=draws)
+        for tag, s in (("nominal", rates[m]["slope"]), ("A", sa), ("B", sb)):
+            out[f"sigma_{tag}_uncorrected"] = (float(lab.mean() / s), se(lab) / s)
+            out[f"sigma_{tag}"] = (float((lab + corr).mean() / s), se(lab + corr) / s)
+        rows.append(out)
+    summary = {}
+    for tag in ("nominal_uncorrected", "A_uncorrected", "B_uncorrected", "A", "B"):
+        v = np.array([r[f"sigma_{tag}"][0] for r in rows])
+        e = np.array([r[f"sigma_{tag}"][1] for r in rows])
+        w = 1 / e**2
+        mu = float(np.sum(w * v) / np.sum(w))
+        summary[tag] = dict(mean=mu, err=float(1 / math.sqrt(np.sum(w))), chi2_dof=float(np.sum(w * (v - mu) ** 2) / (len(v) - 1)))
+    prof = {w: dict(shape=shape_numbers(meas[w][1]["rho"]), shape_early=shape_numbers(meas[w][1]["rho_early"]),
+                    shape_late=shape_numbers(meas[w][1]["rho_late"]), shape_smoothed=shape_numbers(smoothed(meas[w][1]["rho"])),
+                    pm_top=pm_top[w], pair=meas[w][1]["pair"],
+                    pm_residual_rms=float(np.sqrt(np.mean((eqs[w].pm - meas[w][1]["pm"] - np.where(eqs[w].y > y_lab, meas[w][1]["pair"]["heavy"], meas[w][1]["pair"]["light"]))[1:-1] ** 2))),
+                    rho=meas[w][1]["rho"].tolist(), labels=meas[w][1]["labels"].tolist(), temp=meas[w][1]["temp"].tolist(),
+                    pm=meas[w][1]["pm"].tolist(), pm_theory=eqs[w].pm.tolist(),
+                    node_rows=meas[w][1]["rho"][::20].tolist()) for w in PHYS}
+    xi = modes(meas["law"][1]["rho"], 2 * math.pi * 4 / LX, pm_top["law"])
+    return dict(T=T, y_label=y_lab, pair_index=index, dK=dk, profiles=prof, tension=s_prof, rows=rows, summary=summary,
+                mode4=dict(y=xi.y.tolist(), xi_y=xi.xi_y.tolist()))
+
