@@ -65,6 +65,7 @@ TEMPS, PHYS, DRAWS, MODES = (3e-4, 1e-3), ("none", "chi0", "law"), (0, 1, 2, 3, 
 TIMES = tuple(range(0, 21))  # unseeded snapshots averaged (every unit; the growth windows start at 0)
 LX, LY, YI, G = float(qh.SCENE["nx"]), float(qh.SCENE["ny"]), float(qh.SCENE["y_int"]), float(qh.SCENE["g"])
 Y_FINE = np.linspace(0.0, LY, 641)  # 0.05-cell table of ρ_dep
+NODE = 20  # Y_FINE[::NODE] are the grid nodes
 LABEL_EDGES = np.arange(0.0, LY + 0.125, 0.25)
 T_EDGES = np.arange(0.0, LY + 0.5, 1.0)
 BULK = {"light": (4.0, 12.0), "heavy": (20.0, 28.0)}
@@ -162,8 +163,8 @@ def smoothed(rho):
     from jaxpic.diagnostics import _shape_weight
     from jaxpic.interp import Shape
 
-    w = np.asarray(_shape_weight(d, Shape.TSC))
-    w /= w.sum()
+    w = np.array(_shape_weight(d, Shape.TSC))
+    w = w / w.sum()
     m = len(d) // 2
     ext = np.concatenate([rho[m:0:-1], rho, rho[-2:-m - 2:-1]])
     return np.convolve(ext, w, mode="valid")
@@ -185,8 +186,11 @@ def match_pm_top(rho, pm_meas, pair):
     return pm_top, e
 
 
-def modes(rho, k, pm_top, sigma=0.0):
-    return diffuse_compressible(k, G, TabulatedProfile(Y_FINE, rho), LY, sigma=sigma, **theory_kw(pm_top))
+def modes(rho, k, pm_top, sigma=0.0, nodes=False):
+    """``diffuse_compressible`` on the table ``rho`` (on Y_FINE), or (``nodes``) on its node values alone,
+    linearly interpolated: the density as the grid holds it."""
+    prof = TabulatedProfile(Y_FINE[::NODE], rho[::NODE]) if nodes else TabulatedProfile(Y_FINE, rho)
+    return diffuse_compressible(k, G, prof, LY, sigma=sigma, **theory_kw(pm_top))
 
 
 def first_order_slope(md, weight_cdf):
@@ -223,64 +227,198 @@ def label_crossing(lab):
     return float(np.interp(0.5, f[sel][::-1], c[sel][::-1]))
 
 
+def se(v):
+    v = np.asarray(v, float)
+    return float(np.std(v, ddof=1) / math.sqrt(len(v)))
+
+
+def weighted(rows, key):
+    v = np.array([r[key][0] for r in rows])
+    e = np.array([r[key][1] for r in rows])
+    w = 1 / e**2
+    mu = float(np.sum(w * v) / np.sum(w))
+    return dict(mean=mu, err=float(1 / math.sqrt(np.sum(w))), chi2_dof=float(np.sum(w * (v - mu) ** 2) / (len(v) - 1)))
+
+
 def analyse(cache, T, tension, growth):
     meas = {w: measure(cache, T, w) for w in PHYS}
+    mean = {w: meas[w][1] for w in PHYS}
     pm_top, eqs = {}, {}
     for w in PHYS:
-        pm_top[w], eqs[w] = match_pm_top(meas[w][1]["rho"], meas[w][1]["pm"], meas[w][1]["pair"])
-    y_lab = label_crossing(meas["law"][1]["labels"])
+        pm_top[w], eqs[w] = match_pm_top(mean[w]["rho"], mean[w]["pm"], mean[w]["pair"])
+    y_lab = label_crossing(mean["law"]["labels"])
     cdf, s_prof = tension_weight(tension, T, y_lab)
     rates = {r["m"]: r for r in growth["rows"]}
-    pl = meas["law"][1]["pair"]
+    pl = mean["law"]["pair"]
     index = math.log(pl["heavy"] / pl["light"]) / math.log(qh.RHO2 / qh.RHO1)  # Π ∝ ρ^index between the bulks
-    dk = (index - 2.0) * pl["heavy"]  # K_Π − 2Π of the heavy bulk: what the index-2 term misses of ρc²
+    dk = 2.0 * pl["heavy"]  # the c² test: the heavy bulk's whole K_Π ≈ 2Π counted twice, everywhere
+    law = mean["law"]["rho"]
+    jump = law[-1] - law[0]
     rows = []
     for m in MODES:
         k = 2 * math.pi * m / LX
-        g0 = {w: modes(meas[w][1]["rho"], k, pm_top[w]).interface_gamma for w in PHYS}
-        g0_smooth = {w: modes(smoothed(meas[w][1]["rho"]), k, pm_top[w]).interface_gamma for w in PHYS}
+        g0 = {w: modes(mean[w]["rho"], k, pm_top[w]).interface_gamma for w in PHYS}
+        g0_nodes = {w: modes(mean[w]["rho"], k, pm_top[w], nodes=True).interface_gamma for w in PHYS}
+        g0_smooth = {w: modes(smoothed(mean[w]["rho"]), k, pm_top[w]).interface_gamma for w in PHYS}
         nominal = diffuse_compressible(k, G, TanhProfile(qh.RHO1, qh.RHO2, YI, 0.5), LY, **theory_kw(qh.SCENE["pm_top"]))
-        md = modes(meas["law"][1]["rho"], k, pm_top["law"])
-        sa = (md.interface_gamma2 - modes(meas["law"][1]["rho"], k, pm_top["law"], SIGMA_SECANT).interface_gamma2) / SIGMA_SECANT
-        prof_cdf = lambda q: (np.interp(q, Y_FINE, meas["law"][1]["rho"]) - meas["law"][1]["rho"][0]) / (  # noqa: E731
-            meas["law"][1]["rho"][-1] - meas["law"][1]["rho"][0])
-        sa_first = first_order_slope(md, prof_cdf)
-        sb = first_order_slope(md, cdf)
-        c2_test = modes(meas["law"][1]["rho"], k, pm_top["law"] + 0.5 * dk)  # rc2 + ΔK everywhere
+        md = modes(law, k, pm_top["law"])
+        md_nodes = modes(law, k, pm_top["law"], nodes=True)
+        c2 = modes(law, k, pm_top["law"] + 0.5 * dk)  # rc2 = γp + 2pm raised by dk everywhere
+        slope = dict(nominal=rates[m]["slope"],
+                     A=(md.interface_gamma2 - modes(law, k, pm_top["law"], SIGMA_SECANT).interface_gamma2) / SIGMA_SECANT,
+                     A_first_order=first_order_slope(md, lambda q: (np.interp(q, Y_FINE, law) - law[0]) / jump),
+                     B=first_order_slope(md, cdf), B_nodes=first_order_slope(md_nodes, cdf), B_c2=first_order_slope(c2, cdf))
         draws = []
         for q in rates[m]["draws"]:
             n = q["draw"]
-            gl = modes(meas["law"][0][n]["rho"], k, pm_top["law"]).interface_gamma2
-            gc = modes(meas["chi0"][0][n]["rho"], k, pm_top["chi0"]).interface_gamma2
-            draws.append(dict(draw=n, labels=q["labels"], profile_corr=gl - gc, measured=q["common"]))
+            corr = {v: modes(meas["law"][0][n]["rho"], k, pm_top["law"], nodes=v).interface_gamma2
+                    - modes(meas["chi0"][0][n]["rho"], k, pm_top["chi0"], nodes=v).interface_gamma2 for v in (False, True)}
+            draws.append(dict(draw=n, labels=q["labels"], profile_corr=corr[False], profile_corr_nodes=corr[True],
+                              measured=q["common"]))
         lab = np.array([d["labels"] for d in draws])
         corr = np.array([d["profile_corr"] for d in draws])
-        se = lambda v: float(np.std(v, ddof=1) / math.sqrt(len(v)))  # noqa: E731
-        meas_g = {w: (float(np.mean([d["measured"][w] for d in draws])), se(np.array([d["measured"][w] for d in draws])))
-                  for w in PHYS}
-        out = dict(m=m, k=k, gamma0=g0, gamma0_smoothed=g0_smooth, gamma0_nominal=nominal.interface_gamma,
-                   gamma_measured=meas_g, slope_nominal=rates[m]["slope"], slope_A=sa, slope_A_first_order=sa_first,
-                   slope_B=sb, slope_B_c2=first_order_slope(c2_test, cdf), gamma0_c2=c2_test.interface_gamma, labels=(float(lab.mean()), se(lab)), profile_corr=(float(corr.mean()), se(corr)),
-                   draws=draws)
-        for tag, s in (("nominal", rates[m]["slope"]), ("A", sa), ("B", sb)):
-            out[f"sigma_{tag}_uncorrected"] = (float(lab.mean() / s), se(lab) / s)
-            out[f"sigma_{tag}"] = (float((lab + corr).mean() / s), se(lab + corr) / s)
+        corr_nodes = np.array([d["profile_corr_nodes"] for d in draws])
+        meas_g = {w: (float(np.mean([d["measured"][w] for d in draws])), se([d["measured"][w] for d in draws])) for w in PHYS}
+        scale = meas_g["chi0"][0] ** 2 / g0["chi0"] ** 2  # the theory's σ = 0 γ² against the measured one
+        out = dict(m=m, k=k, gamma0=g0, gamma0_nodes=g0_nodes, gamma0_smoothed=g0_smooth, gamma0_nominal=nominal.interface_gamma,
+                   gamma0_c2=c2.interface_gamma, gamma_measured=meas_g, slope=slope, labels=(float(lab.mean()), se(lab)),
+                   profile_corr=(float(corr.mean()), se(corr)), profile_corr_nodes=(float(corr_nodes.mean()), se(corr_nodes)),
+                   gamma2_scale=scale, draws=draws)
+        for tag, num, sl in (("nominal_uncorrected", lab, slope["nominal"]), ("A_uncorrected", lab, slope["A"]),
+                             ("B_uncorrected", lab, slope["B"]), ("A", lab + corr, slope["A"]), ("B", lab + corr, slope["B"]),
+                             ("B_nodes", lab + corr_nodes, slope["B_nodes"]), ("B_scaled", lab + scale * corr, slope["B"])):
+            out[f"sigma_{tag}"] = (float(num.mean() / sl), se(num) / sl)
         rows.append(out)
-    summary = {}
-    for tag in ("nominal_uncorrected", "A_uncorrected", "B_uncorrected", "A", "B"):
-        v = np.array([r[f"sigma_{tag}"][0] for r in rows])
-        e = np.array([r[f"sigma_{tag}"][1] for r in rows])
-        w = 1 / e**2
-        mu = float(np.sum(w * v) / np.sum(w))
-        summary[tag] = dict(mean=mu, err=float(1 / math.sqrt(np.sum(w))), chi2_dof=float(np.sum(w * (v - mu) ** 2) / (len(v) - 1)))
-    prof = {w: dict(shape=shape_numbers(meas[w][1]["rho"]), shape_early=shape_numbers(meas[w][1]["rho_early"]),
-                    shape_late=shape_numbers(meas[w][1]["rho_late"]), shape_smoothed=shape_numbers(smoothed(meas[w][1]["rho"])),
-                    pm_top=pm_top[w], pair=meas[w][1]["pair"],
-                    pm_residual_rms=float(np.sqrt(np.mean((eqs[w].pm - meas[w][1]["pm"] - np.where(eqs[w].y > y_lab, meas[w][1]["pair"]["heavy"], meas[w][1]["pair"]["light"]))[1:-1] ** 2))),
-                    rho=meas[w][1]["rho"].tolist(), labels=meas[w][1]["labels"].tolist(), temp=meas[w][1]["temp"].tolist(),
-                    pm=meas[w][1]["pm"].tolist(), pm_theory=eqs[w].pm.tolist(),
-                    node_rows=meas[w][1]["rho"][::20].tolist()) for w in PHYS}
-    xi = modes(meas["law"][1]["rho"], 2 * math.pi * 4 / LX, pm_top["law"])
-    return dict(T=T, y_label=y_lab, pair_index=index, dK=dk, profiles=prof, tension=s_prof, rows=rows, summary=summary,
-                mode4=dict(y=xi.y.tolist(), xi_y=xi.xi_y.tolist()))
+    summary = {tag: weighted(rows, f"sigma_{tag}") for tag in
+               ("nominal_uncorrected", "A_uncorrected", "B_uncorrected", "A", "B", "B_nodes", "B_scaled")}
+    prof = {}
+    for w in PHYS:
+        q = mean[w]
+        step = np.where(eqs[w].y > y_lab, q["pair"]["heavy"], q["pair"]["light"])
+        prof[w] = dict(shape=shape_numbers(q["rho"]), shape_early=shape_numbers(q["rho_early"]),
+                       shape_late=shape_numbers(q["rho_late"]), shape_smoothed=shape_numbers(smoothed(q["rho"])),
+                       pm_top=pm_top[w], pair=q["pair"],
+                       pm_residual_rms=float(np.sqrt(np.mean((eqs[w].pm - q["pm"] - step)[1:-1] ** 2))),
+                       rho=q["rho"].tolist(), labels=q["labels"].tolist(), temp=q["temp"].tolist(),
+                       pm=q["pm"].tolist(), pm_theory=eqs[w].pm.tolist())
+    xi = modes(law, 2 * math.pi * 4 / LX, pm_top["law"])
+    return dict(T=T, y_label=y_lab, pair_index=index, dK_test=dk, profiles=prof, tension=s_prof, rows=rows,
+                summary=summary, mode4=dict(y=xi.y.tolist(), xi_y=xi.xi_y.tolist()))
 
+
+def plot(res, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(2, 2, figsize=(11, 8))
+    r = res[0]
+    tanh = TanhProfile(qh.RHO1, qh.RHO2, YI, 0.5)
+    a = ax[0, 0]
+    for w, c in zip(PHYS, ("0.5", "C0", "C3")):
+        a.plot(Y_FINE, r["profiles"][w]["rho"], color=c, label=f"deposited ρ, {w}")
+        a.plot(Y_FINE[::NODE], np.asarray(r["profiles"][w]["rho"])[::NODE], "o", color=c, ms=3)
+    a.plot(Y_FINE, tanh(Y_FINE), "k--", label="nominal tanh, y_size 0.5")
+    cen = 0.5 * (LABEL_EDGES[1:] + LABEL_EDGES[:-1])
+    lab = np.asarray(r["profiles"]["law"]["labels"])
+    a.step(cen, lab[0], where="mid", color="C2", lw=0.8, label="law: light label, binned 0.25")
+    a.step(cen, lab[1], where="mid", color="C1", lw=0.8, label="law: heavy label")
+    a.set(xlim=(12, 20), xlabel="y (cells)", ylabel="ρ (particles/cell)", title=f"density, T = {r['T']:g} (dots: grid nodes)")
+    a.legend(fontsize=7)
+    a = ax[0, 1]
+    y = np.arange(int(LY) + 1)
+    for w, c in zip(PHYS, ("0.5", "C0", "C3")):
+        q = r["profiles"][w]
+        a.plot(y, q["pm"], color=c, label=f"measured B_z²/8π, {w}")
+        step = np.where(y > r["y_label"], q["pair"]["heavy"], q["pair"]["light"])
+        a.plot(y, np.asarray(q["pm_theory"]) - step, "--", color=c, label=f"theory pm − Π, {w}")
+    a.set(xlabel="y (cells)", ylabel="(particles/cell) c_s²", title="magnetic pressure: grid vs theory on ρ_dep")
+    a.legend(fontsize=7)
+    a = ax[1, 0]
+    tc = 0.5 * (T_EDGES[1:] + T_EDGES[:-1])
+    for q, ls_ in zip(res, ("-", "--")):
+        for w, c in zip(PHYS, ("0.5", "C0", "C3")):
+            a.plot(tc, np.asarray(q["profiles"][w]["temp"]) / q["T"], ls_, color=c, label=f"{w}, T = {q['T']:g}")
+    a.set(xlabel="y (cells)", ylabel="kinetic T / T set", title="temperature, t = 0–20 of the unseeded runs")
+    a.legend(fontsize=7, ncol=2)
+    a = ax[1, 1]
+    law = np.asarray(r["profiles"]["law"]["rho"])
+    a.plot(Y_FINE, np.gradient(law, Y_FINE) / (law[-1] - law[0]), "C3", label="ρ_dep′/[ρ], law (slope A)")
+    a.plot(Y_FINE, tanh.drho(Y_FINE) / (qh.RHO2 - qh.RHO1), "k--", label="nominal ρ′/[ρ]")
+    t = r["tension"]
+    a.step(t["y"], np.asarray(t["s"]) / t["sigma"] / 0.25, where="mid", color="C2", label="labels' tension density s/σ (slope B)")
+    m4 = r["mode4"]
+    a.plot(m4["y"], np.asarray(m4["xi_y"]) ** 2, "C0", label="ξ_y² of m = 4 (law, σ = 0)")
+    a.set(xlim=(12, 20), xlabel="y (cells)", ylabel="1/cell", title="where σ acts, and the mode")
+    a.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def write_md(res, path):
+    e4 = lambda v: f"{v[0] * 1e4:+.2f} ± {v[1] * 1e4:.2f}"  # noqa: E731
+    pm = lambda v: f"{v[0]:.4f} ± {v[1]:.4f}"  # noqa: E731
+    L = ["# Route (d) on the measured equilibrium (issue 16)", "",
+         f"Generated by `{res['command']}` (load average at start {res['loadavg']}; see the script's docstring). "
+         f"Equilibrium: x- and time-averaged over t = {TIMES[0]}–{TIMES[-1]} of the five unseeded thermostat-free runs "
+         "of each physics (liquid_start's cache). Theory: `diffuse_compressible` on `TabulatedProfile` of the "
+         f"TSC-deposited density, n = {N}, γ 5/3, ρ0 {RHO0:.4f}, p0 ρ0/γ, g {G:g}, pm_top matched to the measured "
+         "B_z²/8π plus the pair pressure over rows 20–28.", ""]
+    for r in res["temps"]:
+        L += [f"## T = {r['T']:g}", "",
+              f"**Profiles** (label crossing of the law's particles y_L = {r['y_label']:.2f}; pair pressure "
+              f"index between the bulks {r['pair_index']:.3f}):", "",
+              "| physics | centre | 10–90 % rise (t 0–5, 15–20) | tanh-equivalent y_size | TSC-smoothed again: rise | pair Π light, heavy | pm_top | rms(pm_theory − Π − pm_measured) |",
+              "|---|---|---|---|---|---|---|---|"]
+        for w, q in r["profiles"].items():
+            L.append(f"| {w} | {q['shape']['centre']:.3f} | {q['shape']['rise_10_90']:.2f} ({q['shape_early']['rise_10_90']:.2f}, "
+                     f"{q['shape_late']['rise_10_90']:.2f}) | {q['shape']['y_size_equiv']:.2f} | {q['shape_smoothed']['rise_10_90']:.2f} | "
+                     f"{q['pair']['light']:.3f}, {q['pair']['heavy']:.3f} | {q['pm_top']:.3f} | {q['pm_residual_rms']:.3f} |")
+        L += ["", "Nominal tanh (y_size 0.5): centre 16, rise 1.10, y_size 0.5.", "",
+              "**σ = 0 rates** (theory on each physics' own profile: continuous ρ_dep; its node values alone; smoothed "
+              "once more; the nominal tanh; c² test: ρc² + 2Π_heavy everywhere, law) against the measured rates "
+              "(thermal_tension's common windows, mean ± s.e. over the draws):", "",
+              "| m | none: measured; theory ρ_dep, nodes, smoothed | χ 0: measured; theory ρ_dep, nodes, smoothed | law: measured; theory ρ_dep | nominal | c² test |",
+              "|---|---|---|---|---|---|"]
+        for q in r["rows"]:
+            g, gm = q["gamma0"], q["gamma_measured"]
+            L.append(f"| {q['m']} | {pm(gm['none'])}; {g['none']:.4f}, {q['gamma0_nodes']['none']:.4f}, {q['gamma0_smoothed']['none']:.4f} | "
+                     f"{pm(gm['chi0'])}; {g['chi0']:.4f}, {q['gamma0_nodes']['chi0']:.4f}, {q['gamma0_smoothed']['chi0']:.4f} | "
+                     f"{pm(gm['law'])}; {g['law']:.4f} | {q['gamma0_nominal']:.4f} | {q['gamma0_c2']:.4f} |")
+        L += ["", "**Slopes and σ** (S in (c_s/Δ)² per σ unit; Δγ² in 1e-4; profile correction "
+              "γ0²(law profile) − γ0²(χ 0 profile) per draw, continuous and node-sampled; σ = (Δγ² + corr)/S, "
+              "mean ± s.e. over the draws):", "",
+              "| m | S nominal | S A (secant; first order) | S B (nodes; c² test) | Δγ² labels | corr (nodes) | σ nominal, uncorrected | σ B uncorrected | σ A | **σ B** | σ B nodes | σ B, corr × γ²meas/γ²theory |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        for q in r["rows"]:
+            s = q["slope"]
+            L.append(f"| {q['m']} | {s['nominal']:.5f} | {s['A']:.5f}; {s['A_first_order']:.5f} | {s['B']:.5f} ({s['B_nodes']:.5f}; {s['B_c2']:.5f}) | "
+                     f"{e4(q['labels'])} | {e4(q['profile_corr'])} ({e4(q['profile_corr_nodes'])}) | {pm(q['sigma_nominal_uncorrected'])} | "
+                     f"{pm(q['sigma_B_uncorrected'])} | {pm(q['sigma_A'])} | **{pm(q['sigma_B'])}** | {pm(q['sigma_B_nodes'])} | "
+                     f"{pm(q['sigma_B_scaled'])} (×{q['gamma2_scale']:.2f}) |")
+        L += ["", "Weighted over m (χ²/dof): " + "; ".join(f"{k} {v['mean']:.4f} ± {v['err']:.4f} ({v['chi2_dof']:.2f})"
+                                                         for k, v in r["summary"].items()) + ".", ""]
+    path.write_text("\n".join(L) + "\n")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cache", type=pathlib.Path, default=pathlib.Path("/tmp/liquid_start"))
+    args = ap.parse_args()
+    need(args.cache)
+    tt = json.loads((OUT / "thermal_tension.json").read_text())
+    res = dict(command="python benchmarks/thermal_growth_profile.py " + " ".join(sys.argv[1:]),
+               loadavg=" ".join(f"{v:.2f}" for v in os.getloadavg()), temps=[])
+    for T in TEMPS:
+        growth = next(g for g in tt["growth"] if g["T"] == T)
+        res["temps"].append(analyse(args.cache, T, tt["virial"], growth))
+        print("T", T, {k: round(v["mean"], 4) for k, v in res["temps"][-1]["summary"].items()}, flush=True)
+    (OUT / "thermal_growth_profile.json").write_text(json.dumps(res, indent=1, default=float))
+    write_md(res, OUT / "thermal_growth_profile.md")
+    plot(res["temps"], OUT / "thermal_growth_profile.png")
+    print((OUT / "thermal_growth_profile.md").read_text())
+
+
+if __name__ == "__main__":
+    main()

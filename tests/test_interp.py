@@ -63,3 +63,17 @@ def test_deposit_and_gather_are_adjoint():
     lhs = jnp.sum(gather(st, f, EVEN))
     rhs = jnp.sum(GRID.trapezoid_weights(f.dtype) * f * deposit(GRID, st))
     np.testing.assert_allclose(lhs, rhs, rtol=1e-12)
+
+
+
+def test_deposited_density_profile_is_the_deposit_between_nodes():
+    # At the nodes it is deposit's row mean (wall folding included); its integral over [0, ly]
+    # is N / lx, since the mirror images fold back exactly what the walls cut off.
+    from jaxpic.diagnostics import deposited_density_profile
+
+    x = np.asarray(jnp.concatenate([random_positions(400, seed=3), jnp.array([[1.0, 0.05], [2.0, 5.9]])]))
+    y = np.linspace(0.0, GRID.ly, 1201)
+    rows = np.asarray(deposit(GRID, stencil(GRID, jnp.asarray(x), Shape.TSC))).mean(axis=0)
+    prof = np.asarray(deposited_density_profile(x[:, 1], y, GRID.lx, GRID.ly, "tsc"))
+    np.testing.assert_allclose(prof[::200], rows, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(np.trapezoid(prof, y), len(x) / GRID.lx, rtol=1e-5)

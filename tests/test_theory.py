@@ -415,3 +415,23 @@ def test_paper_table():
     assert [r.diffuse_compressible for r in rows] == sorted(r.diffuse_compressible for r in rows)
     assert T.PAPER_MEASURED < first.diffuse_compressible < T.PAPER_CLASSICAL
     assert "compr" in T.format_table(rows)
+
+
+def test_tabulated_profile_converges_to_the_tanh_rate_and_refuses_bad_tables():
+    # Tables of the RT scene's thin tanh, linearly interpolated: γ's error must fall at second
+    # order with the table's spacing (×4 per halving, ±20 %) and be < 3e-4 at 0.05 cells.
+    prof = T.TanhProfile(4.6188, 10.392, 16.0, 0.5)
+    kw = dict(pm_top=6.0, n=256, rho0=7.5056, p0=7.5056 / 1.6666666666666667)
+    k = 2 * math.pi * 4 / 32
+    exact = T.diffuse_compressible(k, 0.1, prof, 32.0, **kw).interface_gamma
+    err = []
+    for n_table in (321, 641):
+        y = np.linspace(0.0, 32.0, n_table)
+        err.append(T.diffuse_compressible(k, 0.1, T.TabulatedProfile(y, prof(y)), 32.0, **kw).interface_gamma / exact - 1)
+    assert abs(err[1]) < 3e-4
+    assert 3.2 < err[0] / err[1] < 4.8
+    y = np.linspace(0.0, 32.0, 641)
+    with pytest.raises(ValueError, match="strictly increasing"):
+        T.TabulatedProfile(y[::-1], prof(y))
+    with pytest.raises(ValueError, match="rho must be finite"):
+        T.TabulatedProfile(y, -prof(y))
