@@ -37,7 +37,8 @@ Units: cells Δ, c_s, Δ/c_s; ρ particles/cell; T and pressures c_s² (per unit
 Usage: ``python benchmarks/thermal_growth_profile.py [--cache /tmp/liquid_start]``; writes
 ``benchmarks/results/thermal_growth_profile.{md,json,png}``. Needs the cache that
 ``python benchmarks/thermal_tension.py --only growth`` (via ``liquid_start.production``) fills, and
-``benchmarks/results/thermal_tension.json``. About 3 min on two loaded cores.
+``benchmarks/results/thermal_tension.json``. About 25 min on two shared cores (load 5–7), nearly all of
+it in the 1140 deposited profiles (t = 0–37 of 30 runs).
 """
 
 from __future__ import annotations
@@ -63,6 +64,8 @@ from jaxpic.theory import TabulatedProfile, TanhProfile, diffuse_compressible  #
 OUT = pathlib.Path(__file__).parent / "results"
 TEMPS, PHYS, DRAWS, MODES = (3e-4, 1e-3), ("none", "chi0", "law"), (0, 1, 2, 3, 4), (2, 3, 4)
 TIMES = tuple(range(0, 21))  # unseeded snapshots averaged (every unit; the growth windows start at 0)
+CORR_TIMES = tuple(range(0, 36, 5))  # the draws' mean profile's instantaneous correction, for its drift
+T_ALL = 37  # the latest end of thermal_tension's fit windows: ρ_dep(t) kept to here, for the window-weighted variant
 LX, LY, YI, G = float(qh.SCENE["nx"]), float(qh.SCENE["ny"]), float(qh.SCENE["y_int"]), float(qh.SCENE["g"])
 Y_FINE = np.linspace(0.0, LY, 641)  # 0.05-cell table of ρ_dep
 NODE = 20  # Y_FINE[::NODE] are the grid nodes
@@ -133,12 +136,13 @@ def measure(cache, T, phys):
         eq = dict(np.load(ls._file(cache, _eq_key(phys, T, n)), allow_pickle=True))
         light = eq["x0"][:, 1] < YI
         idx = [int(np.argmin(np.abs(r["t"] - t))) for t in TIMES]
-        rho = np.array([np.asarray(deposited_density_profile(r["x"][i][:, 1], Y_FINE, LX, LY, "tsc")) for i in idx])
+        rho_t = np.array([np.asarray(deposited_density_profile(x[:, 1], Y_FINE, LX, LY, "tsc")) for x in r["x"][: T_ALL + 1]])
+        rho = rho_t[idx]
         lab = np.array([[np.histogram(r["x"][i][sel, 1], LABEL_EDGES)[0] / (LX * 0.25) for sel in (light, ~light)]
                         for i in idx])
         temp = np.array([temperature_profile(r["x"][i], r["v"][i]) for i in idx])
         pm = (eq["b"][0] ** 2 / (8 * math.pi)).mean(axis=0)
-        per.append(dict(rho=rho.mean(axis=0), rho_early=rho[:6].mean(axis=0), rho_late=rho[-6:].mean(axis=0),
+        per.append(dict(rho_t=rho_t, rho=rho.mean(axis=0), rho_early=rho[:6].mean(axis=0), rho_late=rho[-6:].mean(axis=0),
                         labels=lab.mean(axis=0), temp=temp.mean(axis=0), pm=pm, pair=pair_pressure(phys, eq["x"])))
     mean = {k: np.mean([q[k] for q in per], axis=0) for k in ("rho", "rho_early", "rho_late", "labels", "temp", "pm")}
     mean["pair"] = {k: float(np.mean([q["pair"][k] for q in per])) for k in BULK}
@@ -227,6 +231,14 @@ def label_crossing(lab):
     return float(np.interp(0.5, f[sel][::-1], c[sel][::-1]))
 
 
+def window_profile(rho_t, window):
+    """ρ_dep(t) averaged with the weight (t − t0)(t1 − t) of a least-squares slope of ln a over the fit
+    window [t0, t1]: the profile whose σ = 0 rate that slope reads, to first order in its drift."""
+    t = np.arange(len(rho_t), dtype=float)
+    w = np.clip((t - window[0]) * (window[1] - t), 0.0, None)
+    return np.sum(w[:, None] * rho_t, axis=0) / np.sum(w)
+
+
 def se(v):
     v = np.asarray(v, float)
     return float(np.std(v, ddof=1) / math.sqrt(len(v)))
@@ -273,24 +285,33 @@ def analyse(cache, T, tension, growth):
             n = q["draw"]
             corr = {v: modes(meas["law"][0][n]["rho"], k, pm_top["law"], nodes=v).interface_gamma2
                     - modes(meas["chi0"][0][n]["rho"], k, pm_top["chi0"], nodes=v).interface_gamma2 for v in (False, True)}
-            draws.append(dict(draw=n, labels=q["labels"], profile_corr=corr[False], profile_corr_nodes=corr[True],
-                              measured=q["common"]))
+            win = (q["window"][0], min(q["window"][1], T_ALL))
+            corr_w = (modes(window_profile(meas["law"][0][n]["rho_t"], win), k, pm_top["law"]).interface_gamma2
+                      - modes(window_profile(meas["chi0"][0][n]["rho_t"], win), k, pm_top["chi0"]).interface_gamma2)
+            draws.append(dict(draw=n, window=list(win), labels=q["labels"], profile_corr=corr[False],
+                              profile_corr_nodes=corr[True], profile_corr_window=corr_w, measured=q["common"]))
         lab = np.array([d["labels"] for d in draws])
         corr = np.array([d["profile_corr"] for d in draws])
         corr_nodes = np.array([d["profile_corr_nodes"] for d in draws])
+        corr_window = np.array([d["profile_corr_window"] for d in draws])
+        rt = {w: np.mean([q["rho_t"] for q in meas[w][0]], axis=0) for w in ("chi0", "law")}
+        corr_t = [[t, modes(rt["law"][t], k, pm_top["law"]).interface_gamma2 - modes(rt["chi0"][t], k, pm_top["chi0"]).interface_gamma2]
+                  for t in CORR_TIMES]
         meas_g = {w: (float(np.mean([d["measured"][w] for d in draws])), se([d["measured"][w] for d in draws])) for w in PHYS}
         scale = meas_g["chi0"][0] ** 2 / g0["chi0"] ** 2  # the theory's σ = 0 γ² against the measured one
         out = dict(m=m, k=k, gamma0=g0, gamma0_nodes=g0_nodes, gamma0_smoothed=g0_smooth, gamma0_nominal=nominal.interface_gamma,
                    gamma0_c2=c2.interface_gamma, gamma_measured=meas_g, slope=slope, labels=(float(lab.mean()), se(lab)),
                    profile_corr=(float(corr.mean()), se(corr)), profile_corr_nodes=(float(corr_nodes.mean()), se(corr_nodes)),
+                   profile_corr_window=(float(corr_window.mean()), se(corr_window)), corr_t=corr_t,
                    gamma2_scale=scale, draws=draws)
         for tag, num, sl in (("nominal_uncorrected", lab, slope["nominal"]), ("A_uncorrected", lab, slope["A"]),
                              ("B_uncorrected", lab, slope["B"]), ("A", lab + corr, slope["A"]), ("B", lab + corr, slope["B"]),
-                             ("B_nodes", lab + corr_nodes, slope["B_nodes"]), ("B_scaled", lab + scale * corr, slope["B"])):
+                             ("B_nodes", lab + corr_nodes, slope["B_nodes"]), ("B_scaled", lab + scale * corr, slope["B"]),
+                             ("B_window", lab + corr_window, slope["B"])):
             out[f"sigma_{tag}"] = (float(num.mean() / sl), se(num) / sl)
         rows.append(out)
     summary = {tag: weighted(rows, f"sigma_{tag}") for tag in
-               ("nominal_uncorrected", "A_uncorrected", "B_uncorrected", "A", "B", "B_nodes", "B_scaled")}
+               ("nominal_uncorrected", "A_uncorrected", "B_uncorrected", "A", "B", "B_nodes", "B_scaled", "B_window")}
     prof = {}
     for w in PHYS:
         q = mean[w]
@@ -300,7 +321,8 @@ def analyse(cache, T, tension, growth):
                        pm_top=pm_top[w], pair=q["pair"],
                        pm_residual_rms=float(np.sqrt(np.mean((eqs[w].pm - q["pm"] - step)[1:-1] ** 2))),
                        rho=q["rho"].tolist(), labels=q["labels"].tolist(), temp=q["temp"].tolist(),
-                       pm=q["pm"].tolist(), pm_theory=eqs[w].pm.tolist())
+                       pm=q["pm"].tolist(), pm_theory=eqs[w].pm.tolist(),
+                       rise_t=[shape_numbers(u)["rise_10_90"] for u in np.mean([d["rho_t"] for d in meas[w][0]], axis=0)])
     xi = modes(law, 2 * math.pi * 4 / LX, pm_top["law"])
     return dict(T=T, y_label=y_lab, pair_index=index, dK_test=dk, profiles=prof, tension=s_prof, rows=rows,
                 summary=summary, mode4=dict(y=xi.y.tolist(), xi_y=xi.xi_y.tolist()))
@@ -312,7 +334,7 @@ def plot(res, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(2, 2, figsize=(11, 8))
+    fig, ax = plt.subplots(2, 3, figsize=(16, 8))
     r = res[0]
     tanh = TanhProfile(qh.RHO1, qh.RHO2, YI, 0.5)
     a = ax[0, 0]
@@ -352,8 +374,24 @@ def plot(res, path):
     a.plot(m4["y"], np.asarray(m4["xi_y"]) ** 2, "C0", label="ξ_y² of m = 4 (law, σ = 0)")
     a.set(xlim=(12, 20), xlabel="y (cells)", ylabel="1/cell", title="where σ acts, and the mode")
     a.legend(fontsize=7)
+    a = ax[0, 2]
+    for q, ls_ in zip(res, ("-", "--")):
+        for w, c in zip(PHYS, ("0.5", "C0", "C3")):
+            a.plot(range(T_ALL + 1), q["profiles"][w]["rise_t"], ls_, color=c, label=f"{w}, T = {q['T']:g}")
+    a.axvspan(TIMES[0], TIMES[-1], color="0.9")
+    a.set(xlabel="t (c_s/Δ units after the equilibration)", ylabel="10–90 % rise of ρ_dep (cells)",
+          title="the deposited step over the growth window (grey: averaged)")
+    a.legend(fontsize=7, ncol=2)
+    a = ax[1, 2]
+    a.axhline(0.0, color="0.7", lw=0.5)
+    for q, ls_ in zip(res, ("-", "--")):
+        for row, c in zip(q["rows"], ("C0", "C1", "C3")):
+            t, v = np.asarray(row["corr_t"]).T
+            a.plot(t, v * 1e4, ls_ + "o", color=c, ms=3, label=f"m = {row['m']}, T = {q['T']:g}")
+    a.set(xlabel="t", ylabel="γ0²(law ρ_dep) − γ0²(χ 0 ρ_dep) (1e-4)", title="the σ = 0 profile correction, instantaneous")
+    a.legend(fontsize=7, ncol=2)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100)
 
 
 def write_md(res, path):
@@ -389,14 +427,19 @@ def write_md(res, path):
         L += ["", "**Slopes and σ** (S in (c_s/Δ)² per σ unit; Δγ² in 1e-4; profile correction "
               "γ0²(law profile) − γ0²(χ 0 profile) per draw, continuous and node-sampled; σ = (Δγ² + corr)/S, "
               "mean ± s.e. over the draws):", "",
-              "| m | S nominal | S A (secant; first order) | S B (nodes; c² test) | Δγ² labels | corr (nodes) | σ nominal, uncorrected | σ B uncorrected | σ A | **σ B** | σ B nodes | σ B, corr × γ²meas/γ²theory |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "| m | S nominal | S A (secant; first order) | S B (nodes; c² test) | Δγ² labels | corr (nodes; window-weighted) | σ nominal, uncorrected | σ B uncorrected | σ A | **σ B** | σ B nodes | σ B, corr × γ²meas/γ²theory | σ B, window-weighted corr |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for q in r["rows"]:
             s = q["slope"]
             L.append(f"| {q['m']} | {s['nominal']:.5f} | {s['A']:.5f}; {s['A_first_order']:.5f} | {s['B']:.5f} ({s['B_nodes']:.5f}; {s['B_c2']:.5f}) | "
-                     f"{e4(q['labels'])} | {e4(q['profile_corr'])} ({e4(q['profile_corr_nodes'])}) | {pm(q['sigma_nominal_uncorrected'])} | "
+                     f"{e4(q['labels'])} | {e4(q['profile_corr'])} ({e4(q['profile_corr_nodes'])}; {e4(q['profile_corr_window'])}) | {pm(q['sigma_nominal_uncorrected'])} | "
                      f"{pm(q['sigma_B_uncorrected'])} | {pm(q['sigma_A'])} | **{pm(q['sigma_B'])}** | {pm(q['sigma_B_nodes'])} | "
-                     f"{pm(q['sigma_B_scaled'])} (×{q['gamma2_scale']:.2f}) |")
+                     f"{pm(q['sigma_B_scaled'])} (×{q['gamma2_scale']:.2f}) | {pm(q['sigma_B_window'])} |")
+        L += ["", "Instantaneous correction of the draws' mean profiles, γ0²(law) − γ0²(χ 0) in 1e-4 at t = "
+              + ", ".join(str(t) for t in CORR_TIMES) + ": " + "; ".join(
+                  f"m = {q['m']}: " + ", ".join(f"{c * 1e4:+.2f}" for _, c in q["corr_t"]) for q in r["rows"])
+              + ". 10–90 % rise of the mean ρ_dep at t = 0, 10, 20, 30: " + "; ".join(
+                  f"{w} " + ", ".join(f"{p_['rise_t'][t]:.2f}" for t in (0, 10, 20, 30)) for w, p_ in r["profiles"].items()) + "."]
         L += ["", "Weighted over m (χ²/dof): " + "; ".join(f"{k} {v['mean']:.4f} ± {v['err']:.4f} ({v['chi2_dof']:.2f})"
                                                          for k, v in r["summary"].items()) + ".", ""]
     path.write_text("\n".join(L) + "\n")
