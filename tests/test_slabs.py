@@ -51,22 +51,21 @@ _RUNS = textwrap.dedent("""
 
     out, devices = {{}}, jax.devices()
     scene = rayleigh_taylor(**{small})
-    ref = simulate(scene, 200, save_every=20, chunk=200, progress=False)
-    out["plain_2"] = compare(ref, run_slabs(scene, 200, save_every=20, devices=devices[:2]))
+    ref = simulate(scene, 200, save_every=20, chunk=100, progress=False)  # the CLI's chunks
 
-    # restarts, through the CLI's file: 100 steps on two slabs, continued to 200 on one device
-    # and on two slabs again
+    # no pair force, through the CLI's files: 100 steps on two slabs, then a restart to step 200
+    # on two slabs again and one on one device
     from jaxpic import cli, io
     sets = [a for k, v in {small}.items() for a in ("--set", f"{{k}}={{v}}")]
     common = ["--save-every", "20", "--snapshot-every", "100", "--no-progress", "--no-figure"]
     assert cli.main(["run", "rayleigh-taylor", "--steps", "100", "--devices", "2", "--out", "half.h5"]
                     + common + sets) == 0
-    for name, more in (("restart_one", []), ("restart_slabs", ["--devices", "2"])):
+    for name, more in (("plain_2", ["--devices", "2"]), ("restart_one", [])):
         assert cli.main(["run", "rayleigh-taylor", "--restart", "half.h5", "--steps", "200",
                          "--out", name + ".h5"] + more + common) == 0
-        d = io.read_run(name + ".h5")["diagnostics"]
-        res = type(ref)(diagnostics=d, snapshots=[], state=ref.state)
-        out[name] = {{k: v for k, v in compare(ref, res).items() if k != "x"}}
+        run = io.read_run(name + ".h5")
+        d, x = run["diagnostics"], run["snapshots"][-1]["state"]["x"]
+        out[name] = compare(ref, type(ref)(diagnostics=d, snapshots=[], state=dataclasses.replace(ref.state, x=x)))
         out[name + "_lengths"] = sorted({{len(v) for v in d.values()}})
         out[name + "_counters"] = [sorted(set(d["slab_particles"].tolist())), sorted(set(d["slab_id_mismatch"].tolist()))]
 
@@ -98,7 +97,7 @@ _RUNS = textwrap.dedent("""
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    env = {**os.environ, "XLA_FLAGS": "--xla_force_host_platform_device_count=4",
+    env = {**os.environ, "XLA_FLAGS": os.environ.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=4",
            "JAX_PLATFORMS": "cpu"}
     code = _RUNS.format(small=SMALL, pairs=PAIRS)
     proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
@@ -113,18 +112,19 @@ def _within(errors: dict, x_tol: float = 1e-10):
 
 
 def test_slabs_equal_one_device(runs):
-    _within(runs["plain_2"])  # no pair force, two slabs
+    _within(runs["plain_2"])  # no pair force, two slabs (with a restart at step 100)
     _within(runs["pairs_4"])  # two-fluid pair law, four slabs
 
 
 def test_a_slab_run_restarts_on_one_device_and_on_slabs(runs):
-    # the CLI's file of a 100-step two-slab run, continued to step 200 without --devices and
-    # with it: the one-device 200-step run to the same 1e-10, and every series as long as t
-    # (the slab counters go on at N and 0 on one device)
-    for name in ("restart_one", "restart_slabs"):
-        assert max(runs[name].values()) < 1e-10, (name, runs[name])
+    # the CLI's file of a 100-step two-slab run, continued to step 200 with --devices 2
+    # ("plain_2" above) and without: every series as long as t, the slab counters going on at
+    # N and 0 on one device; the one-device continuation equal to the one-device run as well
+    _within(runs["restart_one"])
+    for name in ("plain_2", "restart_one"):
         assert runs[name + "_lengths"] == [11], (name, runs[name + "_lengths"])
-        assert len(runs[name + "_counters"][0]) == 1 and runs[name + "_counters"][1] == [0], runs[name + "_counters"]
+        count, mismatch = runs[name + "_counters"]
+        assert len(count) == 1 and mismatch == [0], (name, runs[name + "_counters"])
 
 
 def test_list_is_rebuilt_only_when_needed(runs):
