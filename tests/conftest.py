@@ -5,17 +5,8 @@ import os
 import shutil
 import tempfile
 
-# The suite compiles with XLA's backend (LLVM) optimisation at level 0: most of its time is
-# compiling small runs, and level 0 compiles them about twice as fast, for steps that run slower
-# (the whole suite: 591 s against 764 s on 2 cores, 1130 s of CPU against 1470). The physics is
-# XLA's same HLO, rounded as that build rounds it; users' runs keep the default level. Set
-# before JAX starts its backend; the workers, notebook kernels and subprocesses inherit it.
-_FAST_COMPILE = "--xla_backend_optimization_level=0"
-if "xla_backend_optimization_level" not in os.environ.get("XLA_FLAGS", ""):
-    os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {_FAST_COMPILE}".strip()
-
-import jax  # noqa: E402
-import pytest  # noqa: E402
+import jax
+import pytest
 
 jax.config.update("jax_enable_x64", True)
 jax.config.update("jax_numpy_rank_promotion", "raise")

@@ -67,10 +67,9 @@ def test_the_toy_scheme_runs_the_rayleigh_taylor_scene_through_simulate():
     d = result.diagnostics
     assert len(d["t"]) == 5 and np.all(np.isfinite(d["total_energy"]))
     np.testing.assert_allclose(d["mass"], scene.state.x.shape[0], rtol=1e-12)
-    # the driver runs exactly the scheme's own step: bit-equal at XLA's default optimisation;
-    # at the suite's level 0 (conftest) the two programs round apart, 2e-15 cells measured
+    # the driver runs exactly the scheme's own step
     final, _ = jax.jit(jaxpic.trajectory(scene.scheme.step, 20))(scene.state, scene.params)
-    np.testing.assert_allclose(np.asarray(final.x), np.asarray(result.state.x), rtol=0, atol=1e-13)
+    assert np.array_equal(np.asarray(final.x), np.asarray(result.state.x))
     with pytest.raises(ValueError, match="substeps=2 is a knob of the euler scheme"):
         jaxpic.scenes.rayleigh_taylor(substeps=2)
     with pytest.raises(ValueError, match="substeps must be an integer >= 1"):

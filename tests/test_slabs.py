@@ -97,8 +97,6 @@ _RUNS = textwrap.dedent("""
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    # XLA's default optimisation, not the suite's level 0 (conftest): the suite took 591 s with
-    # these device subprocesses at the default and 779 s (.ci/run) with them at level 0
     env = {**os.environ, "XLA_FLAGS": "--xla_force_host_platform_device_count=4",
            "JAX_PLATFORMS": "cpu"}
     code = _RUNS.format(small=SMALL, pairs=PAIRS)

@@ -185,8 +185,6 @@ def test_sharded_equals_unsharded_on_two_host_devices():
     # r, γ and the forward-mode Jacobian measured 1e-15 apart; 1e-10 leaves the chaotic runs'
     # rounding room. (The reverse-mode loss gradient, the "sgd" method, was 2e-14 from
     # 2⟨r ∂r/∂log g⟩ by hand; its compile, 25 s, is left out of the suite.)
-    # XLA's default optimisation, not the suite's level 0 (conftest): the suite took 591 s with
-    # these device subprocesses at the default and 779 s (.ci/run) with them at level 0
     env = {**os.environ, "XLA_FLAGS": "--xla_force_host_platform_device_count=2",
            "JAX_PLATFORMS": "cpu"}
     code = _TWO_DEVICES.format(small=json.dumps(SMALL))
