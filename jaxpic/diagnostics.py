@@ -14,7 +14,7 @@ import numpy as np
 
 from . import neighbors
 from .forces import short_range as sr
-from .interp import Shape, deposit, stencil
+from .interp import Shape, deposit, shape_weight, stencil
 
 
 def kinetic_energy(state):
@@ -37,16 +37,6 @@ def mode_amplitude(state, mode: int, lx: float):
     return jnp.sqrt(c**2 + s**2) / state.v.shape[0]
 
 
-def _shape_weight(d, shape):
-    """The 1-D weight of a particle at distance ``d`` (cells) from a node, for ``interp.Shape``."""
-    a = jnp.abs(d)
-    if shape is Shape.NGP:
-        return jnp.where(a < 0.5, 1.0, 0.0)
-    if shape is Shape.CIC:
-        return jnp.maximum(1.0 - a, 0.0)
-    return jnp.where(a <= 0.5, 0.75 - a * a, jnp.where(a < 1.5, 0.5 * (1.5 - a) ** 2, 0.0))
-
-
 def deposited_density_profile(y_particles, y, lx: float, ly: float, shape="tsc"):
     """Row mean of the density the grid deposits, at any heights: ``[len(y)]``, particles/cell.
 
@@ -65,7 +55,7 @@ def deposited_density_profile(y_particles, y, lx: float, ly: float, shape="tsc")
     shape = Shape.parse(shape)
     yp = jnp.asarray(y_particles)[None, :]
     yy = jnp.asarray(y)[:, None]
-    w = _shape_weight(yy - yp, shape) + _shape_weight(yy + yp, shape) + _shape_weight(2 * ly - yy - yp, shape)
+    w = shape_weight(yy - yp, shape) + shape_weight(yy + yp, shape) + shape_weight(2 * ly - yy - yp, shape)
     return jnp.sum(w, axis=1) / lx
 
 

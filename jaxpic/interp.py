@@ -49,6 +49,20 @@ class Shape(enum.Enum):
         return {Shape.NGP: 1, Shape.CIC: 2, Shape.TSC: 3}[self]
 
 
+def shape_weight(d, shape: Shape):
+    """W(d): the 1-D weight that a particle gives a node at distance ``d`` (cells, an array of
+    any shape), for ``shape``: NGP 1 for |d| < 1/2; CIC 1 − |d| for |d| < 1; TSC 3/4 − d² for
+    |d| ≤ 1/2 and (3/2 − |d|)²/2 for |d| < 3/2; 0 beyond. ``_weights_1d`` samples it at a
+    particle's stencil nodes, piece by piece (so its derivative is that of each piece, also for
+    a particle on a node)."""
+    a = jnp.abs(d)
+    if shape is Shape.NGP:
+        return jnp.where(a < 0.5, 1.0, 0.0)
+    if shape is Shape.CIC:
+        return jnp.maximum(1.0 - a, 0.0)
+    return jnp.where(a <= 0.5, 0.75 - a * a, jnp.where(a < 1.5, 0.5 * (1.5 - a) ** 2, 0.0))
+
+
 def _weights_1d(x: Float[Array, " n"], shape: Shape):
     """First node index ``[n]`` and weights ``[n, width]`` along one axis."""
     if shape is Shape.NGP:

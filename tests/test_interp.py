@@ -77,3 +77,17 @@ def test_deposited_density_profile_is_the_deposit_between_nodes():
     prof = np.asarray(deposited_density_profile(x[:, 1], y, GRID.lx, GRID.ly, "tsc"))
     np.testing.assert_allclose(prof[::200], rows, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(np.trapezoid(prof, y), len(x) / GRID.lx, rtol=1e-5)
+
+
+@pytest.mark.parametrize("shape", list(Shape))
+def test_stencil_weights_are_the_shape_function_at_the_nodes(shape):
+    # interp.shape_weight is the W(d) that the stencil samples piece by piece: away from the
+    # walls (no folding) each weight is W(x − i) W(y − j) of its node (i, j), to round-off.
+    from jaxpic.interp import shape_weight
+
+    x = random_positions(300, seed=4) * jnp.array([[1.0, 0.5]]) + jnp.array([[0.0, 1.5]])
+    st = stencil(GRID, x, shape)
+    i, j = st.index // (GRID.ny + 1), st.index % (GRID.ny + 1)
+    dx = (x[:, :1] - i + GRID.lx / 2) % GRID.lx - GRID.lx / 2  # periodic in x
+    w = shape_weight(dx, shape) * shape_weight(x[:, 1:] - j, shape)
+    np.testing.assert_allclose(st.weight, w, atol=1e-14)
