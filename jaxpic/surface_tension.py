@@ -317,9 +317,6 @@ def drop_tension(scene, state, r_in: float | None = None, r_out: float | None = 
         kinetic parts, (particles/cell) c_s² Δ.
     """
     from . import neighbors
-    from .forces.pressure import PARITY
-    from .interp import deposit, gather, stencil
-    from .schemes.kernels import grid_acceleration, pair_kick
 
     config, params, grid = scene.config, scene.params, scene.config.grid
     R = float(scene.settings["radius"])
@@ -330,12 +327,9 @@ def drop_tension(scene, state, r_in: float | None = None, r_out: float | None = 
     c = np.asarray(scene.equilibrium["centre"], float)
     jump = drop_pressure_jump(scene, state, r_in, r_out)
     x = jnp.asarray(state.x)
-    st = stencil(grid, x, config.shape)
-    rho = deposit(grid, st)
-    a = {"grid": np.asarray(gather(st, grid_acceleration(config, params, rho, state.b), PARITY))}
-    if config.has_short_range:
-        a_sr, _ = pair_kick(config, params, x, neighbors.allocate(config.sr_neighbors, x), state.species, st, rho)
-        a["pair"] = np.asarray(a_sr)
+    nbrs = neighbors.allocate(config.sr_neighbors, x) if config.has_short_range else None
+    rho, a = _felt_fn(config)(params, x, jnp.asarray(state.b), state.species, nbrs)
+    a = {k: np.asarray(f) for k, f in a.items()}
     xp = np.asarray(x, np.float64)
     d = xp - c
     r = np.hypot(d[:, 0], d[:, 1])
@@ -360,6 +354,30 @@ def drop_tension(scene, state, r_in: float | None = None, r_out: float | None = 
     aniso = {k: jump[k] - moment[k] for k in jump}
     return {"jump": jump, "moment": moment, "anisotropy": aniso, "sigma": R * aniso["total"],
             "sigma_fluid": R * (aniso["pair"] + aniso["kinetic"])}
+
+
+_FELT = {}
+
+
+def _felt_fn(config):
+    """The compiled ``(rho, {"grid": a, "pair": a})`` of ``drop_tension``, one per configuration:
+    the node density and each particle's gathered grid acceleration and pair acceleration, as
+    the scheme applies them (one compile, where op-by-op dispatch took seconds)."""
+    if config not in _FELT:
+        from .forces.pressure import PARITY
+        from .interp import deposit, gather, stencil
+        from .schemes.kernels import grid_acceleration, pair_kick
+
+        def felt(params, x, b, species, nbrs):
+            st = stencil(config.grid, x, config.shape)
+            rho = deposit(config.grid, st)
+            a = {"grid": gather(st, grid_acceleration(config, params, rho, b), PARITY)}
+            if config.has_short_range:
+                a["pair"] = pair_kick(config, params, x, nbrs, species, st, rho)[0]
+            return rho, a
+
+        _FELT[config] = jax.jit(felt)
+    return _FELT[config]
 
 
 def pressure_anisotropy_profile(law: str, p, x, v, lx: float, edges, species=None) -> dict:

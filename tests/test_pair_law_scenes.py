@@ -6,6 +6,7 @@ pressure jump counts the pair (virial) pressure."""
 import math
 import types
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -99,7 +100,7 @@ def test_drop_tension_moment_is_the_kick_the_scheme_gives():
     v0 = jnp.asarray(rng.normal(0.0, 0.03, scene.state.x.shape))
     start = types.SimpleNamespace(**{k: getattr(scene.state, k) for k in ("x", "b", "species", "neighbors")}, v=v0)
     t = surface_tension.drop_tension(scene, start, 2.0, 6.0)
-    after = jaxpic.make_step(scene.config)(scene.state.__class__(**{**vars(start)}, t=scene.state.t,
+    after = jax.jit(jaxpic.make_step(scene.config))(scene.state.__class__(**{**vars(start)}, t=scene.state.t,
                                                                  step=scene.state.step), scene.params)
 
     def phi_dot_v(x, v):
