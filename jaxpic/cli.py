@@ -697,7 +697,8 @@ def main(argv=None) -> int:
                    help="while running, rewrite the file at a snapshot this often (default 60 s)")
     r.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     r.add_argument("--devices", type=int, help="run in slabs along x over this many devices "
-                   "(jaxpic.slabs; on a CPU, that many host devices; the adiabatic scheme)")
+                   "(jaxpic.slabs; on a CPU, that many host devices; the adiabatic scheme, and the "
+                   "incompressible one with --set solver=sor)")
     r.add_argument("--help-set", action="store_true",
                    help="list the scene's parameters with defaults, meanings and units")
     p = sub.add_parser("plot", help="draw the figure of a run file")

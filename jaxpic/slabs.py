@@ -36,8 +36,13 @@ is an error (dt far too large). Between chunks the state is the ordinary one-dev
 
 The same code runs on one host's devices (on a CPU, ``XLA_FLAGS=
 --xla_force_host_platform_device_count=N``) or on the devices of several ``jax.distributed``
-processes. Only the paper's scheme (``"adiabatic"``) runs this way, with one pair-force kick per
-step (``sr_substeps`` = 1) and the ``"sorted"`` list builder (``sr_format="ordered"``).
+processes. The paper's scheme (``"adiabatic"``) and the θ-scheme (``"incompressible"``) run
+this way (``SCHEMES``), with one pair-force kick per step (``sr_substeps`` = 1) and the
+``"sorted"`` list builder (``sr_format="ordered"``). The θ-scheme's projection is a grid
+solve: every device solves it whole on the summed deposits, as it does the grid forces, and its
+pressure is replicated with B; it runs with ``solver="sor"`` (lineax's CG does not trace inside
+``shard_map``). The energy-conserving scheme is not run: its grid follows the
+centre of mass, a mean over every particle.
 """
 
 from __future__ import annotations
@@ -55,11 +60,17 @@ from .diagnostics import diagnose
 from .grid import Grid
 from .record import Result, snapshot
 from .schemes.adiabatic import Adiabatic
+from .schemes.incompressible import Incompressible, IncompressibleState
 from .schemes.particle import PICState
 
 log = logging.getLogger("jaxpic")
 
 AXIS = "slabs"
+# the schemes the slabs run, and their states: their particle operations are local (the energy
+# scheme's grid follows the centre of mass, a mean over all particles, which no slab sees)
+SCHEMES = {Adiabatic: PICState, Incompressible: IncompressibleState}
+PER_PARTICLE = ("x", "v", "species")  # a state's fields split over the slabs; the others but
+# the list and the slot masses (B, t, the step, the θ-scheme's pressure …) are replicated
 # flag bits, OR-ed over a chunk's steps and devices
 PARTICLES, HALO, MIGRATION, PAIRS, JUMPED, REBUILT = 1, 2, 4, 8, 16, 32
 
@@ -92,14 +103,19 @@ class Slabs:
     """The slab decomposition of one scene's scheme over ``n_devices`` (static geometry).
 
     Raises:
-        ValueError: a scheme other than ``"adiabatic"``, ``sr_substeps`` > 1, a pair force on
+        ValueError: a scheme not in ``SCHEMES``, the θ-scheme with ``solver="cg"``,
+            ``sr_substeps`` > 1, a pair force on
             jax-md's list builder, or slabs narrower than two halo widths.
     """
 
     def __init__(self, scheme, n_devices: int):
-        if type(scheme) is not Adiabatic:
-            raise ValueError(f"slabs run the paper's scheme ('adiabatic') only; got scheme "
-                             f"{getattr(scheme, 'NAME', type(scheme).__name__)!r}.")
+        if type(scheme) not in SCHEMES:
+            raise ValueError(f"slabs run the schemes {', '.join(repr(c.NAME) for c in SCHEMES)}; "
+                             f"got scheme {getattr(scheme, 'NAME', type(scheme).__name__)!r}.")
+        if getattr(scheme, "solver", None) == "cg":
+            raise ValueError("slabs run the θ-scheme with solver='sor': lineax's conjugate "
+                             "gradients cannot be traced inside shard_map (its closure conversion "
+                             "loses the mesh axis); set solver='sor'.")
         if scheme.sr_substeps != 1:
             raise ValueError(f"slabs kick with the pair force once per step; got sr_substeps="
                              f"{scheme.sr_substeps} (the halo copies would need forces of their own).")
@@ -118,6 +134,11 @@ class Slabs:
                              "devices or a wider grid.")
         self.scheme = scheme
         self.local = dataclasses.replace(scheme, grid=Grid(grid.nx, grid.ny, device_axis=AXIS))
+        self.state_class = SCHEMES[type(scheme)]
+        # the state's fields every device holds whole: B, t, the step count, and a scheme's own
+        # grid state (the θ-scheme's pressure, solver residual and iteration count)
+        self.replicated = tuple(f.name for f in dataclasses.fields(self.state_class)
+                                if f.name not in PER_PARTICLE + ("neighbors", "mass"))
 
     # -- host side: the one-device state <-> the devices' buffers ---------------------------
 
@@ -166,8 +187,8 @@ class Slabs:
             if species is not None:
                 species[slots] = np.asarray(state.species)[mine]
         carry = {"x": bx, "v": bv, "species": species, "ids": ids, "flags": np.zeros(self.n, np.int32),
-                 "b": None if state.b is None else np.asarray(state.b), "t": np.asarray(state.t),
-                 "step": np.asarray(state.step)}
+                          **{name: None if getattr(state, name) is None else np.asarray(getattr(state, name))
+                    for name in self.replicated}}
         if self.pairs:  # no halo picked and no list yet: the reference far off forces a rebuild
             n_local = c + (2 * cap.halo if self.n > 1 else 0)
             carry |= {"send_left": np.full(self.n * cap.halo, c, np.int32),
@@ -179,19 +200,18 @@ class Slabs:
         return {name: None if a is None else jax.device_put(a, NamedSharding(mesh, specs[name]))
                 for name, a in carry.items()}
 
-    @staticmethod
-    def specs(carry: dict) -> dict:
-        """Each buffer's ``PartitionSpec``: split over the slabs, but B, t and the step count."""
-        return {name: PartitionSpec() if name in ("b", "t", "step") else PartitionSpec(AXIS)
+    def specs(self, carry: dict) -> dict:
+        """Each buffer's ``PartitionSpec``: split over the slabs, but the replicated fields."""
+        return {name: PartitionSpec() if name in self.replicated else PartitionSpec(AXIS)
                 for name in carry}
 
-    def gathered(self, carry, n_particles: int, nbrs=None) -> PICState:
-        """The one-device ``PICState`` of the buffers: live slots in id order (jit-safe)."""
+    def gathered(self, carry, n_particles: int, nbrs=None):
+        """The one-device state of the buffers: live slots in id order (jit-safe)."""
         ids = carry["ids"]
         order = jnp.argsort(jnp.where(ids >= 0, ids, jnp.iinfo(jnp.int32).max))[:n_particles]
         species = None if carry["species"] is None else carry["species"][order]
-        return PICState(x=carry["x"][order], v=carry["v"][order], b=carry["b"], t=carry["t"],
-                        step=carry["step"], neighbors=nbrs, species=species)
+        return self.state_class(x=carry["x"][order], v=carry["v"][order], neighbors=nbrs,
+                                species=species, **{name: carry[name] for name in self.replicated})
 
     # -- device side: one step on one slab --------------------------------------------------
 
@@ -228,13 +248,14 @@ class Slabs:
             # at x (its reference), so that the step's own update keeps it
             nbrs = neighbors.Neighbors(idx=c["idx"], reference=x, error=jnp.zeros((), jnp.uint8),
                                        rebuilds=jnp.zeros((), jnp.int32))
-        state = PICState(x=x, v=v, b=c["b"], t=c["t"], step=c["step"], neighbors=nbrs,
-                         species=species, mass=mass)
+        state = self.state_class(x=x, v=v, neighbors=nbrs, species=species, mass=mass,
+                                 **{name: c[name] for name in self.replicated})
         new = self.local.step(state, params)  # the scheme's own step
         n_own = cap.particles
         if self.pairs:
             c["flags"] = c["flags"] | jnp.where(new.neighbors.rebuilds > 0, REBUILT, 0)
-        return {**c, "x": new.x[:n_own], "v": new.v[:n_own], "b": new.b, "t": new.t, "step": new.step}
+        return {**c, "x": new.x[:n_own], "v": new.v[:n_own],
+                **{name: getattr(new, name) for name in self.replicated}}
 
     def _forward(self, c: dict, cap: Capacity) -> dict:
         """The halo copies from both neighbours, ``[2 halo]`` (left's first): the positions and

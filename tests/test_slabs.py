@@ -3,7 +3,8 @@
 Everything runs in one subprocess with four host devices (the device count is fixed when JAX
 starts). The slabs reorder each deposit's sum across devices and each list's pairs, so the
 runs agree to rounding, not bit for bit; 1e-10 relative is the issue's bar, and what was
-measured (32 x 16, 200 steps) was 1e-15 to 1e-13 relative.
+measured (32 x 16, 200 steps) was 1e-15 to 1e-13 relative; the θ-scheme with the pair law
+on four slabs (16 x 16, 200 steps) 1e-15 to 3e-11, the largest its solver residual.
 """
 
 from __future__ import annotations
@@ -78,6 +79,14 @@ _RUNS = textwrap.dedent("""
     out["pairs_4"], out["pairs_4_grown"] = compare(ref, res), grown(res)
     out["rebuilds"] = [int(res.diagnostics["slab_rebuilds"][-1]), int(ref.diagnostics["neighbor_rebuilds"][-1])]
 
+    # the θ-scheme (SOR) with the same pair law on four slabs: its pressure is replicated
+    scene = rayleigh_taylor(**{small}, **{pairs}, scheme="incompressible", solver="sor")
+    ref = simulate(scene, 200, save_every=20, chunk=200, progress=False)
+    res = run_slabs(scene, 200, save_every=20, devices=devices)
+    out["theta_pairs_4"] = compare(ref, res)
+    out["theta_pressure"] = float(np.max(np.abs(np.asarray(res.state.pressure) - np.asarray(ref.state.pressure)))
+                                  / np.max(np.abs(np.asarray(ref.state.pressure))))
+
     # a noisy gas (Poisson load, random velocities) across four slabs for 500 steps, the
     # migration buffers 2 a side
     gas = uniform_gas(nx=16, ny=8, ppc_side=2, load="random", dtype="float64")
@@ -114,6 +123,20 @@ def _within(errors: dict, x_tol: float = 1e-10):
 def test_slabs_equal_one_device(runs):
     _within(runs["plain_2"])  # no pair force, two slabs (with a restart at step 100)
     _within(runs["pairs_4"])  # two-fluid pair law, four slabs
+    # the θ-scheme with the law: its solver residual (max|∇·U| ~ 1e-7) reads 3e-11 relative
+    # of rounding (the solve's sums in another order), within the same 1e-10
+    _within(runs["theta_pairs_4"])
+    assert runs["theta_pressure"] < 1e-10, runs["theta_pressure"]
+
+
+def test_slabs_refuse_what_they_cannot_run():
+    from jaxpic.scenes import rayleigh_taylor
+    from jaxpic.slabs import Slabs
+
+    with pytest.raises(ValueError, match="solver='sor'"):
+        Slabs(rayleigh_taylor(**SMALL, scheme="incompressible").config, 2)  # CG, the default
+    with pytest.raises(ValueError, match="'energy'"):
+        Slabs(rayleigh_taylor(**SMALL, forces="energy", shape="tsc", nu=0.5, nu_order=3).config, 2)
 
 
 def test_a_slab_run_restarts_on_one_device_and_on_slabs(runs):

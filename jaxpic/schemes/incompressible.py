@@ -283,7 +283,7 @@ class Incompressible(AbstractScheme):
         """Steps 1–9 of the θ-scheme (module docstring)."""
         config, grid = self, self.grid
         dt, theta = params.dt, params.theta
-        st = stencil(grid, state.x, config.shape)
+        st = stencil(grid, state.x, config.shape, state.mass)
         rho = deposit(grid, st)  # (1)
         if config.grid_velocity == "carried":
             u_old = state.u
@@ -329,7 +329,7 @@ class Incompressible(AbstractScheme):
             x=x_new, v=v_new, b=b, u=u_new if config.grid_velocity == "carried" else None,
             pressure=psi / (theta * dt), residual=residual.astype(rho.dtype),
             iterations=iterations, t=state.t + dt, step=state.step + 1, neighbors=nbrs,
-            species=state.species)
+            species=state.species, mass=state.mass)
 
 
 class IncompressibleParams(eqx.Module):
@@ -372,6 +372,8 @@ class IncompressibleState(eqx.Module):
         step: step count n.
         neighbors: the pair force's neighbour list (``jaxpic.neighbors.Neighbors``), or ``None``.
         species: each particle's fluid label ``[n]`` for a two-fluid pair law, or ``None``.
+        mass: each slot's mass for the grid ``[n]``, 1 or 0 (``jaxpic.slabs``: halo copies and
+            empty slots deposit nothing and gather zero), or ``None``: every particle 1.
     """
 
     x: Float[Array, "n 2"]
@@ -385,6 +387,7 @@ class IncompressibleState(eqx.Module):
     step: Int[Array, ""]
     neighbors: neighbors.Neighbors | None = None
     species: Float[Array, " n"] | None = None
+    mass: Float[Array, " n"] | None = None
 
 
 def initial_state(config: Incompressible, x, v, b=None, *, dtype=None) -> IncompressibleState:
