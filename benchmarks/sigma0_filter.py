@@ -31,15 +31,22 @@ printed, and ln a is drawn in the figure's raw panel. The late ratio measured/th
 * the analytic filter: if deposit and gather each multiply the perturbed force by
   S(k) = sinc^p(kΔ/2) (p = 2 CIC, 3 TSC; sinc x = sin x / x), γ → S γ;
 * the stability map's measured factor at the same λ and shape (``limits.json``'s mode section:
-  64², the paper's smooth y_size 4 scene, CIC and TSC).
+  64², the paper's smooth y_size 4 scene, CIC and TSC);
+* the theory on the deposited profile's node values alone (linearly interpolated): the density
+  as the grid holds it in y.
+
+**Route (d)** (``route_d``): ``thermal_growth_profile``'s σ (slope B + profile correction, per draw)
+recomputed with its slope scaled by a factor F_m on γ², F = 1, the thermal runs' own
+γ²meas/γ²theory, the cold hex TSC runs' late ratio² from here, and S².
 
 Units: cells Δ, c_s, Δ/c_s; γ in c_s/Δ; ρ in particles/cell; k in 1/Δ.
 
 Usage: ``python benchmarks/sigma0_filter.py [--cache /tmp/sigma0_filter] [--quick]``; writes
 ``benchmarks/results/sigma0_filter.{md,json,png}`` (``--quick``: m = 2 at resolution 1 only, to
-``results/quick/``). Runs are cached per key (``.npz``). On one core each 32² run (≈7650
-particles, 900 steps) takes 7–9 s, each 64² run (≈30600, 1800 steps) about 70 s, each theory
-call 1–3 s: the whole set about 25 min uncached.
+``results/quick/``); needs ``results/limits.json`` and ``results/thermal_growth_profile.json``.
+Runs are cached per key (``.npz``). On one core each 32² run (≈7650 particles, 1200 steps) took
+1–12 s, each 64² run (≈30600 particles, 2400 steps) 12–29 s, each theory call 1–3 s: the whole
+set (46 runs) about 10 min uncached, 3 min cached.
 """
 
 from __future__ import annotations
