@@ -24,19 +24,19 @@ Per run: the theory on *that run's own* t = 0 deposited profile (``TabulatedProf
 γ 5/3, ρ0 = the nominal mean, p0 = ρ0/γ; pm_top 6; default n), the nominal tanh's (the scene's
 ``growth_rate``), and the measured rate of the mode amplitude a = |Σ v_y e^{ikx}|/N two ways:
 ``diagnostics.measure_growth`` (its window), and "late", one line through ln a over ``LATE`` × res
-(quiet_hex's window; the 10-unit slopes are flat there, ±0.001 at m ≤ 4, and CIC's rise by 1–10 %
-after t ≈ 45 × res, which ``measure_growth``'s windows take in). The 10-unit slopes of ln a are
+(quiet_hex's window; the 10 × res-unit slopes are flat there, ±0.001 at m ≤ 4, and CIC's rise
+by 1–10 % after t ≈ 45 × res, which ``measure_growth``'s windows take in). The 10 × res-unit slopes of ln a are
 printed, and ln a is drawn in the figure's raw panel. The late ratio measured/theory is set against
 
 * the analytic filter: if deposit and gather each multiply the perturbed force by
   S(k) = sinc^p(kΔ/2) (p = 2 CIC, 3 TSC; sinc x = sin x / x), γ → S γ;
-* the stability map's measured factor at the same λ and shape (``limits.json``'s mode section:
-  64², the paper's smooth y_size 4 scene, CIC and TSC);
+* the limits' measured mode-against-grid factor at the same λ and shape (``limits.json``'s mode
+  section: 64², the paper's smooth y_size 4 scene, CIC and TSC);
 * the theory on the deposited profile's node values alone (linearly interpolated): the density
   as the grid holds it in y.
 
 **Route (d)** (``route_d``): ``thermal_growth_profile``'s σ (slope B + profile correction, per draw)
-recomputed with its slope scaled by a factor F_m on γ², F = 1, the thermal runs' own
+recomputed with its slope scaled by a factor F_m on γ², F = 1, the thermal χ = 0 runs' own
 γ²meas/γ²theory, the cold hex TSC runs' late ratio² from here, and S².
 
 Units: cells Δ, c_s, Δ/c_s; γ in c_s/Δ; ρ in particles/cell; k in 1/Δ.
@@ -224,7 +224,7 @@ def route_d(rows):
     """Route (d)'s σ (``thermal_growth_profile``'s reading B + correction) with its slope S_m scaled by a
     factor F_m on γ²: σ = (Δγ²_labels / F + corr) / S_B per draw (measured Δγ² = F × theory's, and
     the theory's own correction unscaled), mean ± s.e. over the draws, weighted over m. F: 1 (as
-    published), the thermal none runs' γ²meas/γ²theory (``gamma2_scale``), the cold hex TSC runs'
+    published), the thermal χ = 0 runs' γ²meas/γ²theory (``gamma2_scale``), the cold hex TSC runs'
     late ratio² here, and the analytic S²."""
     tgp = json.loads((OUT / "thermal_growth_profile.json").read_text())
     cold = {r["m"]: r["ratio_late"] ** 2 for r in rows if (r["res"], r["profile"], r["shape"]) == (1, "hex", "tsc")}
@@ -233,7 +233,7 @@ def route_d(rows):
         per = {}
         for q in temp["rows"]:
             m = q["m"]
-            factors = dict(none=1.0, thermal=q["gamma2_scale"], cold=cold.get(m), filter=filter_factor(q["k"], "tsc") ** 2)
+            factors = dict(none=1.0, thermal_chi0=q["gamma2_scale"], cold=cold.get(m), filter=filter_factor(q["k"], "tsc") ** 2)
             lab = np.array([d["labels"] for d in q["draws"]])
             corr = np.array([d["profile_corr"] for d in q["draws"]])
             for name, f in factors.items():
@@ -267,7 +267,7 @@ def plot(rows, series, path):
             sel = [r for r in rows if r["shape"] == shape and r["profile"] == prof and r["res"] == 1]
             a.plot([r["k"] for r in sel], [r["ratio_late"] for r in sel], mk + "--", color=c, ms=5, lw=0.6, label=f"{prof}, {shape}")
         mp = sorted({(r["k"], r["map"]) for r in rows if r["shape"] == shape and r["map"]})
-        a.plot(*zip(*mp), "x", color=c, ms=9, mew=2, label=f"stability map (64², y_size 4), {shape}")
+        a.plot(*zip(*mp), "x", color=c, ms=9, mew=2, label=f"limits.json mode factor (64², y_size 4), {shape}")
     a.set(xlabel="kΔ", ylabel="γ late / γ theory on ρ_dep", ylim=(0.72, 1.03), title="32²: measured / theory")
     a.legend(fontsize=6)
     for a, x_of, name in ((ax[1], lambda r: r["k"], "kΔ (the grid's)"), (ax[2], lambda r: r["k"] * r["res"], "k × res (the physical k, 1/Δ of 32²)")):
