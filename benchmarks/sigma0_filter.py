@@ -33,7 +33,9 @@ printed, and ln a is drawn in the figure's raw panel. The late ratio measured/th
 * the limits' measured mode-against-grid factor at the same λ and shape (``limits.json``'s mode
   section: 64², the paper's smooth y_size 4 scene, CIC and TSC);
 * the theory on the deposited profile's node values alone (linearly interpolated): the density
-  as the grid holds it in y.
+  as the grid holds it in y; and the "grid view", the same on ρ_dep smoothed once more by the
+  run's shape in y (the gather's view; ``thermal_growth_profile``'s two width variants together,
+  tried after the 32² hex and tanh results at m = 2–4 were seen).
 
 **Route (d)** (``route_d``): ``thermal_growth_profile``'s σ (slope B + profile correction, per draw)
 recomputed with its slope scaled by a factor F_m on γ², F = 1, the thermal χ = 0 runs' own
@@ -160,9 +162,25 @@ def rise(y, rho):
     return float(np.interp(0.9, f[mid], y[mid]) - np.interp(0.1, f[mid], y[mid]))
 
 
+def smoothed(y, rho, shape):
+    """ρ_dep convolved once more with the run's 1-D shape kernel in y (the gather's view of node
+    fields), walls mirrored; ``y`` evenly spaced."""
+    from jaxpic.diagnostics import _shape_weight
+    from jaxpic.interp import Shape
+
+    h = y[1] - y[0]
+    half = {"cic": 1.0, "tsc": 1.5}[shape]
+    d = np.arange(-half, half + h / 2, h)
+    w = np.array(_shape_weight(d, Shape.parse(shape)))
+    w = w / w.sum()
+    m = len(d) // 2
+    ext = np.concatenate([rho[m:0:-1], rho, rho[-2:-m - 2:-1]])
+    return np.convolve(ext, w, mode="valid")
+
+
 def theory_nodes(kw, y, rho):
-    """``diffuse_compressible`` on the deposited profile's node values alone, linearly interpolated:
-    the density as the grid holds it (``thermal_growth_profile``'s "nodes" variant)."""
+    """``diffuse_compressible`` on the node values of ``rho`` alone, linearly interpolated: the density
+    as the grid holds it (``thermal_growth_profile``'s "nodes" variant)."""
     from jaxpic.theory import TabulatedProfile, diffuse_compressible
 
     node = int(round(1.0 / TABLE_STEP))
@@ -200,6 +218,8 @@ def analyse(cache, plan):
                     row["ratio_late"] = row["late"] / row["theory_dep"]
                     row["theory_nodes"] = theory_nodes(kw, r["y"], r["rho"])
                     row["ratio_late_nodes"] = row["late"] / row["theory_nodes"]
+                    row["theory_grid"] = theory_nodes(kw, r["y"], smoothed(r["y"], r["rho"], shape))
+                    row["ratio_late_grid"] = row["late"] / row["theory_grid"]
                     try:
                         f = measure_growth(r["t"], r["a"], r["ke"])
                         row.update(rate=f["growth_rate"], window=list(f["t_window"]),
@@ -248,9 +268,10 @@ def route_d(rows):
 
 
 def plot(rows, series, path):
-    """(a) late ratio against kΔ at resolution 1, with S and the stability map; (b), (c) the late ratio
-    over S against kΔ and against the physical k (k × res), both resolutions: a grid effect collapses
-    in (b), a continuum one in (c); (d) raw ln a at m = 4."""
+    """(a) late ratio against kΔ at resolution 1, with S and limits.json's factor; (b), (c) the late
+    ratio over S against kΔ and against the physical k (k × res), both resolutions (a grid effect
+    collapses in (b), a continuum one in (c)), and the hex runs' over the grid-view theory; (d) raw
+    ln a at m = 4."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -278,7 +299,11 @@ def plot(rows, series, path):
                     sel = [r for r in rows if (r["shape"], r["profile"], r["res"]) == (shape, prof, res_)]
                     a.plot([x_of(r) for r in sel], [r["ratio_late"] / r["filter"] for r in sel], marks[prof] + ("-" if res_ == 1 else ":"),
                            color=c, mfc=fill, ms=6, lw=0.7, label=f"{prof}, {shape}, res {res_}")
-        a.set(xlabel=name, ylabel="(γ late / γ theory) / S", ylim=(0.85, 1.03), title=f"ratio over S against {name.split(' (')[0]}")
+            for res_, mk in ((1, "P"), (2, "+")):
+                sel = [r for r in rows if (r["shape"], r["profile"], r["res"]) == (shape, "hex", res_)]
+                a.plot([x_of(r) for r in sel], [r["ratio_late_grid"] / r["filter"] for r in sel], mk, color=c, ms=7,
+                       label=f"hex, {shape}, res {res_}, over the grid-view theory")
+        a.set(xlabel=name, ylabel="(γ late / γ theory) / S", ylim=(0.85, 1.04), title=f"ratio over S against {name.split(' (')[0]}")
         a.legend(fontsize=6)
     a = ax[3]
     for (res_, prof, shape, m), (t, la) in series.items():
@@ -300,8 +325,9 @@ def write_md(res, path):
          f"t = 0 deposited profile; late = one line through ln|a| over t = {LATE[0]:g}–{LATE[1]:g} × res, same theory; "
          "S = sinc^p(kΔ/2); "
          "map = `limits.json`'s measured/theory at the same λ and shape (64², y_size 4); nodes: the theory on the "
-         "deposited profile's node values alone, linearly interpolated.", "",
-         "| res | profile | shape | m | kΔ | λ (cells) | rise ρ_dep | theory: ρ_dep, nominal, nodes | `measure_growth` (window) | late | ratio: fit; late; late/nodes | S | map | 10-unit slopes × res (t_mid: slope) |",
+         "deposited profile's node values alone, linearly interpolated; grid view: the same on ρ_dep smoothed once more by the "
+         "run's shape in y (the gather's view).", "",
+         "| res | profile | shape | m | kΔ | λ (cells) | rise ρ_dep | theory: ρ_dep, nominal, nodes, grid view | `measure_growth` (window) | late | ratio: fit; late; late/nodes; late/grid view | S | map | 10-unit slopes × res (t_mid: slope) |",
          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         mp = "–" if r["map"] is None else f"{r['map']:.3f}"
@@ -313,20 +339,21 @@ def write_md(res, path):
             meas = f"{r['rate']:.4f} ({r['window'][0]:.0f}–{r['window'][1]:.0f})" + (" ⚠" if r["warnings"] else "")
             rat = f"{r['ratio']:.3f}"
         L.append(f"| {r['res']} | {r['profile']} | {r['shape']} | {r['m']} | {r['k']:.3f} | {r['wavelength']:.3g} | {r['rise']:.2f} | "
-                 f"{r['theory_dep']:.4f}, {r['theory_nominal']:.4f}, {r['theory_nodes']:.4f} | {meas} | {r['late']:.4f} | "
-                 f"{rat}; {r['ratio_late']:.3f}; {r['ratio_late_nodes']:.3f} | "
+                 f"{r['theory_dep']:.4f}, {r['theory_nominal']:.4f}, {r['theory_nodes']:.4f}, {r['theory_grid']:.4f} | {meas} | "
+                 f"{r['late']:.4f} | {rat}; {r['ratio_late']:.3f}; {r['ratio_late_nodes']:.3f}; {r['ratio_late_grid']:.3f} | "
                  f"{r['filter']:.3f} | {mp} | {sl} |")
     warn = [f"res {r['res']} {r['profile']} {r['shape']} m {r['m']}: " + "; ".join(r["warnings"]) for r in rows if r.get("warnings")]
     if warn:
         L += ["", "`measure_growth` warnings (⚠): " + " | ".join(warn) + "."]
-    L += ["", "**Late ratio over S** (1 where the analytic filter is the whole miss):", "",
-          "| res | profile | shape | " + " | ".join(f"m = {m}" for m in sorted({r['m'] for r in rows})) + " |",
-          "|---|---|---|" + "---|" * len({r['m'] for r in rows})]
     ms = sorted({r["m"] for r in rows})
-    for key in sorted({(r["res"], r["profile"], r["shape"]) for r in rows}):
-        got = {r["m"]: r for r in rows if (r["res"], r["profile"], r["shape"]) == key}
-        L.append(f"| {key[0]} | {key[1]} | {key[2]} | " + " | ".join(
-            f"{got[m]['ratio_late'] / got[m]['filter']:.3f}" if m in got else "–" for m in ms) + " |")
+    for key, what in (("ratio_late", "the theory on ρ_dep: 1 where the analytic filter is the whole miss"),
+                      ("ratio_late_grid", "the grid-view theory")):
+        L += ["", f"**Late ratio over S**, against {what}:", "",
+              "| res | profile | shape | " + " | ".join(f"m = {m}" for m in ms) + " |", "|---|---|---|" + "---|" * len(ms)]
+        for run in sorted({(r["res"], r["profile"], r["shape"]) for r in rows}):
+            got = {r["m"]: r for r in rows if (r["res"], r["profile"], r["shape"]) == run}
+            L.append(f"| {run[0]} | {run[1]} | {run[2]} | " + " | ".join(
+                f"{got[m][key] / got[m]['filter']:.3f}" if m in got else "–" for m in ms) + " |")
     for temp in res.get("route_d", []):
         if temp is res["route_d"][0]:
             L += ["", "**Route (d)'s σ with its slope scaled by F_m on γ²** (thermal_growth_profile's B + correction, "
