@@ -37,6 +37,14 @@ def mode_amplitude(state, mode: int, lx: float):
     return jnp.sqrt(c**2 + s**2) / state.v.shape[0]
 
 
+def mode_projection(state, mode: int, lx: float):
+    """Σ_p v_{y,p} cos(k x_p) / N, k = 2π m / L_x (c_s): the signed amplitude of the RT seed's
+    phase (eqs. 24–25: v_y ∝ cos kx), linear in v, so a seeded run's less its unseeded twin's is
+    the seed's own part (``mode_amplitude`` is the modulus over both phases)."""
+    k = 2.0 * math.pi * mode / lx
+    return jnp.mean(state.v[:, 1] * jnp.cos(k * state.x[:, 0]))
+
+
 def deposited_density_profile(y_particles, y, lx: float, ly: float, shape="tsc"):
     """Row mean of the density the grid deposits, at any heights: ``[len(y)]``, particles/cell.
 

@@ -94,6 +94,9 @@ def balanced_setup(scene):
     config = scene.config
     if config.field != "z" or "pm_top" not in scene.settings:
         raise ValueError("balanced_setup needs a B_z-supported scene (rayleigh-taylor).")
+    if scene.settings.get("sr_start") == "liquid":
+        raise ValueError("sr_start='liquid' starts from the melt's advected B_z, which a rebuilt "
+                         "balance would replace: fit or differentiate from sr_start='balanced'.")
     pm_top = scene.settings["pm_top"]
     with_pairs = config.has_short_range and scene.settings.get("sr_start") in ("balanced", "relaxed")
     grid = config.grid

@@ -18,6 +18,7 @@ rate 0.048, while the fastest speed (6.2 c_s) stays far inside the CFL limit at 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 
@@ -35,6 +36,7 @@ from ..stability import (GROWTH_STEP, AdaptedDefaults, LimitWarning, check_ampli
                          check_near_cutoff, check_particles, check_relaxation, check_time_step,
                          theory_caveats)
 from ._csf import csf_physics, csf_settings, mean_density_across
+from ._liquid import MELT_BAND, MELT_EVERY, check_liquid_start, melt, melt_blocks
 from ._scene import Scene, check_dtype, check_positive, finish, scheme_knobs, scheme_settings, select_scheme
 from ._short_range import (R_EQ_PAPER, SR_STARTS, check_pair_step, relaxed_positions,
                            row_force_density, short_range_setup)
@@ -161,6 +163,14 @@ def hex_loader(grid: Grid, rho1, rho2, y_int, y_size):
 
 
 LOADERS = ("rows", "hex")
+RT_STARTS = SR_STARTS + ("liquid",)  # the liquid start: the balanced one melted (``_liquid``)
+LIQUID_SIGMA_CAVEAT = (
+    "sr_start='liquid': the theory's pair σ (sigma_static, growth_rate_pair_sigma) is the cold "
+    "profile's mean field; the running thermal interface's own σ measured 0.4 of it for the "
+    "quiet-hex law (labels' σ 0.046 against the static 0.1195 at T = 1e-4 to 1e-3, by the virial, "
+    "growth, drop and capillary routes: docs/sweeps-and-fits.md #thermal-tension). Its thermal "
+    "noise grows as well: read the growth on the seeded run less its unseeded twin (amplitude=0, "
+    "same sr_melt_seed; diagnostics.mode_projection)")
 
 
 def perturbation(x, y, *, mode, amplitude, y_int, y_size, lx, ly):
@@ -257,6 +267,31 @@ def scheme_defaults(cls, shape, nu, knobs):
     return chosen["shape"], chosen["nu"], knobs | {"nu_order": chosen["nu_order"]}, adapted
 
 
+def liquid_start(config, params, state, start, *, fluid, temperature, n_blocks, seed):
+    """The liquid start (``_liquid.melt``) of the balanced ``state`` built from ``start``: the
+    melted positions, B_z and velocities, the seed of ``start.v_nodes`` gathered at the melted
+    positions and added, t and step 0, a fresh neighbour list. Returns ``(state, start, settings)``:
+    the start it was built from and what the settings record of the melt: T, melt time, steps,
+    seed, the thermostat's band and period, the temperature (all, light, heavy; band means not
+    removed, each fluid's own mean) before the last rescale, and each fluid's rms displacement
+    from its loaded site (cells)."""
+    melted, record = melt(config, params, state, temperature=temperature, n_blocks=n_blocks,
+                          seed=seed, fluid=fluid)
+    start = dataclasses.replace(start, x=melted.x, b=melted.b)
+    seeded = config.init(start, params)  # the seed gathered at the melted positions
+    state = dataclasses.replace(seeded, v=seeded.v + melted.v)
+    last = record["temperature"][-1]
+    msd = np.sum(record["displacement"] ** 2, axis=1)
+    settings = {"sr_temperature": temperature, "sr_melt_time": n_blocks * MELT_EVERY * float(params.dt),
+                "sr_melt_steps": n_blocks * MELT_EVERY, "sr_melt_seed": seed,
+                "sr_melt_band": MELT_BAND, "sr_melt_every": MELT_EVERY,
+                "sr_melt_temperature": {"all": float(last[0]), "light": float(last[1]),
+                                        "heavy": float(last[2])},
+                "sr_melt_rms_displacement": {"light": float(np.sqrt(np.mean(msd[~fluid]))),
+                                             "heavy": float(np.sqrt(np.mean(msd[fluid])))}}
+    return state, start, settings
+
+
 def _pair_sigma_theory(short_range, params, profile, ly, y_int, rate_at) -> dict:
     """Two immiscible fluids: the law's static σ (``surface_tension.static_sigma``, its parts) and
     ``growth_rate_pair_sigma``, the scheme's theory ``rate_at(σ_extra)`` with that σ added (a
@@ -300,6 +335,9 @@ def rayleigh_taylor(
     sr_format: str = "ordered",
     sr_start: str = "paper",
     sr_relax_steps: int = 400,
+    sr_temperature: float = 3e-4,
+    sr_melt_time: float = 10.0,
+    sr_melt_seed: int = 0,
     sr_cross: float = 0.0,
     scheme: str = "adiabatic",
     forces: str = "brunel",
@@ -345,10 +383,19 @@ def rayleigh_taylor(
         sr_format: neighbour-list format, ``"ordered"`` (default: each pair once, the fastest
             measured, ``benchmarks/short_range_speed.py``), ``"dense"`` or ``"sparse"``.
         sr_start: with the force on, ``"paper"`` (the row loader as is), ``"balanced"`` (B_z also
-            balances the row-mean short-range force of the loaded particles) or ``"relaxed"``
+            balances the row-mean short-range force of the loaded particles), ``"relaxed"``
             (particles first settled by damped dynamics, ``sr_relax_steps`` steps, then B_z
-            rebuilt from their density).
+            rebuilt from their density) or ``"liquid"`` (the balanced start melted: thermal
+            velocities at ``sr_temperature``, the scene's own step for ``sr_melt_time`` with a
+            band thermostat, then the seed added at the melted positions; ``jaxpic.scenes._liquid``;
+            adiabatic scheme only).
         sr_relax_steps: damped steps of the relaxed start.
+        sr_temperature: the liquid start's T, per component, c_s² (the measured liquid of
+            docs/sweeps-and-fits.md #liquid-start: 3e-4).
+        sr_melt_time: the liquid start's melt, Δ/c_s: a multiple of 10 dt (the thermostat acts
+            every 10 steps); 0 puts the thermal velocities on the loaded lattice.
+        sr_melt_seed: seed of the liquid start's thermal draw (``numpy.random.default_rng``); the
+            same seed and ``amplitude=0`` give the unseeded twin of the same melt.
         sr_cross: χ ≥ 0, the excess of an unlike pair's potential: with χ > 0 each particle is
             labelled with its fluid (heavy if loaded above y_int) and U_pq = (1 + χ[c_p ≠ c_q]) U,
             so the two fluids are immiscible and their interface has a surface tension
@@ -385,10 +432,13 @@ def rayleigh_taylor(
         raise ValueError(f"mode must be an integer in [1, nx/2 = {nx // 2}]; got {mode!r}.")
     if not pm_top >= 0:
         raise ValueError(f"pm_top must be >= 0; got {pm_top!r}.")
-    if sr_start not in SR_STARTS:
-        raise ValueError(f"sr_start must be one of {', '.join(SR_STARTS)}; got {sr_start!r}.")
+    if sr_start not in RT_STARTS:
+        raise ValueError(f"sr_start must be one of {', '.join(RT_STARTS)}; got {sr_start!r}.")
     if not (isinstance(sr_relax_steps, int) and sr_relax_steps >= 1):
         raise ValueError(f"sr_relax_steps must be an integer >= 1; got {sr_relax_steps!r}.")
+    if sr_start == "liquid":
+        check_liquid_start(short_range, cls.NAME, sr_temperature, sr_melt_seed)
+        n_melt = melt_blocks(sr_melt_time, dt)
     knobs = scheme_knobs(cls, knobs)
     shape, nu, knobs, adapted = scheme_defaults(cls, shape, nu, knobs)
     if forces == "energy" and short_range != "none" and sr_start == "relaxed":
@@ -424,6 +474,8 @@ def rayleigh_taylor(
     profile = theory.TanhProfile(rho1, rho2, y_int, y_size)
     k = 2.0 * math.pi * mode / grid.lx
     caveats = theory_caveats(y_size, mode, nx, Shape.parse(shape).value)
+    if sr_start == "liquid":
+        caveats.append(LIQUID_SIGMA_CAVEAT)
     caveats = {"caveats": caveats} if caveats else {}
     settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt,
                     gamma=gamma, nu=nu, mode=mode, amplitude=amplitude, pm_top=pm_top,
@@ -484,7 +536,7 @@ def rayleigh_taylor(
         x = relaxed_positions(config, params, x, jnp.asarray(bz[None], dt_), sr_relax_steps,
                               species=species)
         rho, p, (bz, P) = balance(x)
-    if pairs.on and sr_start in ("balanced", "relaxed"):
+    if pairs.on and sr_start in ("balanced", "relaxed", "liquid"):
         rho, p, (bz, P) = balance(x, np.asarray(row_force_density(config, params, x, species), np.float64))
     fast = np.sqrt((gamma * p + bz**2 / (4.0 * math.pi)) / np.where(rho > 0, rho, np.inf))
     settings |= check_time_step(dt, float(fast.max()), scheme=config, layered=True, force=force)
@@ -495,6 +547,11 @@ def rayleigh_taylor(
     state = config.init(start, params)
     settings |= check_pair_step(config, params, state.x, dt, state.species, force, state.neighbors,
                                 layered=True)
+    if sr_start == "liquid":
+        state, start, melted = liquid_start(config, params, state, start, fluid=x0[:, 1] > y_int,
+                                            temperature=sr_temperature, n_blocks=n_melt,
+                                            seed=sr_melt_seed)
+        settings |= melted
     modes = theory.diffuse_compressible(k, g, profile, grid.ly, pm_top=pm_top, gamma=gamma,
                                         rho0=rho_mean, p0=rho_mean / gamma, sigma=sigma)
     check_relaxation(nu, knobs.get("nu_order", 1), k, dt, modes.interface_gamma)

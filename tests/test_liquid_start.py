@@ -1,0 +1,128 @@
+"""The liquid start of the Rayleigh–Taylor scene (``sr_start="liquid"``, ``jaxpic.scenes._liquid``):
+the thermostat holds T, each band is at rest, the twins differ by the seed alone, the lattice has
+melted, and bad knobs are refused by name."""
+
+import math
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from jaxpic import cli
+from jaxpic.diagnostics import mode_projection
+from jaxpic.grid import Grid
+from jaxpic.interp import Shape, gather, stencil
+from jaxpic.scenes import rayleigh_taylor
+from jaxpic.scenes._liquid import MELT_BAND
+from jaxpic.scenes.rayleigh_taylor import hex_lattice_density, hex_loader, seed_nodes
+
+T = 1e-3  # c_s²: melts both lattices of this law (ψ6 ≤ 0.02 in docs/sweeps-and-fits.md #liquid-start)
+# quiet-hex's scene and law at half size: 16 × 16, j = 2 / 3 hex lattices, cubic r_eq 1.0, direct
+SMALL = dict(nx=16, ny=16, y_int=8.0, y_size=0.5, rho1=hex_lattice_density(2), rho2=hex_lattice_density(3),
+             pm_top=6.0, dtype="float64", g=0.1, mode=2, dt=0.05, loader="hex", shape="tsc",
+             short_range="cubic", r_eq=1.0, sr_amplitude=0.05, sr_coupling="direct", sr_cross=2.0,
+             sr_start="liquid", sr_temperature=T, sr_melt_time=5.0, sr_melt_seed=3)
+
+
+@pytest.fixture(scope="module")
+def twins():
+    """The seeded scene (m = 2, 10⁻²) and its unseeded twin (same melt)."""
+    with pytest.warns(UserWarning, match="wavelength"):  # m = 2 spans 8 cells: the grid's caveat
+        seeded = rayleigh_taylor(**SMALL, amplitude=1e-2)
+        plain = rayleigh_taylor(**SMALL, amplitude=0.0)
+    return seeded, plain
+
+
+def _bands(state):
+    y = np.asarray(state.x[:, 1])
+    return np.clip((y // MELT_BAND).astype(int), 0, int(SMALL["ny"] / MELT_BAND) - 1)
+
+
+def test_thermostat_holds_the_temperature(twins):
+    _, plain = twins
+    melt = plain.settings["sr_melt_temperature"]
+    # before the last rescale: 10 steps of drift from exactly T. Measured on this melt, T swings
+    # by up to 12 % between rescales while the lattice melts (block 4) and by up to 8 % over the
+    # last half; here 0.994 T (all), 0.977 (light), 0.994 (heavy). With the draw's rescale alone
+    # the light fluid ends at 1.42 T and the heavy one at 0.67 T (all: 0.90): ±15 % tells them apart.
+    for fluid in ("all", "light", "heavy"):
+        assert abs(melt[fluid] / T - 1) < 0.15, (fluid, melt[fluid])
+    # after it, each band is at exactly T (float64 rounding of a mean over ~120 particles)
+    v, band = np.asarray(plain.state.v), _bands(plain.state)
+    for b in np.unique(band):
+        w = v[band == b]
+        t_band = 0.5 * np.mean(np.sum((w - w.mean(axis=0)) ** 2, axis=1))
+        assert abs(t_band / T - 1) < 1e-12, (b, t_band)
+
+
+def test_each_band_is_at_rest_after_the_melt(twins):
+    _, plain = twins
+    v, band = np.asarray(plain.state.v), _bands(plain.state)
+    for b in np.unique(band):  # the band mean against the thermal speed √T, to float64 rounding
+        assert np.all(np.abs(v[band == b].mean(axis=0)) < 1e-13 * math.sqrt(T)), b
+
+
+def test_the_twins_differ_by_the_gathered_seed_alone(twins):
+    seeded, plain = twins
+    assert np.array_equal(np.asarray(seeded.state.x), np.asarray(plain.state.x))  # the same melt
+    assert np.array_equal(np.asarray(seeded.state.b), np.asarray(plain.state.b))
+    grid = Grid(SMALL["nx"], SMALL["ny"])
+    nodes = seed_nodes(grid, mode=2, amplitude=1e-2, y_int=SMALL["y_int"], y_size=SMALL["y_size"])
+    x = plain.state.x
+    seed = np.asarray(gather(stencil(grid, x, Shape.parse("tsc")), jnp.asarray(nodes), (1.0, -1.0)))
+    diff = np.asarray(seeded.state.v - plain.state.v)
+    assert np.max(np.abs(diff - seed)) < 1e-12  # rounding of v_thermal + seed (|v| ~ 0.03)
+    # the signed cos projection of the difference is the seed's: linear, so the noise cancels to
+    # the rounding of two means of |v| ~ 0.03 over 1920 particles (~1e-17); the seed's is positive (v_y ∝ +cos kx),
+    # ½⟨q(y)⟩ ≈ 7e-4 for A = 1e-2 (q falls off the interface as sinh), 1e-4 being a loose floor
+    a_diff = float(mode_projection(seeded.state, 2, 16.0) - mode_projection(plain.state, 2, 16.0))
+    a_seed = float(np.mean(seed[:, 1] * np.cos(2 * math.pi * 2 / 16 * np.asarray(x[:, 0]))))
+    assert a_seed > 1e-4 and abs(a_diff - a_seed) < 1e-15
+
+
+def test_the_melt_leaves_the_lattice_and_loses_no_particle(twins):
+    _, plain = twins
+    x0, _ = hex_loader(Grid(16, 16), SMALL["rho1"], SMALL["rho2"], SMALL["y_int"], SMALL["y_size"])
+    x = np.asarray(plain.state.x)
+    assert x.shape == x0.shape and np.all(np.isfinite(x))
+    assert np.all((x[:, 0] >= 0) & (x[:, 0] < 16) & (x[:, 1] >= 0) & (x[:, 1] <= 16))
+    d = x - x0
+    d[:, 0] -= 16 * np.round(d[:, 0] / 16)
+    heavy = x0[:, 1] > SMALL["y_int"]
+    rms = {"light": math.sqrt(np.mean(np.sum(d[~heavy] ** 2, axis=1))),
+           "heavy": math.sqrt(np.mean(np.sum(d[heavy] ** 2, axis=1)))}
+    for fluid, a in (("light", 0.5), ("heavy", 1 / 3)):  # lattice spacings, cells
+        # the melt's own record (displacement summed every block) against x − x0: the same while
+        # no particle moved half a box
+        assert abs(plain.settings["sr_melt_rms_displacement"][fluid] - rms[fluid]) < 1e-9
+        # Lindemann ratio past 0.3: a solid melts near 0.1–0.15; the full scene reads 0.35 (light)
+        # and 0.53 (heavy) at this T and time (docs/sweeps-and-fits.md #liquid-start)
+        assert rms[fluid] / a > 0.3, (fluid, rms[fluid] / a)
+
+
+@pytest.mark.parametrize("over, name", [
+    (dict(sr_temperature=0.0), "sr_temperature"), (dict(sr_temperature=float("nan")), "sr_temperature"),
+    (dict(sr_temperature=-1e-3), "sr_temperature"),
+    (dict(sr_melt_time=-0.5), "sr_melt_time"), (dict(sr_melt_time=0.3), "sr_melt_time"),
+    (dict(sr_melt_time=float("inf")), "sr_melt_time"),
+    (dict(sr_melt_seed=-1), "sr_melt_seed"), (dict(sr_melt_seed=1.5), "sr_melt_seed"),
+    (dict(short_range="none", sr_cross=0.0), "short_range"),
+    (dict(scheme="incompressible"), "scheme"), (dict(forces="energy"), "scheme"),
+])
+def test_bad_knobs_are_refused_by_name(over, name):
+    with pytest.raises(ValueError, match=name):
+        rayleigh_taylor(**{**SMALL, **over})
+
+
+def test_a_fit_refuses_the_melted_start(twins):
+    from jaxpic.growth import balanced_setup
+
+    with pytest.raises(ValueError, match="sr_start='liquid'"):
+        balanced_setup(twins[1])
+
+
+def test_the_cli_reaches_the_liquid_start():
+    sets = cli.parse_sets("rayleigh-taylor", rayleigh_taylor,
+                          ["sr_start=liquid", "sr_temperature=3e-4", "sr_melt_time=10", "sr_melt_seed=2"])
+    assert sets == {"sr_start": "liquid", "sr_temperature": 3e-4, "sr_melt_time": 10.0, "sr_melt_seed": 2}
+    assert type(sets["sr_melt_time"]) is float and type(sets["sr_melt_seed"]) is int
