@@ -6,10 +6,12 @@ A 0.05, χ 2.0, balanced start) the like pairs alone (χ = 0) take +8…+27·1e-
 where the fluid mean field says −0.2…−1.9, near the elastic-shear estimate of a cold *solid*
 (``quiet_hex.shear_estimate``). Here the same scene is melted first.
 
-* **Thermal start** (``thermal_start``): the scene's loaded, balanced state (seed off), particle
-  velocities drawn Gaussian with temperature T per unit mass (⟨v_x²⟩ = ⟨v_y²⟩ = T, c_s² units),
-  the mean of each ``BAND``-cell row band removed; then the scene's own step (``jaxpic.simulate``,
-  gravity on, B_z as loaded and then advected) for ``T_EQ`` time units with a velocity-rescaling
+* **Thermal start** (``thermal_start``): the library's melt (``jaxpic.scenes._liquid.melt``, what
+  ``rayleigh_taylor(sr_start="liquid")`` runs; here also for the no-force scene) of the scene's
+  loaded, balanced state (seed off): particle velocities drawn Gaussian with temperature T per
+  unit mass (⟨v_x²⟩ = ⟨v_y²⟩ = T, c_s² units), the mean of each ``BAND``-cell row band removed;
+  then the scene's own step (one compiled scan, gravity on, B_z as loaded and then advected) for
+  ``T_EQ`` time units with a velocity-rescaling
   thermostat every ``EVERY`` steps: in each row band the band-mean velocity is removed (no net
   flow, the vertical sound damped) and the rest rescaled to T. B_z and the balance are not rebuilt:
   the equilibration lets the fluid settle to its own balance with the kinetic pressure nT in it.
@@ -61,11 +63,15 @@ import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
 import direct_swings as ds  # noqa: E402  (sets jax_enable_x64)
+import jax.numpy as jnp  # noqa: E402
 import pair_sigma_scene as ps  # noqa: E402
 import quiet_hex as qh  # noqa: E402
 
+from jaxpic.scenes import _liquid as liquid  # noqa: E402
+
 OUT = pathlib.Path(__file__).parent / "results"
-BAND, EVERY, T_EQ, T_RUN, LATE, EARLY = 2.0, 10, 10.0, 45.0, (20.0, 35.0), (15.0, 27.0)
+BAND, EVERY = liquid.MELT_BAND, liquid.MELT_EVERY  # the library's thermostat: 2-cell bands, every 10 steps
+T_EQ, T_RUN, LATE, EARLY = 10.0, 45.0, (20.0, 35.0), (15.0, 27.0)
 T_TEMP = (0, 10, 20, 30, 45)
 PHYS = {"none": dict(law=False), "chi0": dict(law=True, over=dict(sr_cross=0.0)), "law": dict(law=True, over={})}
 COLD = {2: dict(d_law=7.3e-4, d_chi0=7.5e-4, g_none=0.1088), 3: dict(d_law=17.3e-4, d_chi0=14.3e-4, g_none=0.1215),
@@ -81,27 +87,14 @@ def scene(phys, **over):
 
 
 def bands(y):
-    return np.clip((y // BAND).astype(int), 0, int(qh.SCENE["ny"] / BAND) - 1)
+    """Each particle's thermostat band (the library's: ``jaxpic.scenes._liquid.bands``)."""
+    return np.asarray(liquid.bands(jnp.asarray(y), qh.SCENE["ny"])[0])
 
 
-def thermostat(v, y, T, remove_mean=True):
-    """v with each row band's mean removed and the rest rescaled to temperature T (per component)."""
-    v = np.array(v, np.float64)
-    b = bands(y)
-    for i in np.unique(b):
-        s = b == i
-        if remove_mean:
-            v[s] -= v[s].mean(axis=0)
-        t_now = 0.5 * np.mean(np.sum(v[s] ** 2, axis=1))
-        if t_now > 0:
-            v[s] *= math.sqrt(T / t_now)
-    return v
-
-
-def unwrap_step(prev, new, lx):
-    d = new - prev
-    d[:, 0] -= lx * np.round(d[:, 0] / lx)
-    return d
+def thermostat(v, y, T):
+    """v with each row band's mean removed and the rest rescaled to temperature T (per component):
+    the library's ``jaxpic.scenes._liquid.thermostat``, float64 NumPy."""
+    return np.asarray(liquid.thermostat(jnp.asarray(v, jnp.float64), jnp.asarray(y), T, qh.SCENE["ny"]), np.float64)
 
 
 def psi6(x, lx, sel):
@@ -164,11 +157,9 @@ def _file(cache, key):
 
 
 def thermal_start(cache, phys, T, t_eq=None, rng_seed=0):
-    """Equilibrated state (x, v, b, t, step, species) of ``phys`` at temperature T, and its checks."""
-    import jax.numpy as jnp
-
-    import jaxpic
-
+    """Equilibrated state (x, v, b, t, step, species) of ``phys`` at temperature T, and its checks:
+    the library's melt (``jaxpic.scenes._liquid.melt``, what ``sr_start="liquid"`` runs; here also
+    for the no-force scene) of the balanced scene."""
     t_eq = T_EQ if t_eq is None else t_eq
     key = dict(kind="eq", phys=phys, T=T, t_eq=t_eq, rng=rng_seed, every=EVERY, band=BAND)
     f = _file(cache, key)
@@ -177,30 +168,15 @@ def thermal_start(cache, phys, T, t_eq=None, rng_seed=0):
         return z, json.loads(str(z["checks"]))
     sc = scene(phys)
     lx = float(qh.SCENE["nx"])
-    st = sc.state
-    x0 = np.asarray(st.x, np.float64)
-    rng = np.random.default_rng(rng_seed)
-    v = thermostat(rng.normal(0.0, math.sqrt(T), x0.shape), x0[:, 1], T)
-    st = dataclasses.replace(st, v=jnp.asarray(v, st.v.dtype))
-    n_eq = int(round(t_eq / float(sc.params.dt)))
-    disp, disp_half, prev = np.zeros_like(x0), None, x0
-    temps = []
+    x0 = np.asarray(sc.state.x, np.float64)
     t0 = time.time()
-    for i in range(n_eq // EVERY):
-        res = jaxpic.simulate(dataclasses.replace(sc, state=st), EVERY, save_every=EVERY, progress=False)
-        st = res.state
-        x = np.asarray(st.x, np.float64)
-        disp += unwrap_step(prev, x, lx)
-        prev = x
-        vv = np.asarray(st.v, np.float64)
-        temps.append(0.5 * float(np.mean(np.sum((vv - vv.mean(axis=0)) ** 2, axis=1))))
-        st = dataclasses.replace(st, v=jnp.asarray(thermostat(vv, x[:, 1], T), st.v.dtype))
-        if i == n_eq // EVERY // 2 - 1:
-            disp_half = disp.copy()
+    st, rec = liquid.melt(sc.config, sc.params, sc.state, temperature=T, seed=rng_seed,
+                          n_blocks=liquid.melt_blocks(t_eq, float(sc.params.dt)), fluid=x0[:, 1] > qh.SCENE["y_int"])
     wall = time.time() - t0
     x = np.asarray(st.x, np.float64)
-    checks = dict(phys=phys, T=T, t_eq=t_eq, wall_s=wall, temp_before_rescale=[temps[0], temps[len(temps) // 2], temps[-1]],
-                  **melt_checks(x0, x, disp, lx, disp_half))
+    temps = rec["temperature"][1:, 0]  # after each block, before its rescale (row 0: the draw)
+    checks = dict(phys=phys, T=T, t_eq=t_eq, wall_s=wall, temp_before_rescale=[float(temps[0]), float(temps[len(temps) // 2]), float(temps[-1])],
+                  **melt_checks(x0, x, rec["displacement"], lx, rec["displacement_half"]))
     z = dict(x=x, v=np.asarray(st.v, np.float64), b=np.asarray(st.b, np.float64), t=float(st.t), step=int(st.step),
              x0=x0, checks=json.dumps(checks))
     np.savez(f, **z)
