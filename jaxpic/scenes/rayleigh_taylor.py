@@ -166,11 +166,11 @@ LOADERS = ("rows", "hex")
 RT_STARTS = SR_STARTS + ("liquid",)  # the liquid start: the balanced one melted (``_liquid``)
 LIQUID_SIGMA_CAVEAT = (
     "sr_start='liquid': the theory's pair σ (sigma_static, growth_rate_pair_sigma) is the cold "
-    "profile's mean field; the running thermal interface's own σ measured 0.4 of it for the "
-    "quiet-hex law (labels' σ 0.046 against the static 0.1195 at T = 1e-4 to 1e-3, by the virial, "
-    "growth, drop and capillary routes: docs/sweeps-and-fits.md #thermal-tension). Its thermal "
-    "noise grows as well: read the growth on the seeded run less its unseeded twin (amplitude=0, "
-    "same sr_melt_seed; diagnostics.mode_projection)")
+    "profile's mean field; the running thermal interface's own σ measured about 0.4 of it for "
+    "the quiet-hex law (the labels' σ 0.039–0.055 by the virial, growth and capillary-wave routes "
+    "at T = 3e-4 and 1e-3, against their static 0.1195: docs/sweeps-and-fits.md #thermal-tension, "
+    "#thermal-capillary). Its thermal noise grows as well: read the growth on the seeded run less "
+    "its unseeded twin (amplitude=0, same sr_melt_seed; diagnostics.mode_projection)")
 
 
 def perturbation(x, y, *, mode, amplitude, y_int, y_size, lx, ly):

@@ -319,8 +319,8 @@ def capillary_wave(
         sigma, epsilon, csf_iteration, csf_smoothing: the CSF force (see ``laplace_drop``; σ
             defaults to 5, but to 0 with a pair law).
         short_range, sr_coupling, sr_amplitude, r_eq, sr_cut, sr_skin, sr_format, sr_start, sr_relax_steps, sr_cross:
-            the pair law and its start, as for ``rayleigh_taylor`` (same defaults and checks);
-            with ``sr_cross`` χ > 0 the particles loaded above ``y_int`` are labelled 1 (upper
+            the pair law and its start, as for ``rayleigh_taylor`` (same defaults and checks; its
+            ``sr_start="liquid"`` is RT's alone); with ``sr_cross`` χ > 0 the particles loaded above ``y_int`` are labelled 1 (upper
             fluid), those below 0.
         csf_filter: ``"binomial"`` (the ``csf_smoothing`` 1-2-1 passes, which take the mode's
             curvature down by cos^{2s}(kΔ/2), 0.962 for m = 1 here) or ``"compensated"`` (one
