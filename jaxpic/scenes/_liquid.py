@@ -97,6 +97,13 @@ def kinetic_temperature(v, groups=None, n_groups: int = 1):
     return 0.5 * _group_means(jnp.sum(w * w, axis=1), groups, n_groups)
 
 
+@functools.partial(jax.jit, static_argnums=4)
+def _thermal_draw(draw, y, temperature, fluid, ny):
+    """The draw thermostatted at heights ``y``, and its temperatures (all, light, heavy) before."""
+    temps = jnp.concatenate([kinetic_temperature(draw)[None], kinetic_temperature(draw, fluid, 2)])
+    return thermostat(draw, y, temperature, ny), temps
+
+
 @functools.partial(jax.jit, static_argnums=(0, 5))
 def _melt_scan(config, params, state, temperature, fluid, n_blocks):
     """``n_blocks`` thermostat blocks from ``state``: the state after the last one, the
@@ -146,11 +153,10 @@ def melt(config, params, state, *, temperature: float, n_blocks: int, seed: int,
     ny = config.grid.ly
     fluid = jnp.asarray(fluid, jnp.int32)
     draw = np.random.default_rng(seed).normal(0.0, math.sqrt(temperature), tuple(state.x.shape))
-    draw = jnp.asarray(draw, state.x.dtype)
-    first = np.concatenate([[float(kinetic_temperature(draw))],
-                            np.asarray(kinetic_temperature(draw, fluid, 2), np.float64)])
-    state = dataclasses.replace(state, v=thermostat(draw, state.x[:, 1], temperature, ny))
     t = jnp.asarray(temperature, state.x.dtype)
+    v, first = _thermal_draw(jnp.asarray(draw, state.x.dtype), state.x[:, 1], t, fluid, ny)
+    first = np.asarray(first, np.float64)
+    state = dataclasses.replace(state, v=v)
     if n_blocks == 0:
         zero = np.zeros(tuple(state.x.shape))
         return state, {"temperature": first[None], "displacement": zero, "displacement_half": zero}
