@@ -272,9 +272,9 @@ def liquid_start(config, params, state, start, *, fluid, temperature, n_blocks, 
     melted positions, B_z and velocities, the seed of ``start.v_nodes`` gathered at the melted
     positions and added, t and step 0, a fresh neighbour list. Returns ``(state, start, settings)``:
     the start it was built from and what the settings record of the melt: T, melt time, steps,
-    seed, the thermostat's band and period, the temperature (all, light, heavy; band means not
-    removed, each fluid's own mean) before the last rescale, and each fluid's rms displacement
-    from its loaded site (cells)."""
+    seed, the thermostat's band and period, the temperature before the last rescale of all
+    particles (their mean removed) and of each fluid (its own mean removed), c_s², and each
+    fluid's rms displacement from its loaded site (cells)."""
     melted, record = melt(config, params, state, temperature=temperature, n_blocks=n_blocks,
                           seed=seed, fluid=fluid)
     start = dataclasses.replace(start, x=melted.x, b=melted.b)
