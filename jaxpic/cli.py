@@ -133,10 +133,11 @@ def _help_set(fn) -> int:
 
 
 def _print_warnings(caught) -> None:
-    """One line per warning of the scene's build: a refusal forced past, loudly."""
+    """One line per warning of the scene's build (once, where a thermal start's twin repeats
+    it): a refusal forced past, loudly."""
     from .stability import AdaptedDefaults, ForcedWarning
 
-    for w in caught:
+    for w in {(w.category, str(w.message)): w for w in caught}.values():
         kind = ("WARNING (--force)" if issubclass(w.category, ForcedWarning) else
                 "note" if issubclass(w.category, AdaptedDefaults) else "warning")
         print(f"{kind}: {w.message}", file=sys.stderr)
@@ -212,10 +213,13 @@ def _plan_run(args, fn) -> dict:
         restarts = info["restarts"] + [{"file": os.path.abspath(args.restart), "step": info["step"]}]
         out = args.out or args.restart
         units = _file_units(args.restart) | units  # the file's scales unless --set changes them
-    else:
+    twin = None
+    if args.restart is None:
         scene = fn(**(sets | {"force": True} if args.force else sets))
         if law is not None:
             scene = dataclasses.replace(scene, settings={**scene.settings, "law_from": law})
+        if _thermal_seeded(scene):  # its own noise grows too: the rate is read on the twin difference
+            twin = fn(**(sets | {"amplitude": 0.0} | ({"force": True} if args.force else {})))
         total = _steps(args, float(scene.params.dt), DEFAULT_T_END.get(args.scene, 50.0))
         save_every = args.save_every or 10
         if save_every <= 0:
@@ -232,7 +236,18 @@ def _plan_run(args, fn) -> dict:
     if figure is not None:
         check_writable(figure, "--figure")
     return dict(scene=scene, n_steps=total, save_every=save_every, snapshot_every=snapshot_every,
-                out=out, figure=figure, start=start, restarts=restarts, units=units)
+                out=out, figure=figure, start=start, restarts=restarts, units=units, twin=twin)
+
+
+TWIN_MAX_RESIDUAL = 0.05  # the twin difference's fit bound (one quiet run: measure_growth's 1 %):
+# the two runs decorrelate as the liquid's chaos grows the rounding apart, a few per cent of
+# noise on 10³ particles (16 × 16 quiet-hex liquid: no window at 1 %, t 0–30 at 5 %)
+
+
+def _thermal_seeded(scene) -> bool:
+    """A seeded run from a thermal start (``sr_start="liquid"``): its thermal noise grows at the
+    scene's own rates, so one run's mode amplitude is the seed's and the noise's together."""
+    return scene.settings.get("sr_start") == "liquid" and float(scene.settings.get("amplitude", 0)) > 0
 
 
 def split_units(items) -> tuple[dict, list]:
@@ -284,7 +299,7 @@ def _law_from(path: str, scene_name: str, sets: dict):
 
 def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=True, start=None,
               restarts=(), checkpoint_every_s: float = 60.0, units: dict | None = None,
-              devices: int | None = None) -> int:
+              devices: int | None = None, twin=None) -> int:
     """Run to step ``n_steps`` (from ``start`` if given), measure, write the HDF5 file and the
     figure (none where ``figure`` is ``None``), print a summary. While it runs, the file is
     rewritten (whole) at a snapshot once
@@ -293,7 +308,12 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
     file up to the last finite chunk, marked ``status = "incomplete: non-finite at step N (…)"``,
     prints one line (the step, the quantity, the likely cause and the restart to try) and
     returns 1. ``devices``: run over that many devices in slabs along x (``jaxpic.slabs``)
-    instead of on one."""
+    instead of on one. ``twin``: the unseeded twin of a thermal start (``amplitude=0``, the same
+    melt), run for the same steps after it; the growth rate is then that of |a − a_twin|, the
+    difference of the two runs' ``mode_projection`` (the thermal noise cancels), stored as the
+    file's ``twin_mode_projection`` series."""
+    import numpy as np
+
     from . import io
     from .diagnostics import measure_growth
     from .plot import plot_run
@@ -353,12 +373,20 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
     wall = time.perf_counter() - t0
     attrs.update(wall_time_s=wall, complete=True, status="complete")
     d = result.diagnostics
+    amplitude = d.get("mode_amplitude")
+    if twin is not None:  # the seeded run less its unseeded twin: the thermal noise cancels
+        print(f"  the unseeded twin (amplitude 0, the same melt): {n_steps} steps")
+        d_twin = run(twin, n_steps, save_every=save_every).diagnostics
+        d["twin_mode_projection"] = d_twin["mode_projection"]
+        amplitude = np.abs(d["mode_projection"] - d_twin["mode_projection"])
+        attrs["growth_method"] = "twin difference |a - a_twin|, a = mode_projection"
     if scene.mode is not None and "growth_rate" in scene.theory:
         attrs["growth_rate_theory"] = scene.theory["growth_rate"]
         if "growth_rate_classical" in scene.theory:
             attrs["growth_rate_classical"] = scene.theory["growth_rate_classical"]
         try:
-            fit = measure_growth(d["t"], d["mode_amplitude"], d["kinetic_energy"])
+            fit = measure_growth(d["t"], amplitude, d["kinetic_energy"],
+                                 **({"max_residual": TWIN_MAX_RESIDUAL} if twin is not None else {}))
         except ValueError as err:
             attrs["growth_status"] = str(err)
         else:
@@ -367,6 +395,11 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
                          growth_rate_spread=fit["growth_rate_spread"], t_window=fit["t_window"],
                          growth_fit_residual=fit["residual"],
                          growth_status="; ".join(fit["warnings"]) or "clean")
+            if twin is None and _thermal_seeded(scene):  # a restart: the twin is not rerun
+                attrs["growth_status"] = "; ".join(
+                    ["a thermal start read without its unseeded twin (a restart does not rerun "
+                     "it): the rate is the seed's and the thermal noise's together"]
+                    + ([] if attrs["growth_status"] == "clean" else [attrs["growth_status"]]))
     lines = _surface_tension_lines(scene, result, attrs)
     path = io.write_run(out, scene, result, attrs)
     if figure is not None:
@@ -375,12 +408,17 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
           f"wrote {path}" + (f" and {figure}" if figure is not None else ""))
     if "growth_rate" in attrs:
         th = attrs["growth_rate_theory"]
+        if twin is not None:
+            print("  growth rate of the seeded run less its unseeded twin (|a - a_twin|, a the "
+                  "seed's cos phase of v_y), not of one run's mode amplitude; fitted within "
+                  f"{TWIN_MAX_RESIDUAL:.0%} rms:")
         print(f"  growth rate, mode amplitude : {attrs['growth_rate']:.4f} ± "
               f"{attrs['growth_rate_spread']:.4f}  (exponential phase t = {attrs['t_window'][0]:.0f}–"
               f"{attrs['t_window'][1]:.0f}, {attrs['growth_efolds']:.1f} e-folds; ± = change as it "
               "ends earlier or starts later)")
         print(f"  local rate at its end       : {attrs['growth_rate_local']:.4f}")
-        print(f"  growth rate, sqrt(KE)       : {attrs['growth_rate_kinetic']:.4f}")
+        if twin is None:  # √KE mixes every mode, the thermal noise's too
+            print(f"  growth rate, sqrt(KE)       : {attrs['growth_rate_kinetic']:.4f}")
         print(f"  linear theory of this scene : {th:.4f}  (measured/theory - 1 = "
               f"{attrs['growth_rate'] / th - 1:+.1%})")
         print(f"  classical sqrt(A g k)       : {attrs['growth_rate_classical']:.4f}; "

@@ -90,7 +90,9 @@ def diagnose(config, params, state, mode: int | None = None) -> dict:
     of every ``*_energy`` term, see ``total_energy``), ``momentum_x``, ``momentum_y``, and
     ``mode_amplitude`` if ``mode`` is given. With a short-range force: ``short_range_energy``
     (Σ_pairs U, part of ``total_energy``), ``neighbor_rebuilds`` (builds of the list so far) and
-    ``neighbor_overflow`` (1 if the list is full: pairs were dropped).
+    ``neighbor_overflow`` (1 if the list is full: pairs were dropped). With ``mode``:
+    ``mode_amplitude`` and ``mode_projection`` (its signed cos phase, for the twin difference of
+    a thermal start).
     """
     grid = config.grid
     w = grid.trapezoid_weights(state.x.dtype)
@@ -110,6 +112,7 @@ def diagnose(config, params, state, mode: int | None = None) -> dict:
     out["momentum_x"], out["momentum_y"] = px, py
     if mode is not None:
         out["mode_amplitude"] = mode_amplitude(state, mode, grid.lx)
+        out["mode_projection"] = mode_projection(state, mode, grid.lx)
     return out
 
 

@@ -126,3 +126,31 @@ def test_the_cli_reaches_the_liquid_start():
                           ["sr_start=liquid", "sr_temperature=3e-4", "sr_melt_time=10", "sr_melt_seed=2"])
     assert sets == {"sr_start": "liquid", "sr_temperature": 3e-4, "sr_melt_time": 10.0, "sr_melt_seed": 2}
     assert type(sets["sr_melt_time"]) is float and type(sets["sr_melt_seed"]) is int
+
+
+def test_jaxpic_run_reads_a_thermal_start_on_its_unseeded_twin(twins, tmp_path, capsys):
+    # The CLI runs the amplitude-0 twin after the seeded run and measures |a − a_twin| (a the
+    # seed's cos phase): the file holds both series, the rate is measure_growth's on their
+    # difference (recomputed here from the file, to rounding), and the twin's start is the
+    # fixture's unseeded scene (the same melt).
+    from jaxpic import io
+    from jaxpic.diagnostics import measure_growth
+
+    sets = [a for k, v in SMALL.items() for a in ("--set", f"{k}={v}")] + ["--set", "amplitude=0.03"]
+    out = tmp_path / "liquid.h5"
+    assert cli.main(["run", "rayleigh-taylor", "--steps", "600", "--out", str(out), "--no-figure",
+                     "--no-progress"] + sets) == 0
+    assert "unseeded twin" in capsys.readouterr().out
+    run = io.read_run(out)
+    d, attrs = run["diagnostics"], run["attrs"]
+    assert attrs["growth_method"].startswith("twin difference")
+    assert d["twin_mode_projection"][0] == pytest.approx(float(mode_projection(twins[1].state, 2, 16.0)), abs=1e-15)
+    fit = measure_growth(d["t"], np.abs(d["mode_projection"] - d["twin_mode_projection"]),
+                         d["kinetic_energy"], max_residual=cli.TWIN_MAX_RESIDUAL)
+    assert attrs["growth_rate"] == pytest.approx(fit["growth_rate"], rel=1e-12)
+    # and it is a growth rate of this scene: the small liquid's m = 2 grew at 0.115–0.121 in
+    # by-hand twin runs (T 1e-3 and 3e-4, seeds 0.01–0.03), under the continuum theory's 0.152
+    # at σ = 0 (the grid's filter and the sharp step take 15–25 % off at λ = 8 cells:
+    # docs/sweeps-and-fits.md #sigma0-filter); a single run's noise or a stalled start reads
+    # elsewhere
+    assert 0.09 < attrs["growth_rate"] < 0.15, attrs["growth_rate"]
