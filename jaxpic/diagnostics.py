@@ -111,9 +111,15 @@ def diagnose(config, params, state, mode: int | None = None) -> dict:
     px, py = momentum(state)
     out["momentum_x"], out["momentum_y"] = px, py
     if mode is not None:
-        out["mode_amplitude"] = mode_amplitude(state, mode, grid.lx)
-        out["mode_projection"] = mode_projection(state, mode, grid.lx)
+        out.update(mode_series(state, mode, grid.lx))
     return out
+
+
+def mode_series(state, mode, lx: float) -> dict:
+    """``mode_amplitude`` and ``mode_projection`` of mode ``mode`` (an int, or a traced number in
+    a batched sweep), as ``diagnose`` reports them."""
+    return {"mode_amplitude": mode_amplitude(state, mode, lx),
+            "mode_projection": mode_projection(state, mode, lx)}
 
 
 def total_energy(terms: dict):

@@ -40,7 +40,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import neighbors
-from .diagnostics import diagnose, measure_growth, mode_amplitude
+from .diagnostics import diagnose, measure_growth, mode_series
 from .simulate import NonFiniteError, trajectory
 
 
@@ -86,10 +86,10 @@ def group_scenes(scenes, steps=None) -> list[list[int]]:
 
 
 def member_diagnostics(config, params, state, mode):
-    """``diagnose`` plus the amplitude of mode ``mode`` (a traced scalar, so it can be batched)."""
+    """``diagnose`` plus the series of mode ``mode`` (a traced scalar, so it can be batched)."""
     out = diagnose(config, params, state, None)
     if mode is not None:
-        out["mode_amplitude"] = mode_amplitude(state, mode, config.grid.lx)
+        out.update(mode_series(state, mode, config.grid.lx))
     return out
 
 
