@@ -177,6 +177,7 @@ def _plan_run(args, fn) -> dict:
     """``run_scene``'s arguments for ``jaxpic run``: the scene built (or rebuilt from the
     ``--restart`` file, with its start), the steps, the cadences and the outputs, every one
     checked; a ``ValueError`` names what is wrong."""
+    from .diagnostics import thermal_seeded
     from .scenes import scene_parameters
 
     units, items = split_units(args.set)
@@ -218,7 +219,7 @@ def _plan_run(args, fn) -> dict:
         scene = fn(**(sets | {"force": True} if args.force else sets))
         if law is not None:
             scene = dataclasses.replace(scene, settings={**scene.settings, "law_from": law})
-        if _thermal_seeded(scene):  # its own noise grows too: the rate is read on the twin difference
+        if thermal_seeded(scene):  # its own noise grows too: the rate is read on the twin difference
             twin = fn(**(sets | {"amplitude": 0.0} | ({"force": True} if args.force else {})))
         total = _steps(args, float(scene.params.dt), DEFAULT_T_END.get(args.scene, 50.0))
         save_every = args.save_every or 10
@@ -237,17 +238,6 @@ def _plan_run(args, fn) -> dict:
         check_writable(figure, "--figure")
     return dict(scene=scene, n_steps=total, save_every=save_every, snapshot_every=snapshot_every,
                 out=out, figure=figure, start=start, restarts=restarts, units=units, twin=twin)
-
-
-TWIN_MAX_RESIDUAL = 0.05  # the twin difference's fit bound (one quiet run: measure_growth's 1 %):
-# the two runs decorrelate as the liquid's chaos grows the rounding apart, a few per cent of
-# noise on 10³ particles (16 × 16 quiet-hex liquid: no window at 1 %, t 0–30 at 5 %)
-
-
-def _thermal_seeded(scene) -> bool:
-    """A seeded run from a thermal start (``sr_start="liquid"``): its thermal noise grows at the
-    scene's own rates, so one run's mode amplitude is the seed's and the noise's together."""
-    return scene.settings.get("sr_start") == "liquid" and float(scene.settings.get("amplitude", 0)) > 0
 
 
 def split_units(items) -> tuple[dict, list]:
@@ -312,10 +302,8 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
     melt), run for the same steps after it; the growth rate is then that of |a − a_twin|, the
     difference of the two runs' ``mode_projection`` (the thermal noise cancels), stored as the
     file's ``twin_mode_projection`` series."""
-    import numpy as np
-
     from . import io
-    from .diagnostics import measure_growth
+    from .diagnostics import TWIN_MAX_RESIDUAL, measure_growth, measure_twin_growth, thermal_seeded
     from .plot import plot_run
     from .record import sound
     from .simulate import NonFiniteError, simulate
@@ -373,20 +361,19 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
     wall = time.perf_counter() - t0
     attrs.update(wall_time_s=wall, complete=True, status="complete")
     d = result.diagnostics
-    amplitude = d.get("mode_amplitude")
     if twin is not None:  # the seeded run less its unseeded twin: the thermal noise cancels
         print(f"  the unseeded twin (amplitude 0, the same melt): {n_steps} steps")
         d_twin = run(twin, n_steps, save_every=save_every).diagnostics
         d["twin_mode_projection"] = d_twin["mode_projection"]
-        amplitude = np.abs(d["mode_projection"] - d_twin["mode_projection"])
         attrs["growth_method"] = "twin difference |a - a_twin|, a = mode_projection"
     if scene.mode is not None and "growth_rate" in scene.theory:
         attrs["growth_rate_theory"] = scene.theory["growth_rate"]
         if "growth_rate_classical" in scene.theory:
             attrs["growth_rate_classical"] = scene.theory["growth_rate_classical"]
         try:
-            fit = measure_growth(d["t"], amplitude, d["kinetic_energy"],
-                                 **({"max_residual": TWIN_MAX_RESIDUAL} if twin is not None else {}))
+            fit = (measure_growth(d["t"], d["mode_amplitude"], d["kinetic_energy"]) if twin is None
+                   else measure_twin_growth(d["t"], d["mode_projection"], d["twin_mode_projection"],
+                                            d["kinetic_energy"]))
         except ValueError as err:
             attrs["growth_status"] = str(err)
         else:
@@ -395,7 +382,7 @@ def run_scene(scene, n_steps, save_every, snapshot_every, out, figure, progress=
                          growth_rate_spread=fit["growth_rate_spread"], t_window=fit["t_window"],
                          growth_fit_residual=fit["residual"],
                          growth_status="; ".join(fit["warnings"]) or "clean")
-            if twin is None and _thermal_seeded(scene):  # a restart: the twin is not rerun
+            if twin is None and thermal_seeded(scene):  # a restart: the twin is not rerun
                 attrs["growth_status"] = "; ".join(
                     ["a thermal start read without its unseeded twin (a restart does not rerun "
                      "it): the rate is the seed's and the thermal noise's together"]

@@ -115,6 +115,26 @@ def diagnose(config, params, state, mode: int | None = None) -> dict:
     return out
 
 
+TWIN_MAX_RESIDUAL = 0.05  # the twin difference's fit bound (one quiet run: measure_growth's 1 %):
+# the two runs decorrelate as the liquid's chaos grows their rounding apart, a few per cent of
+# noise on 10³ particles (16 × 16 quiet-hex liquid: no window at 1 %, t 0–30 at 5 %)
+
+
+def thermal_seeded(scene) -> bool:
+    """A seeded run from a thermal start (``sr_start="liquid"``): its thermal noise grows at the
+    scene's own rates, so one run's mode amplitude is the seed's and the noise's together, and
+    the rate is read on the difference from its unseeded twin (``measure_twin_growth``)."""
+    return scene.settings.get("sr_start") == "liquid" and float(scene.settings.get("amplitude", 0)) > 0
+
+
+def measure_twin_growth(t, projection, twin_projection, kinetic_energy):
+    """``measure_growth`` of |a − a_twin|, a seeded thermal run's ``mode_projection`` less its
+    unseeded twin's (the same melt, ``amplitude=0``): the thermal noise, the same in both, cancels
+    while it is linear. Fitted within ``TWIN_MAX_RESIDUAL`` rms."""
+    diff = np.abs(np.asarray(projection, float) - np.asarray(twin_projection, float))
+    return measure_growth(t, diff, kinetic_energy, max_residual=TWIN_MAX_RESIDUAL)
+
+
 def mode_series(state, mode, lx: float) -> dict:
     """``mode_amplitude`` and ``mode_projection`` of mode ``mode`` (an int, or a traced number in
     a batched sweep), as ``diagnose`` reports them."""

@@ -40,7 +40,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import neighbors
-from .diagnostics import diagnose, measure_growth, mode_series
+from .diagnostics import diagnose, measure_growth, measure_twin_growth, mode_series, thermal_seeded
 from .simulate import NonFiniteError, trajectory
 
 
@@ -304,7 +304,11 @@ def sweep(scene_fn: Callable, members: Sequence[dict], n_steps, *, base: dict | 
         save_every: steps between diagnostics.
         devices: devices to shard the batch over (default ``jax.devices()``).
         throw: raise ``NonFiniteError`` after the run if any member went non-finite.
-        measure: fit each seeded member's growth rate (``diagnostics.measure_growth``).
+        measure: fit each seeded member's growth rate (``diagnostics.measure_growth``). A
+            member from a thermal start (``sr_start="liquid"``) gets its unseeded twin
+            (``amplitude=0``, the same melt) run in its batch, and its rate is that of the
+            difference (``diagnostics.measure_twin_growth``; the twin's series is the member's
+            ``twin_mode_projection``; a member is finite only if its twin is).
         batching: ``"auto"``, ``"vmap"`` or ``"map"`` (see ``run_group``).
 
     Raises:
@@ -317,6 +321,14 @@ def sweep(scene_fn: Callable, members: Sequence[dict], n_steps, *, base: dict | 
         if not (isinstance(n, int) and n > 0 and n % save_every == 0):
             raise ValueError(f"sweep member {i} ({_describe(members[i])}): n_steps must be a "
                              f"positive multiple of save_every ({save_every}); got {n!r}.")
+    # a thermal start's rate is read on its unseeded twin (amplitude 0, the same melt), run in the
+    # member's own batch: twin_of[i] is the index of member i's twin among the scenes
+    n_members = len(scenes)
+    thermal = [i for i, s in enumerate(scenes) if measure and thermal_seeded(s)]
+    twin_of = {i: n_members + j for j, i in enumerate(thermal)}
+    if thermal:
+        scenes = scenes + build_scenes(scene_fn, [{**members[i], "amplitude": 0.0} for i in thermal], base)
+        steps = steps + [steps[i] for i in thermal]
     groups = group_scenes(scenes, steps)
     diagnostics: list = [None] * len(scenes)
     finite = np.zeros(len(scenes), bool)
@@ -326,17 +338,24 @@ def sweep(scene_fn: Callable, members: Sequence[dict], n_steps, *, base: dict | 
         for j, i in enumerate(idx):
             finite[i] = ok[j]
             diagnostics[i] = {k: v[j] for k, v in series.items()}
+    for i, j in twin_of.items():
+        diagnostics[i]["twin_mode_projection"] = diagnostics[j]["mode_projection"]
+        finite[i] &= finite[j]
+    scenes, diagnostics, finite = scenes[:n_members], diagnostics[:n_members], finite[:n_members]
     if throw and not finite.all():
         bad = "; ".join(f"member {i} ({_describe(members[i])})" for i in np.flatnonzero(~finite))
         raise NonFiniteError(f"the state went non-finite (or its neighbour list overflowed) in {bad}. "
                              "Try a smaller dt, or throw=False to keep the other members.")
     growth = []
-    for s, d, ok in zip(scenes, diagnostics, finite, strict=True):
+    for i, (d, ok) in enumerate(zip(diagnostics, finite, strict=True)):
         fit = None
         if measure and ok and "mode_amplitude" in d:
             try:
-                fit = measure_growth(d["t"], d["mode_amplitude"], d["kinetic_energy"])
+                fit = (measure_twin_growth(d["t"], d["mode_projection"], d["twin_mode_projection"],
+                                           d["kinetic_energy"]) if i in twin_of
+                       else measure_growth(d["t"], d["mode_amplitude"], d["kinetic_energy"]))
             except ValueError:
                 fit = None
         growth.append(fit)
-    return SweepResult(list(members), scenes, diagnostics, finite, growth, groups)
+    return SweepResult(list(members), scenes, diagnostics, finite, growth,
+                       [[i for i in g if i < n_members] for g in groups])

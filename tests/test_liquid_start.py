@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from jaxpic import cli
-from jaxpic.diagnostics import mode_projection
+from jaxpic.diagnostics import TWIN_MAX_RESIDUAL, mode_projection
 from jaxpic.grid import Grid
 from jaxpic.interp import Shape, gather, stencil
 from jaxpic.scenes import rayleigh_taylor
@@ -128,11 +128,12 @@ def test_the_cli_reaches_the_liquid_start():
     assert type(sets["sr_melt_time"]) is float and type(sets["sr_melt_seed"]) is int
 
 
-def test_jaxpic_run_reads_a_thermal_start_on_its_unseeded_twin(twins, tmp_path, capsys):
+def test_jaxpic_run_and_a_sweep_read_a_thermal_start_on_its_unseeded_twin(twins, tmp_path, capsys):
     # The CLI runs the amplitude-0 twin after the seeded run and measures |a − a_twin| (a the
     # seed's cos phase): the file holds both series, the rate is measure_growth's on their
     # difference (recomputed here from the file, to rounding), and the twin's start is the
-    # fixture's unseeded scene (the same melt).
+    # fixture's unseeded scene (the same melt). A sweep member from the same start gets the same
+    # twin in its batch: the same series (1e-12, the same compiled step on one device) and rate.
     from jaxpic import io
     from jaxpic.diagnostics import measure_growth
 
@@ -146,7 +147,7 @@ def test_jaxpic_run_reads_a_thermal_start_on_its_unseeded_twin(twins, tmp_path, 
     assert attrs["growth_method"].startswith("twin difference")
     assert d["twin_mode_projection"][0] == pytest.approx(float(mode_projection(twins[1].state, 2, 16.0)), abs=1e-15)
     fit = measure_growth(d["t"], np.abs(d["mode_projection"] - d["twin_mode_projection"]),
-                         d["kinetic_energy"], max_residual=cli.TWIN_MAX_RESIDUAL)
+                         d["kinetic_energy"], max_residual=TWIN_MAX_RESIDUAL)
     assert attrs["growth_rate"] == pytest.approx(fit["growth_rate"], rel=1e-12)
     # and it is a growth rate of this scene: the small liquid's m = 2 grew at 0.115–0.121 in
     # by-hand twin runs (T 1e-3 and 3e-4, seeds 0.01–0.03), under the continuum theory's 0.152
@@ -154,3 +155,10 @@ def test_jaxpic_run_reads_a_thermal_start_on_its_unseeded_twin(twins, tmp_path, 
     # docs/sweeps-and-fits.md #sigma0-filter); a single run's noise or a stalled start reads
     # elsewhere
     assert 0.09 < attrs["growth_rate"] < 0.15, attrs["growth_rate"]
+    # a sweep runs the member's twin in its batch and reads the same difference
+    from jaxpic import sweep
+
+    r = sweep.sweep(rayleigh_taylor, [{"amplitude": 0.03}], 600, base=SMALL)
+    member = r.diagnostics[0]
+    np.testing.assert_allclose(member["twin_mode_projection"], d["twin_mode_projection"], rtol=0, atol=1e-12)
+    assert r.groups == [[0]] and r.growth[0]["growth_rate"] == pytest.approx(attrs["growth_rate"], rel=1e-9)
