@@ -165,13 +165,12 @@ def rise(y, rho):
 def smoothed(y, rho, shape):
     """ρ_dep convolved once more with the run's 1-D shape kernel in y (the gather's view of node
     fields), walls mirrored; ``y`` evenly spaced."""
-    from jaxpic.diagnostics import _shape_weight
-    from jaxpic.interp import Shape
+    from jaxpic.interp import Shape, shape_weight
 
     h = y[1] - y[0]
     half = {"cic": 1.0, "tsc": 1.5}[shape]
     d = np.arange(-half, half + h / 2, h)
-    w = np.array(_shape_weight(d, Shape.parse(shape)))
+    w = np.array(shape_weight(d, Shape.parse(shape)))
     w = w / w.sum()
     m = len(d) // 2
     ext = np.concatenate([rho[m:0:-1], rho, rho[-2:-m - 2:-1]])

@@ -164,10 +164,9 @@ def smoothed(rho):
     """ρ_dep convolved once more with the TSC kernel (the gather's view of node fields), walls mirrored."""
     h = Y_FINE[1] - Y_FINE[0]
     d = np.arange(-1.5, 1.5 + h / 2, h)
-    from jaxpic.diagnostics import _shape_weight
-    from jaxpic.interp import Shape
+    from jaxpic.interp import Shape, shape_weight
 
-    w = np.array(_shape_weight(d, Shape.TSC))
+    w = np.array(shape_weight(d, Shape.TSC))
     w = w / w.sum()
     m = len(d) // 2
     ext = np.concatenate([rho[m:0:-1], rho, rho[-2:-m - 2:-1]])
