@@ -49,8 +49,9 @@ particles per cell of interface length; σ_eff in (particles/cell) c_s² Δ.
 
 Usage: ``python benchmarks/direct_force_slope.py [--cache /tmp/direct_force_slope]``; writes
 ``benchmarks/results/direct_force_slope.{md,json}``. Runs are cached per key (``.npz``). On one
-shared core each 32² run (7648 particles, 1200 steps) takes 4–10 s, each theory about 2 s: the
-whole set (50 runs) about 9 min uncached, 1 min cached.
+shared core (load 3.4) each 32² run (7648 particles, 1200 steps) took 4.2–6.5 s after its compile
+(48 runs, 245 s; plus the two dt checks), each theory about 2 s: the whole set about 7 min
+uncached, 17 s cached.
 """
 
 from __future__ import annotations
