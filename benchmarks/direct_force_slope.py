@@ -25,7 +25,8 @@ whether its Δγ² carries F_m too. Here a known direct interfacial force answer
   scene's 1e-3 c_s; ``sigma0_filter``'s ``hex`` and ``tanh`` profiles, TSC, 32², dt 0.05, to
   ``T_END`` 60): m = 2, 3, 4 at K = 0, K_m/4, K_m/2 and K_m, with K_m set so that
   Δγ²_B/γ²(K = 0) ≈ 0.25 (``choose_K``, from the first seed's K = 0 run); hex m = 3 also at
-  dt 0.025 (K 0 and K_m).
+  dt 0.025 (K 0 and K_m). ``WIDE``: the same at seed 1e-4 with a band twice as wide
+  (|y0 − y_int| < 1: 5 rows, n_s = 13), hex only.
 * **Rates.** a = |Σ v_y e^{ikx}|/N (``diagnostics.mode_amplitude``). The late rate is one line
   through ln a over ``LATE`` (t 20–35, quiet_hex's and sigma0_filter's window) and ``LATE2``
   (35–50); the 10-unit slopes of ln a are kept. Δγ²_meas = γ²(0) − γ²(K), same seed; its ± is half
@@ -39,7 +40,7 @@ whether its Δγ² carries F_m too. Here a known direct interfacial force answer
   first order in K on the particles' own mode, Δγ² = K q(0); if the linear system is
   self-adjoint, dΔγ²/dK = q(K) at every K, so Δγ² = ∫_0^K q dK (trapezoids over 0, K/4, K/2, K).
   Also the band's v_y (and displacement) harmonic over that of its untethered neighbour rows
-  (0.5 ≤ |y0 − y_int| < 1.5), against the theory mode's ratio at the same rows: how far the
+  (w ≤ |y0 − y_int| < w + 1, w the band's half width), against the theory mode's ratio at the same rows: how far the
   tethered rows slip against the rest.
 * **Static check of n_s.** The band displaced by δ cos(kx) (δ = 1e-3 cells), the wrapper's own
   force summed: f_k = (2/L_x) Σ a_y cos(k x_p) must be −K n_s δ.
@@ -50,8 +51,8 @@ particles per cell of interface length; σ_eff in (particles/cell) c_s² Δ.
 Usage: ``python benchmarks/direct_force_slope.py [--cache /tmp/direct_force_slope]``; writes
 ``benchmarks/results/direct_force_slope.{md,json}``. Runs are cached per key (``.npz``). On one
 shared core (load 3.4) each 32² run (7648 particles, 1200 steps) took 4.2–6.5 s after its compile
-(48 runs, 245 s; plus the two dt checks), each theory about 2 s: the whole set about 7 min
-uncached, 17 s cached.
+(48 runs, 245 s; plus the two dt checks and the wide band's 12), each theory about 2 s: the whole
+set about 9 min uncached, 18 s cached.
 """
 
 from __future__ import annotations
@@ -79,7 +80,8 @@ T_END, EVERY_T = 60.0, 0.5  # run length and record interval, Δ/c_s
 LATE = sf.LATE  # (20, 35)
 LATE2 = (35.0, 50.0)  # the later window: the tethered runs' slopes still rise through LATE
 FRACTIONS = {"0": 0.0, "K/4": 0.25, "K/2": 0.5, "K": 1.0}  # runs per m, as fractions of K_m
-NEIGHBOUR = (0.5, 1.5)  # cells: the rows with BAND_W ≤ |y0 − y_int| < 1.5, the band's untethered neighbours
+NEIGHBOUR = 1.0  # cells: the rows with w ≤ |y0 − y_int| < w + 1, the band's untethered neighbours
+WIDE = dict(w=1.0, profiles=("hex",), amp=1e-4)  # the wider band's check (5 rows, n_s = 13)
 TARGET = 0.25  # Δγ²_B / γ²(K = 0) at K_m
 DT_CHECK = dict(profile="hex", m=3, dt=0.025)
 DELTA = 1e-3  # cells, the static check's displacement
@@ -95,10 +97,10 @@ def scene(profile, m, dt, amp=AMPLITUDES[0]):
         return kw, rayleigh_taylor(**kw)
 
 
-def band(sc, kw):
-    """Loaded heights y0 [N] and the band mask [N] (|y0 − y_int| < BAND_W)."""
+def band(sc, kw, w=BAND_W):
+    """Loaded heights y0 [N] and the band mask [N] (|y0 − y_int| < w)."""
     y0 = np.asarray(sc.state.x)[:, 1]
-    return y0, np.abs(y0 - kw["y_int"]) < BAND_W
+    return y0, np.abs(y0 - kw["y_int"]) < w
 
 
 def tether(x, y0, mask, K):
@@ -116,7 +118,7 @@ def tethered_step(config, y0, mask, K):
     return step
 
 
-def run(profile, m, K, dt, amp):
+def run(profile, m, K, dt, amp, w):
     """One tethered run to T_END, every EVERY_T: t, a (v_y harmonic), and the displacement harmonics
     |Σ (y − y0) e^{ikx}|/n of the band (h) and of its untethered neighbour rows (h_nbr), cells, and the
     same of v_y (hv, hv_nbr), c_s; q = Σ_band v_y² / Σ_all |v|² of the run's own k-harmonic velocity
@@ -127,18 +129,18 @@ def run(profile, m, K, dt, amp):
     from jaxpic.diagnostics import mode_amplitude
 
     kw, sc = scene(profile, m, dt, amp)
-    y0, mask = band(sc, kw)
+    y0, mask = band(sc, kw, w)
     y0j, mj = jnp.asarray(y0), jnp.asarray(mask, jnp.float64)
     step = tethered_step(sc.config, y0j, mj, K)
     k, lx, nb = 2 * math.pi * m / kw["nx"], float(kw["nx"]), float(mask.sum())
     every = int(round(EVERY_T / dt))
 
     dist = jnp.abs(y0j - kw["y_int"])
-    nbr = jnp.asarray((dist >= NEIGHBOUR[0]) & (dist < NEIGHBOUR[1]), jnp.float64)
+    nbr = jnp.asarray((dist >= w) & (dist < w + NEIGHBOUR), jnp.float64)
     x0 = sc.state.x[:, 0]
     rows, row = np.unique(np.round(y0, 6), return_inverse=True)  # the loaded lattice rows
     n_row = jnp.asarray(np.bincount(row), jnp.float64)
-    band_row = jnp.asarray(np.abs(rows - kw["y_int"]) < BAND_W, jnp.float64)
+    band_row = jnp.asarray(np.abs(rows - kw["y_int"]) < w, jnp.float64)
 
     def share(ux, uy, ph):
         """Σ_band u_y² / Σ_all |u|² of the k-harmonic of the field u, row by row: per row
@@ -170,22 +172,22 @@ def run(profile, m, K, dt, amp):
                 hv_nbr=out[:, 6], q=out[:, 7], wall_s=np.array(time.perf_counter() - t0))
 
 
-def cached(cache, profile, m, K, dt, amp):
-    key = dict(profile=profile, m=m, K=K, dt=dt, amp=amp, band=BAND_W, t_end=T_END, every=EVERY_T, shape=SHAPE)
+def cached(cache, profile, m, K, dt, amp, w=BAND_W):
+    key = dict(profile=profile, m=m, K=K, dt=dt, amp=amp, band=w, t_end=T_END, every=EVERY_T, shape=SHAPE)
     f = cache / (hashlib.md5(json.dumps(key, sort_keys=True).encode()).hexdigest() + ".npz")
     if not f.exists():
-        np.savez(f, **run(profile, m, K, dt, amp))
+        np.savez(f, **run(profile, m, K, dt, amp, w))
     return dict(np.load(f))
 
 
-def theory(profile, m):
+def theory(profile, m, w=BAND_W):
     """Per unit K: Δγ²_B (first order, band weights), Δγ²_B on the grid-view mode, A's first-order
     slope, the sharp estimate; and γ²(σ = 0), n_s, the band rows, and a function for A's secant."""
     from jaxpic.diagnostics import deposited_density_profile
     from jaxpic.theory import TabulatedProfile, diffuse_compressible
 
     kw, sc = scene(profile, m, 0.05)
-    y0, mask = band(sc, kw)
+    y0, mask = band(sc, kw, w)
     lx, ly, k = float(kw["nx"]), float(kw["ny"]), 2 * math.pi * m / kw["nx"]
     n_s = float(mask.sum()) / lx
     yb = np.sort(y0[mask])
@@ -204,7 +206,7 @@ def theory(profile, m):
     m0, mg = md(dep), md(grid)
     jump = rho[-1] - rho[0]
     dist = np.abs(y0 - kw["y_int"])
-    nbr = (dist >= NEIGHBOUR[0]) & (dist < NEIGHBOUR[1])
+    nbr = (dist >= w) & (dist < w + NEIGHBOUR)
     xi = lambda sel: float(np.mean(np.interp(y0[sel], m0.y, m0.xi_y)))  # noqa: E731
     rows, counts = np.unique(np.round(yb, 4), return_counts=True)
     return dict(k=k, n_s=n_s, band_rows=[[float(a), int(b)] for a, b in zip(rows, counts)],
@@ -216,12 +218,12 @@ def theory(profile, m):
                 secant_A=lambda K: m0.interface_gamma2 - md(dep, sigma=K * n_s / k**2).interface_gamma2)
 
 
-def static_check(profile, m, K):
+def static_check(profile, m, K, w=BAND_W):
     """n_s from the wrapper's own force on the band displaced by DELTA cos(kx): −f_k/(K δ)."""
     import jax.numpy as jnp
 
     kw, sc = scene(profile, m, 0.05)
-    y0, mask = band(sc, kw)
+    y0, mask = band(sc, kw, w)
     x = np.asarray(sc.state.x).copy()
     k = 2 * math.pi * m / kw["nx"]
     x[mask, 1] += DELTA * np.cos(k * x[mask, 0])
@@ -261,31 +263,31 @@ def choose_K(th, gamma2_meas0):
     return float(f"{TARGET * gamma2_meas0 / th['per_K']['B']:.2g}")
 
 
-def analyse(cache, amp, Ks=None):
+def analyse(cache, amp, Ks=None, w=BAND_W, profiles=PROFILES):
     """The rows at seed ``amp``; K_m chosen here (``choose_K``) unless given as ``Ks[(profile, m)]``."""
     out = []
-    for profile in PROFILES:
+    for profile in profiles:
         for m in MODES:
-            th = theory(profile, m)
-            r0 = cached(cache, profile, m, 0.0, 0.05, amp)
+            th = theory(profile, m, w)
+            r0 = cached(cache, profile, m, 0.0, 0.05, amp, w)
             g0, _ = fit_rate(r0["t"][1:], r0["a"][1:], LATE)
             K = choose_K(th, g0**2) if Ks is None else Ks[(profile, m)]
             row = dict(profile=profile, m=m, k=th["k"], n_s=th["n_s"], band_rows=th["band_rows"], K=K,
                        gamma_theory=math.sqrt(th["gamma2_0"]), gamma_grid_view=math.sqrt(th["gamma2_grid"]),
                        F=g0**2 / th["gamma2_0"], filter=sf.filter_factor(th["k"], SHAPE), per_K=th["per_K"],
-                       band_over_nbr_theory=th["band_over_nbr"], static=static_check(profile, m, K), runs={})
+                       band_over_nbr_theory=th["band_over_nbr"], static=static_check(profile, m, K, w), runs={})
             for name, q in FRACTIONS.items():
-                r = cached(cache, profile, m, q * K, 0.05, amp)
+                r = cached(cache, profile, m, q * K, 0.05, amp, w)
                 run_ = dict(K=q * K, slopes=sf.slopes(r["t"][1:], r["a"][1:], 10.0), wall_s=float(r["wall_s"]))
-                for wname, w in (("late", LATE), ("late2", LATE2)):
-                    run_[wname] = measured(r0, r, w)
+                for wname, win in (("late", LATE), ("late2", LATE2)):
+                    run_[wname] = measured(r0, r, win)
                     if q > 0:
                         run_[wname]["R"] = run_[wname]["d"] / (q * K * th["per_K"]["B"])
                 if q > 0:
                     run_["theory"] = {n: v * q * K for n, v in th["per_K"].items()}
                     run_["d_A_secant"] = th["secant_A"](q * K)
                 row["runs"][name] = run_
-                print(profile, m, name, q * K, {w: {a: round(b, 5) for a, b in run_[w].items()} for w in ("late", "late2")},
+                print(profile, m, name, q * K, {n: {a: round(b, 5) for a, b in run_[n].items()} for n in ("late", "late2")},
                       round(run_["wall_s"], 1), flush=True)
             K_fit = np.array([row["runs"][n]["K"] for n in FRACTIONS if FRACTIONS[n] > 0])
             for wname in ("late", "late2"):
@@ -300,7 +302,7 @@ def analyse(cache, amp, Ks=None):
                 row[f"mode_{wname}"] = dict(q=q.tolist(), q0_over_B=float(q[0] / th["per_K"]["B"]),
                                             R_first=(d[1:] / (Kq[1:] * q[0])).tolist(), R_int=(d[1:] / cum[1:]).tolist())
             row["theory_curvature_A"] = th["secant_A"](K) / (K * th["per_K"]["A_first_order"])
-            if (profile, m) == (DT_CHECK["profile"], DT_CHECK["m"]) and amp == AMPLITUDES[0]:
+            if (profile, m) == (DT_CHECK["profile"], DT_CHECK["m"]) and amp == AMPLITUDES[0] and w == BAND_W:
                 c0, cK = (cached(cache, profile, m, q, DT_CHECK["dt"], amp) for q in (0.0, K))
                 row["dt_check"] = dict(dt=DT_CHECK["dt"], **{w: measured(c0, cK, win) for w, win in (("late", LATE), ("late2", LATE2))})
                 print("dt check", row["dt_check"], flush=True)
@@ -313,11 +315,11 @@ def write_md(res, path):
     fr = [n for n in FRACTIONS if FRACTIONS[n] > 0]
     L = ["# A direct force's Δγ²: is it filtered?", "",
          "Generated by `python benchmarks/direct_force_slope.py` (see its docstring). 32², TSC, ρ 4.6188 | 10.392, "
-         f"g 0.1, pm_top 6, dt 0.05, grid only; tether a_y = −K (y − y0) on |y0 − 16| < {BAND_W:g}; Δγ² in 1e-4; "
+         f"g 0.1, pm_top 6, dt 0.05, grid only; tether a_y = −K (y − y0) on |y0 − 16| < w (the section says w); Δγ² in 1e-4; "
          "R = Δγ²_meas / Δγ²_B (first-order theory on ρ_dep's σ = 0 eigenmode, no filter); F = (late/theory)² of the "
          "K = 0 run; S = sinc³(kΔ/2); R_0: R of the K → 0 slope (least squares Δγ² = aK + bK² over K/4, K/2, K).", ""]
-    for amp, rows in res.items():
-        L += [f"## Seed {amp:g} c_s", ""]
+    for label, rows in res.items():
+        L += [f"## {label}", ""]
         for wname, w in (("late", LATE), ("late2", LATE2)):
             L += [f"**Window t = {w[0]:g}–{w[1]:g}:**", "",
                   "| profile | m | K | γ(K = 0) | F | S² | Δγ²_B per K | Δγ² meas: " + ", ".join(fr) + " | R: " + ", ".join(fr)
@@ -350,7 +352,7 @@ def write_md(res, path):
                      f"{r['theory_curvature_A']:.4f}; n_s {r['n_s']:.3f}; {r['static']['n_s_force']:.6f}; rows "
                      + ", ".join(f"{a:.3f}: {b}" for a, b in r["band_rows"]))
         L += ["", "**Band over its neighbours** (the displacement harmonic of the tethered rows over that of the untethered "
-              f"rows {NEIGHBOUR[0]:g} ≤ |y0 − 16| < {NEIGHBOUR[1]:g}, mean over t = {LATE[0]:g}–{LATE[1]:g}, of v_y; of the "
+              f"rows w ≤ |y0 − 16| < w + {NEIGHBOUR:g}, mean over t = {LATE[0]:g}–{LATE[1]:g}, of v_y; of the "
               "displacement from the loaded lattice in brackets; the theory's "
               "σ = 0 mode's ratio at the same rows):", ""]
         for r in rows:
@@ -376,13 +378,16 @@ def main():
     ap.add_argument("--cache", type=pathlib.Path, default=pathlib.Path("/tmp/direct_force_slope"))
     args = ap.parse_args()
     args.cache.mkdir(parents=True, exist_ok=True)
-    res = {AMPLITUDES[0]: analyse(args.cache, AMPLITUDES[0])}
-    Ks = {(r["profile"], r["m"]): r["K"] for r in res[AMPLITUDES[0]]}
+    label = lambda amp, w: f"Seed {amp:g} c_s, band |y0 − 16| < {w:g}"  # noqa: E731
+    first = analyse(args.cache, AMPLITUDES[0])
+    Ks = {(r["profile"], r["m"]): r["K"] for r in first}
+    res = {label(AMPLITUDES[0], BAND_W): first}
     for amp in AMPLITUDES[1:]:
-        res[amp] = analyse(args.cache, amp, Ks)
+        res[label(amp, BAND_W)] = analyse(args.cache, amp, Ks)
+    res[label(WIDE["amp"], WIDE["w"]) + ", hex only"] = analyse(args.cache, WIDE["amp"], w=WIDE["w"], profiles=WIDE["profiles"])
     OUT.mkdir(exist_ok=True)
-    (OUT / "direct_force_slope.json").write_text(json.dumps(dict(command="python benchmarks/direct_force_slope.py", seeds=[
-        dict(amplitude=a, rows=r) for a, r in res.items()]), indent=1))
+    (OUT / "direct_force_slope.json").write_text(json.dumps(dict(command="python benchmarks/direct_force_slope.py", sets=[
+        dict(label=a, rows=r) for a, r in res.items()]), indent=1))
     write_md(res, OUT / "direct_force_slope.md")
     print((OUT / "direct_force_slope.md").read_text())
 
