@@ -37,6 +37,10 @@ def plot_run(run: dict, path, n_maps: int = 4) -> str:
     if has_mode:
         amp = d["mode_amplitude"] * ske[0] / d["mode_amplitude"][0]
         ax.semilogy(t, amp, "C0-", lw=1, label=r"mode amplitude (scaled to $\sqrt{KE_0}$)")
+    if has_mode and "twin_mode_projection" in d:  # a thermal start: its rate is the twin difference's
+        diff = np.abs(d["mode_projection"] - d["twin_mode_projection"])
+        amp = diff * ske[0] / diff[0]
+        ax.semilogy(t, amp, "C4-", lw=1.5, label=r"$|a - a_{twin}|$, seeded less unseeded (scaled)")
     if "growth_rate" in attrs and "t_window" in attrs:
         t0, t1 = attrs["t_window"]
         sel = (t >= t0) & (t <= t1)

@@ -155,6 +155,10 @@ def test_jaxpic_run_and_a_sweep_read_a_thermal_start_on_its_unseeded_twin(twins,
     # docs/sweeps-and-fits.md #sigma0-filter); a single run's noise or a stalled start reads
     # elsewhere
     assert 0.09 < attrs["growth_rate"] < 0.15, attrs["growth_rate"]
+    from jaxpic.plot import plot_run  # the figure draws the difference the rate was fitted on
+
+    plot_run(run, tmp_path / "liquid.png")
+    assert (tmp_path / "liquid.png").stat().st_size > 10_000
     # a sweep runs the member's twin in its batch and reads the same difference
     from jaxpic import sweep
 
