@@ -104,8 +104,8 @@ class Slabs:
 
     Raises:
         ValueError: a scheme not in ``SCHEMES``, the θ-scheme with ``solver="cg"``,
-            ``sr_substeps`` > 1, a pair force on
-            jax-md's list builder, or slabs narrower than two halo widths.
+            ``sr_substeps`` > 1, a pair force on jax-md's list builder, or slabs narrower than
+            two halo widths.
     """
 
     def __init__(self, scheme, n_devices: int):
@@ -187,7 +187,7 @@ class Slabs:
             if species is not None:
                 species[slots] = np.asarray(state.species)[mine]
         carry = {"x": bx, "v": bv, "species": species, "ids": ids, "flags": np.zeros(self.n, np.int32),
-                          **{name: None if getattr(state, name) is None else np.asarray(getattr(state, name))
+                 **{name: None if getattr(state, name) is None else np.asarray(getattr(state, name))
                     for name in self.replicated}}
         if self.pairs:  # no halo picked and no list yet: the reference far off forces a rebuild
             n_local = c + (2 * cap.halo if self.n > 1 else 0)
