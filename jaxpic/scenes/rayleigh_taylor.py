@@ -169,8 +169,9 @@ LIQUID_SIGMA_CAVEAT = (
     "profile's mean field; the running thermal interface's own σ measured about 0.4 of it for "
     "the quiet-hex law (the labels' σ 0.039–0.055 by the virial, growth and capillary-wave routes "
     "at T = 3e-4 and 1e-3, against their static 0.1195: docs/sweeps-and-fits.md #thermal-tension, "
-    "#thermal-capillary). Its thermal noise grows as well: read the growth on the seeded run less "
-    "its unseeded twin (amplitude=0, same sr_melt_seed; diagnostics.mode_projection)")
+    "#thermal-capillary). Its thermal noise grows as well: the growth is read on the seeded run less "
+    "its unseeded twin (amplitude=0, same sr_melt_seed), as jaxpic run and sweep do "
+    "(diagnostics.measure_twin_growth)")
 
 
 def perturbation(x, y, *, mode, amplitude, y_int, y_size, lx, ly):
