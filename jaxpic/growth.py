@@ -32,6 +32,7 @@ import numpy as np
 from . import neighbors
 from .balance import total_pressure_rows
 from .diagnostics import measure_growth, mode_amplitude
+from .forces.pressure import pressure_density
 from .interp import deposit, stencil
 from .simulate import trajectory
 
@@ -103,7 +104,7 @@ def balanced_setup(scene):
 
     def setup(params, state):
         rho = deposit(grid, stencil(grid, state.x, config.shape))
-        p = params.p0 * (rho / params.rho0) ** params.gamma
+        p = params.p0 * (pressure_density(rho, config.pressure_filter) / params.rho0) ** params.gamma
         load = params.g * rho.mean(axis=0)
         if with_pairs:
             nbrs = neighbors.update(config.sr_neighbors, state.neighbors, state.x)

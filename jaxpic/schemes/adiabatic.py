@@ -70,17 +70,22 @@ class Adiabatic(AbstractParticleScheme):
 
     sr_substeps: int = eqx.field(static=True, default=1)
 
-    KNOBS: ClassVar[dict] = {**AbstractParticleScheme.KNOBS, "sr_substeps": 1}
-    KNOB_DOCS: ClassVar[dict] = {**AbstractParticleScheme.KNOB_DOCS, "sr_substeps": SR_SUBSTEPS_DOC}
+    KNOBS: ClassVar[dict] = {**AbstractParticleScheme.KNOBS, "sr_substeps": 1, "pressure_filter": "none"}
+    KNOB_DOCS: ClassVar[dict] = {
+        **AbstractParticleScheme.KNOB_DOCS, "sr_substeps": SR_SUBSTEPS_DOC,
+        "pressure_filter": "``\"none\"`` (the paper's) or ``\"compensated\"``: the gas pressure of "
+                           "eq. 1 from ρ filtered at the grid scale (1 − sin⁴(kΔ/2) per axis), which "
+                           "stops a pair liquid's self-heating (docs/sweeps-and-fits.md #liquid-heating)"}
 
     def __check_init__(self):
         check_sr_substeps(self.sr_substeps, self.short_range)
 
     @classmethod
-    def create(cls, setup, dtype, *, nu_order: int = 1, sr_substeps: int = 1):
+    def create(cls, setup, dtype, *, nu_order: int = 1, sr_substeps: int = 1,
+               pressure_filter: str = "none"):
         """``AbstractParticleScheme.create``, and the pair force sub-cycled ``sr_substeps`` times."""
         check_sr_substeps(sr_substeps, "none" if setup.pairs is None else setup.pairs.settings["short_range"])
-        scheme, params = super().create(setup, dtype, nu_order=nu_order)
+        scheme, params = super().create(setup, dtype, nu_order=nu_order, pressure_filter=pressure_filter)
         return dataclasses.replace(scheme, sr_substeps=sr_substeps), params
 
     def step(self, state: PICState, params: AdiabaticParams) -> PICState:

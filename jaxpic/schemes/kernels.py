@@ -18,7 +18,7 @@ from ..forces import adiabatic_pressure, lorentz_acceleration, pressure_accelera
 from ..forces import short_range as sr
 from ..forces.csf import csf_acceleration
 from ..forces.pressure import PARITY as VECTOR_PARITY
-from ..forces.pressure import inverse_density
+from ..forces.pressure import inverse_density, pressure_density
 from ..grid import Grid
 from ..interp import Stencil, deposit, gather, stencil
 
@@ -47,8 +47,9 @@ def seeded_start(grid: Grid, shape, x, v_nodes):
 def grid_acceleration(config, params, rho, b):
     """Steps 1–2 of the adiabatic scheme: the fluid acceleration ``[2, nx, ny + 1]`` on the
     nodes, −∇p/ρ + (∇×B)×B/4πρ − g ŷ [+ CSF], the normal component zero on the wall rows (the
-    walls carry the load there)."""
-    p = adiabatic_pressure(rho, params.p0, params.rho0, params.gamma)
+    walls carry the load there); p from ρ filtered as ``config.pressure_filter`` says."""
+    p = adiabatic_pressure(pressure_density(rho, config.pressure_filter), params.p0, params.rho0,
+                           params.gamma)
     a = pressure_acceleration(p, rho)
     if config.field:
         a = a + lorentz_acceleration(b, config.field, rho)

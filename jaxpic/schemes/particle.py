@@ -20,6 +20,7 @@ from .. import neighbors
 from ..forces import adiabatic_pressure, magnetic_pressure
 from ..forces import short_range as sr
 from ..forces.csf import CSFConfig, CSFParams
+from ..forces.pressure import PRESSURE_FILTERS, pressure_density
 from ..grid import Grid
 from ..interp import Shape, deposit, stencil
 from .base import AbstractScheme
@@ -123,6 +124,9 @@ class AbstractParticleScheme(AbstractScheme):
             ``r_cut`` must cover the law's cut-off), required when the force is on.
         grid_forces: compile steps 1–3 (pressure, Lorentz force, gravity); off for pure
             short-range dynamics.
+        pressure_filter: ``"none"`` (the paper's) or ``"compensated"``: the density that the gas
+            pressure of eq. 1 is taken from, filtered at the grid scale
+            (``jaxpic.forces.pressure.pressure_density``).
     """
 
     grid: Grid = eqx.field(static=True)
@@ -135,6 +139,7 @@ class AbstractParticleScheme(AbstractScheme):
     sr_coupling: str = eqx.field(static=True, default="grid")
     sr_neighbors: neighbors.NeighborSpec | None = eqx.field(static=True, default=None)
     grid_forces: bool = eqx.field(static=True, default=True)
+    pressure_filter: str = eqx.field(static=True, default="none")
 
     KNOBS: ClassVar[dict] = {"nu_order": 1}
     KNOB_DOCS: ClassVar[dict] = {
@@ -163,6 +168,9 @@ class AbstractParticleScheme(AbstractScheme):
                              f"got {self.sr_coupling!r}.")
         if self.field and not self.grid_forces:
             raise ValueError("a magnetic field needs grid_forces=True.")
+        if self.pressure_filter not in PRESSURE_FILTERS:
+            raise ValueError(f"pressure_filter must be one of {', '.join(PRESSURE_FILTERS)}; got "
+                             f"{self.pressure_filter!r}.")
 
     @property
     def needs_fluid_velocity(self) -> bool:
@@ -176,7 +184,7 @@ class AbstractParticleScheme(AbstractScheme):
         return {"scheme": self.NAME, "forces": self.FORCES}
 
     @classmethod
-    def create(cls, setup, dtype, *, nu_order: int = 1):
+    def create(cls, setup, dtype, *, nu_order: int = 1, pressure_filter: str = "none"):
         """``(scheme, AdiabaticParams)`` for a scene's ``Physics``: ν-relaxation compiled where
         ν ≠ 0, CSF and the pair law where the scene has them."""
         eos = setup.eos if setup.eos is not None else (5.0 / 3.0, 1.0, 1.0)  # unused without grid forces
@@ -189,7 +197,7 @@ class AbstractParticleScheme(AbstractScheme):
         csf_config = None if setup.csf is None else setup.csf[0]
         scheme = cls(grid=setup.grid, shape=Shape.parse(setup.shape), field=setup.field,
                      relax=setup.nu != 0, nu_order=nu_order, csf=csf_config,
-                     grid_forces=setup.grid_forces, **pairs)
+                     grid_forces=setup.grid_forces, pressure_filter=pressure_filter, **pairs)
         a = lambda v: jnp.asarray(v, dtype)  # noqa: E731
         csf = None
         if setup.csf is not None:
@@ -223,7 +231,8 @@ class AbstractParticleScheme(AbstractScheme):
         w = grid.trapezoid_weights(state.x.dtype)
         rho = deposit(grid, stencil(grid, state.x, self.shape))
         out = {"kinetic_energy": 0.5 * jnp.sum(state.v**2)}
-        p = adiabatic_pressure(rho, params.p0, params.rho0, params.gamma)
+        p = adiabatic_pressure(pressure_density(rho, self.pressure_filter), params.p0, params.rho0,
+                               params.gamma)
         out["thermal_energy"] = (jnp.sum(w * p) / (params.gamma - 1.0) if self.grid_forces
                                  else jnp.zeros((), state.x.dtype))
         out["magnetic_energy"] = (jnp.sum(w * magnetic_pressure(state.b, self.field)) if self.field
