@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
@@ -33,18 +34,29 @@ class Grid:
         ny: number of cells between the walls; there are ``ny + 1`` node rows.
         device_axis: the name of a ``shard_map`` mesh axis over which every deposit is summed
             (``jaxpic.slabs``: each device deposits its own particles, the nodes hold the
-            total); ``None`` (default): one device holds every particle.
+            total, ``summed``); ``None`` (default): one device holds every particle.
+        ghosts: 0 (default): the grid is whole (on every device of ``device_axis``). G > 0: it
+            is one device's block of columns along ``device_axis``, the ``nx − 2G`` columns of
+            its slab with G ghost columns each side, copies of the neighbours' edge columns
+            (``with_ghosts``); x positions are then the block's, column 0 at x = 0.
     """
 
     nx: int
     ny: int
     device_axis: str | None = None
+    ghosts: int = 0
 
     def __post_init__(self):
         for name in ("nx", "ny"):
             n = getattr(self, name)
             if not isinstance(n, int) or isinstance(n, bool) or n < 4:
                 raise ValueError(f"Grid.{name} must be an integer >= 4, got {n!r}.")
+        g = self.ghosts
+        if not isinstance(g, int) or isinstance(g, bool) or g < 0 or (g and self.device_axis is None):
+            raise ValueError(f"Grid.ghosts must be an integer >= 0, and 0 without a device_axis; got {g!r}.")
+        if 3 * g > self.nx:
+            raise ValueError(f"Grid.ghosts={g} a side needs a block of nx >= {3 * g} columns (no "
+                             f"fewer owned columns than ghosts); got nx={self.nx}.")
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -71,6 +83,42 @@ class Grid:
         x = jnp.arange(self.nx, dtype=float)
         y = jnp.arange(self.ny + 1, dtype=float)
         return jnp.meshgrid(x, y, indexing="ij")
+
+
+def _from_neighbour(a, axis_name: str, to: int):
+    """``a`` of each device along ``axis_name`` sent to the device ``to`` = ±1 further on (periodic)."""
+    n = jax.lax.axis_size(axis_name)
+    return jax.lax.ppermute(a, axis_name, [(i, (i + to) % n) for i in range(n)])
+
+
+def with_ghosts(grid: Grid, own: Float[Array, "*k w ny1"]) -> Float[Array, "*k nx ny1"]:
+    """A device's owned columns ``[..., nx − 2G, ny + 1]`` padded to its block: G ghost columns
+    each side, the left neighbour's last G owned columns and the right neighbour's first G."""
+    g = grid.ghosts
+    if not g:
+        return own
+    left = _from_neighbour(own[..., -g:, :], grid.device_axis, +1)
+    right = _from_neighbour(own[..., :g, :], grid.device_axis, -1)
+    return jnp.concatenate([left, own, right], axis=-2)
+
+
+def owned(grid: Grid, f: Float[Array, "*k nx ny1"]) -> Float[Array, "*k w ny1"]:
+    """The columns of a block that its device owns (all of a whole grid)."""
+    return f[..., grid.ghosts : grid.nx - grid.ghosts, :]
+
+
+def summed(grid: Grid, f: Float[Array, "nx ny1"]) -> Float[Array, "nx ny1"]:
+    """The total over the devices of ``grid.device_axis`` of each one's deposit ``f``: a ``psum``
+    of the whole grid, or on a block each ghost strip added to the neighbour's columns it
+    copies, then the ghosts refreshed from the totals (``with_ghosts``). Exact on the whole
+    block where every device's deposits lie inside its own block and G ≤ its owned columns."""
+    if not grid.ghosts:
+        return jax.lax.psum(f, grid.device_axis)
+    g = grid.ghosts
+    from_left = _from_neighbour(f[-g:], grid.device_axis, +1)  # its right ghosts: my first g columns
+    from_right = _from_neighbour(f[:g], grid.device_axis, -1)  # its left ghosts: my last g columns
+    own = owned(grid, f)
+    return with_ghosts(grid, own.at[:g].add(from_left).at[-g:].add(from_right))
 
 
 def pad_y(f: Float[Array, "nx ny1"], parity: float, width: int = 1):

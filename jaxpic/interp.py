@@ -24,7 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float, Int
 
-from .grid import EVEN, Grid
+from .grid import EVEN, Grid, summed
 
 
 class Shape(enum.Enum):
@@ -125,7 +125,7 @@ def deposit(grid: Grid, st: Stencil, values: Float[Array, "n *k"] | None = None)
                               num_segments=grid.nx * (grid.ny + 1))
     out = out.reshape(grid.nx, grid.ny + 1)
     if grid.device_axis is not None:  # each device holds some of the particles: sum them
-        out = jax.lax.psum(out, grid.device_axis)
+        out = summed(grid, out)
     return out.at[:, 0].multiply(2.0).at[:, -1].multiply(2.0)  # the wall row owns half a cell
 
 

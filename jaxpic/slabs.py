@@ -17,14 +17,30 @@ state, −1 where the slot is empty. With a pair force, one step on device k:
 2. Halo. The picked particles' current positions and fluid labels go to the neighbours
    (``ppermute``), every step.
 3. Step. The scheme's own ``step`` runs on the buffer [own | halo from the left | halo from the
-   right] with ``PICState.mass`` 1 on own particles and 0 on halo copies and empty slots, on a
-   grid whose deposits are summed over the devices (``Grid.device_axis``: a ``psum`` of each
-   ``[nx, ny + 1]`` deposit), and with the list valid at its positions (the step keeps it; a
-   step that rebuilt it would be a bug, and raises). The grid is therefore replicated: every
-   device holds all of B and solves the grid forces of the whole domain, and only the
-   particles are divided. The forces on the halo copies are discarded with them.
+   right] with ``PICState.mass`` 1 on own particles and 0 on halo copies and empty slots, and
+   with the list valid at its positions (the step keeps it; a step that rebuilt it would be a
+   bug, and raises). The forces on the halo copies are discarded with them.
 
 Without a pair force there is no halo and no list, and migration runs every step.
+
+The grid. The paper's scheme (``"adiabatic"``) on N > 1 devices owns grid columns: nx must be
+a multiple of N, and device k holds the w = nx/N columns of B of its slab (the carry's B split
+along x). It steps on a block of w + 2G columns, its own and G ghost columns a side
+(``ghost_columns``: enough for the step's x-stencils between a deposit and a gather, and for
+own particles straying past the edge by the skin and one cell of drift), on a ``Grid`` of
+those columns (``Grid.ghosts``), with the positions translated into the block's frame (column
+0 at x = 0; the pair force's minimum image keeps the global L_x) and back. At the step's start
+the ghost columns of B are copied from the neighbours (``grid.with_ghosts``, two
+``ppermute`` calls); each deposit is made on the block, its ghost strips added into the
+neighbours' columns they copy and the ghosts then refreshed (``grid.summed``, four
+``ppermute`` calls of G columns), so that every node of the block holds the total, and the
+roll-based grid operations run unchanged on it (what wraps around the block stays in its outer
+ghost columns). Only the owned columns of the new B are kept. An own particle outside the
+block's exact window at a step's start or end is an error (dt far too large). Slabs narrower
+than G are refused. The θ-scheme (``"incompressible"``) keeps the grid whole on every device:
+its projection is a global solve, so each deposit is summed over all devices (a ``psum`` of
+``[nx, ny + 1]``), and every device holds all of B and the pressure and solves the whole grid.
+One device (N = 1) holds the whole grid and exchanges nothing.
 
 A full buffer (particles, halo, migration or the neighbour list) sets a flag instead of
 dropping anything; the host then enlarges what overflowed and reruns the chunk from its start,
@@ -38,10 +54,8 @@ The same code runs on one host's devices (on a CPU, ``XLA_FLAGS=
 --xla_force_host_platform_device_count=N``) or on the devices of several ``jax.distributed``
 processes. The paper's scheme (``"adiabatic"``) and the θ-scheme (``"incompressible"``) run
 this way (``SCHEMES``), with one pair-force kick per step (``sr_substeps`` = 1) and the
-``"sorted"`` list builder (``sr_format="ordered"``). The θ-scheme's projection is a grid
-solve: every device solves it whole on the summed deposits, as it does the grid forces, and its
-pressure is replicated with B; it runs with ``solver="sor"`` (lineax's CG does not trace inside
-``shard_map``). The energy-conserving scheme is not run: its grid follows the
+``"sorted"`` list builder (``sr_format="ordered"``). The θ-scheme runs with ``solver="sor"``
+(lineax's CG does not trace inside ``shard_map``). The energy-conserving scheme is not run: its grid follows the
 centre of mass, a mean over every particle.
 """
 
@@ -49,6 +63,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import math
 
 import jax
 import jax.numpy as jnp
@@ -57,10 +72,11 @@ from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
 from . import neighbors
 from .diagnostics import diagnose
-from .grid import Grid
+from .grid import Grid, owned, with_ghosts
 from .record import Result, snapshot
 from .schemes.adiabatic import Adiabatic
 from .schemes.incompressible import Incompressible, IncompressibleState
+from .schemes.kernels import grid_acceleration_reach
 from .schemes.particle import PICState
 
 log = logging.getLogger("jaxpic")
@@ -70,9 +86,28 @@ AXIS = "slabs"
 # scheme's grid follows the centre of mass, a mean over all particles, which no slab sees)
 SCHEMES = {Adiabatic: PICState, Incompressible: IncompressibleState}
 PER_PARTICLE = ("x", "v", "species")  # a state's fields split over the slabs; the others but
-# the list and the slot masses (B, t, the step, the θ-scheme's pressure …) are replicated
+# the list and the slot masses (B, t, the step, the θ-scheme's pressure …) are replicated, but
+# for B on owned columns, split along its x axis
 # flag bits, OR-ed over a chunk's steps and devices
-PARTICLES, HALO, MIGRATION, PAIRS, JUMPED, REBUILT = 1, 2, 4, 8, 16, 32
+PARTICLES, HALO, MIGRATION, PAIRS, JUMPED, REBUILT, STRAYED = 1, 2, 4, 8, 16, 32, 64
+STRAY = 1.0  # cells a particle may move in one step: the ghost columns' margin for the drift
+
+
+def ghost_columns(scheme) -> int:
+    """G, the ghost columns each side of a device's block for the adiabatic scheme on owned
+    columns (``Slabs``): enough that the step is exact on the owned columns.
+
+    Every deposit is summed into the whole block (``grid.summed``), so what the ghosts must
+    cover is what the step reads between a deposit and a gather: the grid acceleration reads
+    r columns each side of a node (``kernels.grid_acceleration_reach``: 1, or CSF's filter
+    passes), and it is gathered at own particles up to s cells past the slab's edges (s =
+    ``STRAY``, and the skin with a pair force: between rebuilds an own particle strays by less,
+    without one migration puts it back every step), whose shape reaches W/2 further (W the
+    shape's width): G > s + r + W/2. The induction's two half steps read two columns each
+    side: G ≥ 2."""
+    s = STRAY + (scheme.sr_neighbors.skin if scheme.has_short_range else 0.0)
+    g = math.floor(s + grid_acceleration_reach(scheme) + scheme.shape.width / 2) + 1
+    return max(g, 2 if scheme.field else 0)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -102,10 +137,18 @@ class Capacity:
 class Slabs:
     """The slab decomposition of one scene's scheme over ``n_devices`` (static geometry).
 
+    The adiabatic scheme on more than one device owns grid columns: device k holds the w =
+    nx/N columns of its slab of B, and steps on its block of w + 2G columns (G =
+    ``ghost_columns``), the ghosts exchanged with the neighbours (``grid.with_ghosts``,
+    ``grid.summed``). The θ-scheme's projection is a global solve: its grid stays whole on
+    every device, each deposit summed over all of them (a ``psum``). One device: the whole
+    grid, no exchange.
+
     Raises:
         ValueError: a scheme not in ``SCHEMES``, the θ-scheme with ``solver="cg"``,
-            ``sr_substeps`` > 1, a pair force on jax-md's list builder, or slabs narrower than
-            two halo widths.
+            ``sr_substeps`` > 1, a pair force on jax-md's list builder, slabs narrower than
+            two halo widths, or, for the adiabatic scheme, nx not a multiple of the devices
+            or slabs of fewer columns than G.
     """
 
     def __init__(self, scheme, n_devices: int):
@@ -133,12 +176,30 @@ class Slabs:
                              f"more than twice the halo (r_cut + skin = {self.reach:g}): use fewer "
                              "devices or a wider grid.")
         self.scheme = scheme
-        self.local = dataclasses.replace(scheme, grid=Grid(grid.nx, grid.ny, device_axis=AXIS))
+        self.ghosts = ghost_columns(scheme) if type(scheme) is Adiabatic and self.n > 1 else 0
+        if self.ghosts:  # owned columns: a block of the slab's w and G ghosts a side
+            w = grid.nx // self.n
+            if grid.nx % self.n:
+                raise ValueError(f"slabs own whole grid columns: nx={grid.nx} must be a multiple "
+                                 f"of the {self.n} devices.")
+            if w < self.ghosts:
+                raise ValueError(f"{self.n} slabs of nx={grid.nx} are {w} columns wide, fewer than "
+                                 f"the {self.ghosts} ghost columns a side that this scheme's step "
+                                 "reads (jaxpic.slabs.ghost_columns): use fewer devices or a wider grid.")
+            local = Grid(w + 2 * self.ghosts, grid.ny, device_axis=AXIS, ghosts=self.ghosts)
+            r, half = grid_acceleration_reach(scheme), scheme.shape.width / 2
+            self.window = (r + half - 1.0, local.nx - r - half)  # where an own particle's gather is exact
+        else:
+            local = Grid(grid.nx, grid.ny, device_axis=AXIS if self.n > 1 else None)
+        self.local = dataclasses.replace(scheme, grid=local)
         self.state_class = SCHEMES[type(scheme)]
-        # the state's fields every device holds whole: B, t, the step count, and a scheme's own
-        # grid state (the θ-scheme's pressure, solver residual and iteration count)
-        self.replicated = tuple(f.name for f in dataclasses.fields(self.state_class)
-                                if f.name not in PER_PARTICLE + ("neighbors", "mass"))
+        # the state's fields not per particle: B, t, the step count, and a scheme's own grid
+        # state (the θ-scheme's pressure, solver residual and iteration count); every device
+        # holds them whole but B on owned columns (``columns``), split along x
+        grid_state = tuple(f.name for f in dataclasses.fields(self.state_class)
+                           if f.name not in PER_PARTICLE + ("neighbors", "mass"))
+        self.columns = ("b",) if self.ghosts else ()
+        self.replicated = tuple(name for name in grid_state if name not in self.columns)
 
     # -- host side: the one-device state <-> the devices' buffers ---------------------------
 
@@ -188,7 +249,7 @@ class Slabs:
                 species[slots] = np.asarray(state.species)[mine]
         carry = {"x": bx, "v": bv, "species": species, "ids": ids, "flags": np.zeros(self.n, np.int32),
                  **{name: None if getattr(state, name) is None else np.asarray(getattr(state, name))
-                    for name in self.replicated}}
+                    for name in self.replicated + self.columns}}
         if self.pairs:  # no halo picked and no list yet: the reference far off forces a rebuild
             n_local = c + (2 * cap.halo if self.n > 1 else 0)
             carry |= {"send_left": np.full(self.n * cap.halo, c, np.int32),
@@ -201,8 +262,10 @@ class Slabs:
                 for name, a in carry.items()}
 
     def specs(self, carry: dict) -> dict:
-        """Each buffer's ``PartitionSpec``: split over the slabs, but the replicated fields."""
-        return {name: PartitionSpec() if name in self.replicated else PartitionSpec(AXIS)
+        """Each buffer's ``PartitionSpec``: split over the slabs, B on owned columns along its x
+        axis, the replicated fields whole."""
+        return {name: PartitionSpec() if name in self.replicated else
+                PartitionSpec(None, AXIS) if name in self.columns else PartitionSpec(AXIS)
                 for name in carry}
 
     def gathered(self, carry, n_particles: int, nbrs=None):
@@ -211,7 +274,7 @@ class Slabs:
         order = jnp.argsort(jnp.where(ids >= 0, ids, jnp.iinfo(jnp.int32).max))[:n_particles]
         species = None if carry["species"] is None else carry["species"][order]
         return self.state_class(x=carry["x"][order], v=carry["v"][order], neighbors=nbrs,
-                                species=species, **{name: carry[name] for name in self.replicated})
+                                species=species, **{name: carry[name] for name in self.replicated + self.columns})
 
     # -- device side: one step on one slab --------------------------------------------------
 
@@ -244,18 +307,34 @@ class Slabs:
                 v = jnp.concatenate([v, jnp.zeros_like(halo["x"])])
                 species = None if species is None else jnp.concatenate([species, halo["species"]])
                 mass = jnp.concatenate([mass, jnp.zeros(2 * cap.halo, x.dtype)])
+        n_own, lx = cap.particles, self.scheme.grid.lx
+        if self.ghosts:  # in the block's frame (its column 0 at x = 0): a translation, mod L
+            x0 = (k * (self.scheme.grid.nx // self.n) - self.ghosts).astype(x.dtype)
+            x = x.at[:, 0].set(jnp.mod(x[:, 0] - x0, lx))
+        if self.pairs:
             # the list as the step should see it: built over own and halo particles, and valid
             # at x (its reference), so that the step's own update keeps it
             nbrs = neighbors.Neighbors(idx=c["idx"], reference=x, error=jnp.zeros((), jnp.uint8),
                                        rebuilds=jnp.zeros((), jnp.int32))
-        state = self.state_class(x=x, v=v, neighbors=nbrs, species=species, mass=mass,
-                                 **{name: c[name] for name in self.replicated})
+        grid_state = {name: c[name] for name in self.replicated}
+        if self.columns:  # B on owned columns: its block, the ghosts from the neighbours
+            grid_state["b"] = None if c["b"] is None else with_ghosts(self.local.grid, c["b"])
+        state = self.state_class(x=x, v=v, neighbors=nbrs, species=species, mass=mass, **grid_state)
         new = self.local.step(state, params)  # the scheme's own step
-        n_own = cap.particles
+        x_new = new.x[:n_own]
+        flags = c["flags"]
         if self.pairs:
-            c["flags"] = c["flags"] | jnp.where(new.neighbors.rebuilds > 0, REBUILT, 0)
-        return {**c, "x": new.x[:n_own], "v": new.v[:n_own],
-                **{name: getattr(new, name) for name in self.replicated}}
+            flags = flags | jnp.where(new.neighbors.rebuilds > 0, REBUILT, 0)
+        if self.ghosts:  # an own particle outside the window, at the step's start or end
+            lo, hi = self.window
+            outside = lambda x: (c["ids"] >= 0) & ((x[:, 0] < lo) | (x[:, 0] >= hi))  # noqa: E731
+            flags = flags | jnp.where(jnp.any(outside(x[:n_own]) | outside(x_new)), STRAYED, 0)
+            x_new = x_new.at[:, 0].set(jnp.mod(x_new[:, 0] + x0, lx))
+        out = {**c, "x": x_new, "v": new.v[:n_own], "flags": flags,
+               **{name: getattr(new, name) for name in self.replicated}}
+        if self.columns and c["b"] is not None:
+            out["b"] = owned(self.local.grid, new.b)
+        return out
 
     def _forward(self, c: dict, cap: Capacity) -> dict:
         """The halo copies from both neighbours, ``[2 halo]`` (left's first): the positions and
@@ -371,7 +450,7 @@ class Slabs:
                 return c, out
 
             carry, out = jax.lax.scan(body, carry, None, length=n_blocks)
-            bits = jnp.asarray([PARTICLES, HALO, MIGRATION, PAIRS, JUMPED, REBUILT], jnp.int32)  # an OR
+            bits = jnp.asarray([PARTICLES, HALO, MIGRATION, PAIRS, JUMPED, REBUILT, STRAYED], jnp.int32)  # an OR
             raised = jnp.max(((carry["flags"][:, None] & bits) != 0).astype(jnp.int32), axis=0)
             flags = jnp.sum(bits * raised)  # across devices, as max (XLA-CPU has no OR reduce)
             return flags, self.gathered(carry, n_particles), out
@@ -465,9 +544,11 @@ def run_slabs(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int 
                 raise RuntimeError("the scheme's step rebuilt a slab's neighbour list (it must keep "
                                    "the one it is given): a bug in jaxpic.slabs.")
             list_full = slabs.pairs and bool(np.any(np.asarray(out["neighbor_overflow"])))
-            if flags & JUMPED:
-                raise NonFiniteError(f"{scene.name}: a particle crossed more than one slab in a step "
-                                     f"in steps {s0}–{s0 + n}: dt is far too large.",
+            if flags & (JUMPED | STRAYED):
+                what = ("crossed more than one slab" if flags & JUMPED else
+                        f"moved past its slab's ghost columns ({slabs.ghosts} a side)")
+                raise NonFiniteError(f"{scene.name}: a particle {what} in a step in steps "
+                                     f"{s0}–{s0 + n}: dt is far too large.",
                                      step=s0, quantities=["slab migration"],
                                      result=Result(so_far(), snaps, state, reallocations))
             if not (flags or list_full):
@@ -497,4 +578,4 @@ def run_slabs(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int 
     return Result(diagnostics=so_far(), snapshots=snaps, state=state, reallocations=reallocations)
 
 
-__all__ = ["AXIS", "Capacity", "Slabs", "one_device_counters", "run_slabs", "slab_mesh"]
+__all__ = ["AXIS", "Capacity", "Slabs", "ghost_columns", "one_device_counters", "run_slabs", "slab_mesh"]

@@ -1,8 +1,10 @@
 """The slab decomposition (``jaxpic.slabs``) against the one-device run, on forced host devices.
 
 Everything runs in one subprocess with four host devices (the device count is fixed when JAX
-starts). The slabs reorder each deposit's sum across devices and each list's pairs, so the
-runs agree to rounding, not bit for bit; 1e-10 relative is the issue's bar, and what was
+starts). The adiabatic runs own grid columns (B split along x, ghost columns exchanged); the
+θ-scheme's grid is whole on every device. The slabs reorder each deposit's sum across devices
+and each list's pairs, and the owned columns translate positions into a device's block and
+back, so the runs agree to rounding, not bit for bit; 1e-10 relative is the issue's bar, and what was
 measured (32 x 16, 200 steps) was 1e-15 to 1e-13 relative; the θ-scheme with the pair law
 on four slabs (16 x 16, 200 steps) 1e-15 to 3e-11, the largest its solver residual.
 """
@@ -27,7 +29,7 @@ _RUNS = textwrap.dedent("""
     import jax, numpy as np
     from jaxpic.scenes import rayleigh_taylor, uniform_gas
     from jaxpic.simulate import simulate
-    from jaxpic.slabs import Slabs, run_slabs
+    from jaxpic.slabs import Slabs, run_slabs, slab_mesh
 
     SKIP = ("neighbor_rebuilds",)  # the diagnostics' own list, rebuilt on its own schedule
 
@@ -77,6 +79,8 @@ _RUNS = textwrap.dedent("""
     cut = tiny(scene, 4, halo=Slabs(scene.config, 4).capacity(scene.state).halo // 3)
     res = run_slabs(scene, 200, save_every=20, devices=devices, capacity=cut)
     out["pairs_4"], out["pairs_4_grown"] = compare(ref, res), grown(res)
+    carry = Slabs(scene.config, 4).pack(scene.state, cut, slab_mesh(devices))
+    out["b_shards"] = sorted({{tuple(s.data.shape) for s in carry["b"].addressable_shards}})
     out["rebuilds"] = [int(res.diagnostics["slab_rebuilds"][-1]), int(ref.diagnostics["neighbor_rebuilds"][-1])]
 
     # the θ-scheme (SOR) with the same pair law on four slabs: its pressure is replicated
@@ -123,6 +127,7 @@ def _within(errors: dict, x_tol: float = 1e-10):
 def test_slabs_equal_one_device(runs):
     _within(runs["plain_2"])  # no pair force, two slabs (with a restart at step 100)
     _within(runs["pairs_4"])  # two-fluid pair law, four slabs
+    assert runs["b_shards"] == [[1, 4, 17]], runs["b_shards"]  # B_z: each device its 16/4 columns
     # the θ-scheme with the law: its solver residual (max|∇·U| ~ 1e-7) reads 3e-11 relative
     # of rounding (the solve's sums in another order), within the same 1e-10
     _within(runs["theta_pairs_4"])

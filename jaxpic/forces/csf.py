@@ -131,6 +131,13 @@ def smooth(rho: Float[Array, "nx ny1"], passes: int,
     return rho
 
 
+def reach(config: CSFConfig) -> int:
+    """Columns each side of a node that its CSF force reads of ρ: the filter's passes (and the
+    compensating one) then one for n̂ and κ, or the mask's passes then its ∂_x."""
+    kappa = config.smoothing + (1 if config.compensate and config.smoothing else 0) + 1
+    return max(kappa, config.mask_smoothing + 1)
+
+
 def _safe_unit(gx, gy):
     """(gx, gy)/|g|, and 0 where g = 0; grad-safe."""
     n2 = gx * gx + gy * gy

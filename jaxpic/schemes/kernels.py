@@ -17,6 +17,7 @@ from .. import neighbors
 from ..forces import adiabatic_pressure, lorentz_acceleration, pressure_acceleration
 from ..forces import short_range as sr
 from ..forces.csf import csf_acceleration
+from ..forces.csf import reach as csf_reach
 from ..forces.pressure import PARITY as VECTOR_PARITY
 from ..forces.pressure import inverse_density
 from ..grid import Grid
@@ -56,6 +57,14 @@ def grid_acceleration(config, params, rho, b):
         a = a + csf_acceleration(config.csf, params.csf, rho)  # eq. 22, BKZ form
     ay = (a[1] - params.g).at[:, 0].set(0.0).at[:, -1].set(0.0)  # the walls carry the load
     return jnp.stack([a[0], ay])
+
+
+def grid_acceleration_reach(config) -> int:
+    """Columns each side of a node that ``grid_acceleration`` reads of ρ and B: one (the ∂_x of
+    p, B_z² and B_y), or the CSF force's (``jaxpic.forces.csf.reach``); 0 without grid forces."""
+    if not config.grid_forces:
+        return 0
+    return 1 if config.csf is None else max(1, csf_reach(config.csf))
 
 
 def fluid_velocity(config, st: Stencil, v, rho=None):
