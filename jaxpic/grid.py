@@ -107,7 +107,7 @@ def owned(grid: Grid, f: Float[Array, "*k nx ny1"]) -> Float[Array, "*k w ny1"]:
     return f[..., grid.ghosts : grid.nx - grid.ghosts, :]
 
 
-def summed(grid: Grid, f: Float[Array, "nx ny1"]) -> Float[Array, "nx ny1"]:
+def summed(grid: Grid, f: Float[Array, "*k nx ny1"]) -> Float[Array, "*k nx ny1"]:
     """The total over the devices of ``grid.device_axis`` of each one's deposit ``f``: a ``psum``
     of the whole grid, or on a block each ghost strip added to the neighbour's columns it
     copies, then the ghosts refreshed from the totals (``with_ghosts``). Exact on the whole
@@ -115,10 +115,10 @@ def summed(grid: Grid, f: Float[Array, "nx ny1"]) -> Float[Array, "nx ny1"]:
     if not grid.ghosts:
         return jax.lax.psum(f, grid.device_axis)
     g = grid.ghosts
-    from_left = _from_neighbour(f[-g:], grid.device_axis, +1)  # its right ghosts: my first g columns
-    from_right = _from_neighbour(f[:g], grid.device_axis, -1)  # its left ghosts: my last g columns
+    from_left = _from_neighbour(f[..., -g:, :], grid.device_axis, +1)  # its right ghosts: my first g
+    from_right = _from_neighbour(f[..., :g, :], grid.device_axis, -1)  # its left ghosts: my last g
     own = owned(grid, f)
-    return with_ghosts(grid, own.at[:g].add(from_left).at[-g:].add(from_right))
+    return with_ghosts(grid, own.at[..., :g, :].add(from_left).at[..., -g:, :].add(from_right))
 
 
 def pad_y(f: Float[Array, "nx ny1"], parity: float, width: int = 1):

@@ -119,14 +119,21 @@ def deposit(grid: Grid, st: Stencil, values: Float[Array, "n *k"] | None = None)
         ``[nx, ny + 1]`` or ``[k, nx, ny + 1]`` node densities of ``values`` per unit area.
     """
     if values is not None and values.ndim == 2:  # k one-column scatters beat one k-column one
-        return jnp.stack([deposit(grid, st, values[:, i]) for i in range(values.shape[1])])
+        out = jnp.stack([_scatter(grid, st, values[:, i]) for i in range(values.shape[1])])
+    else:
+        out = _scatter(grid, st, values)
+    if grid.device_axis is not None:  # each device holds some of the particles: sum them (all k at once)
+        out = summed(grid, out)
+    return out.at[..., 0].multiply(2.0).at[..., -1].multiply(2.0)  # the wall row owns half a cell
+
+
+def _scatter(grid: Grid, st: Stencil, values):
+    """Σ_p S_pv q_p of one quantity ``[n]`` (or 1) on the nodes ``[nx, ny + 1]``, the wall rows
+    not yet doubled."""
     data = st.weight if values is None else st.weight * values[:, None]
     out = jax.ops.segment_sum(data.reshape(-1), st.index.reshape(-1),
                               num_segments=grid.nx * (grid.ny + 1))
-    out = out.reshape(grid.nx, grid.ny + 1)
-    if grid.device_axis is not None:  # each device holds some of the particles: sum them
-        out = summed(grid, out)
-    return out.at[:, 0].multiply(2.0).at[:, -1].multiply(2.0)  # the wall row owns half a cell
+    return out.reshape(grid.nx, grid.ny + 1)
 
 
 def gather(st: Stencil, field, parity=EVEN):
