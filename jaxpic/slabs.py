@@ -55,8 +55,8 @@ The same code runs on one host's devices (on a CPU, ``XLA_FLAGS=
 processes. The paper's scheme (``"adiabatic"``) and the θ-scheme (``"incompressible"``) run
 this way (``SCHEMES``), with one pair-force kick per step (``sr_substeps`` = 1) and the
 ``"sorted"`` list builder (``sr_format="ordered"``). The θ-scheme runs with ``solver="sor"``
-(lineax's CG does not trace inside ``shard_map``). The energy-conserving scheme is not run: its grid follows the
-centre of mass, a mean over every particle.
+(lineax's CG does not trace inside ``shard_map``). The energy-conserving scheme is not run:
+its grid follows the centre of mass, a mean over every particle.
 """
 
 from __future__ import annotations
@@ -274,7 +274,8 @@ class Slabs:
         order = jnp.argsort(jnp.where(ids >= 0, ids, jnp.iinfo(jnp.int32).max))[:n_particles]
         species = None if carry["species"] is None else carry["species"][order]
         return self.state_class(x=carry["x"][order], v=carry["v"][order], neighbors=nbrs,
-                                species=species, **{name: carry[name] for name in self.replicated + self.columns})
+                                species=species,
+                                **{name: carry[name] for name in self.replicated + self.columns})
 
     # -- device side: one step on one slab --------------------------------------------------
 
@@ -317,7 +318,7 @@ class Slabs:
             nbrs = neighbors.Neighbors(idx=c["idx"], reference=x, error=jnp.zeros((), jnp.uint8),
                                        rebuilds=jnp.zeros((), jnp.int32))
         grid_state = {name: c[name] for name in self.replicated}
-        if self.columns:  # B on owned columns: its block, the ghosts from the neighbours
+        if self.ghosts:  # B on owned columns: its block, the ghosts from the neighbours
             grid_state["b"] = None if c["b"] is None else with_ghosts(self.local.grid, c["b"])
         state = self.state_class(x=x, v=v, neighbors=nbrs, species=species, mass=mass, **grid_state)
         new = self.local.step(state, params)  # the scheme's own step
@@ -332,7 +333,7 @@ class Slabs:
             x_new = x_new.at[:, 0].set(jnp.mod(x_new[:, 0] + x0, lx))
         out = {**c, "x": x_new, "v": new.v[:n_own], "flags": flags,
                **{name: getattr(new, name) for name in self.replicated}}
-        if self.columns and c["b"] is not None:
+        if self.ghosts and c["b"] is not None:
             out["b"] = owned(self.local.grid, new.b)
         return out
 
@@ -500,7 +501,8 @@ def run_slabs(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int 
     Raises:
         ValueError: a scheme or geometry the slabs cannot run (``Slabs``), or bad step counts.
         NonFiniteError: the state became non-finite (found at a chunk's end; the step named is
-            that chunk's last), or a particle crossed more than one slab in a step.
+            that chunk's last), or a particle crossed more than one slab in a step (or, on owned
+            grid columns, left its block's exact window: ``ghost_columns``).
     """
     from .simulate import NonFiniteError, _compiled_diagnose, chunk_length
 
