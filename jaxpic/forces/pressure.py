@@ -7,6 +7,7 @@ import jax.numpy as jnp
 from ..grid import EVEN, ODD, ddx, ddy, pad_y
 
 PRESSURE_FILTERS = ("none", "compensated")
+FILTER_REACH = {"none": 0, "compensated": 2}  # columns each side a filtered node reads
 
 
 def adiabatic_pressure(rho, p0, rho0, gamma):

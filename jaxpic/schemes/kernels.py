@@ -19,7 +19,7 @@ from ..forces import short_range as sr
 from ..forces.csf import csf_acceleration
 from ..forces.csf import reach as csf_reach
 from ..forces.pressure import PARITY as VECTOR_PARITY
-from ..forces.pressure import inverse_density, pressure_density
+from ..forces.pressure import FILTER_REACH, inverse_density, pressure_density
 from ..grid import Grid
 from ..interp import Stencil, deposit, gather, stencil
 
@@ -62,10 +62,12 @@ def grid_acceleration(config, params, rho, b):
 
 def grid_acceleration_reach(config) -> int:
     """Columns each side of a node that ``grid_acceleration`` reads of ρ and B: one (the ∂_x of
-    p, B_z² and B_y), or the CSF force's (``jaxpic.forces.csf.reach``); 0 without grid forces."""
+    p, B_z² and B_y), three with the pressure filter (its two passes, then ∂_x), or the CSF
+    force's (``jaxpic.forces.csf.reach``); 0 without grid forces."""
     if not config.grid_forces:
         return 0
-    return 1 if config.csf is None else max(1, csf_reach(config.csf))
+    pressure = 1 + FILTER_REACH[config.pressure_filter]
+    return pressure if config.csf is None else max(pressure, csf_reach(config.csf))
 
 
 def fluid_velocity(config, st: Stencil, v, rho=None):
