@@ -89,11 +89,12 @@ DEFAULT_RUNS = ["16:2:1.0:800:flow:0", "16:2:-1.0:800:flow:0", "8:2:1.0:400:flow
                 "16:2:0.5:800:off:0"]
 
 
-def scene(nx, chi):
-    """The scene with the law at χ = ``chi``, or without a pair force (``chi`` None)."""
+def scene(nx, chi, pressure_filter="none"):
+    """The scene with the law at χ = ``chi``, or without a pair force (``chi`` None), and the
+    gas pressure filtered as ``pressure_filter`` says (docs/sweeps-and-fits.md #liquid-heating)."""
     from jaxpic.scenes import rayleigh_taylor
 
-    over = dict(nx=nx, ny=NY, y_int=NY / 2, g=G, mode=1, amplitude=0.0)
+    over = dict(nx=nx, ny=NY, y_int=NY / 2, g=G, mode=1, amplitude=0.0, pressure_filter=pressure_filter)
     return rayleigh_taylor(**qh.kw(over if chi is None else dict(over, sr_cross=chi), law=chi is not None))
 
 
@@ -181,7 +182,7 @@ def _file(cache, key):
     return cache / (hashlib.md5(json.dumps(key, sort_keys=True).encode()).hexdigest() + ".npz")
 
 
-def run(cache, nx, chi, h0, t_run, thermo, rng_seed, T):
+def run(cache, nx, chi, h0, t_run, thermo, rng_seed, T, pressure_filter="none"):
     """Melt, seed and run one wave; the signal series (dicts every unit) and run facts."""
     import jax.numpy as jnp
 
@@ -189,10 +190,12 @@ def run(cache, nx, chi, h0, t_run, thermo, rng_seed, T):
     from jaxpic.scenes.surface_tension import eigenmode_velocity
 
     key = dict(kind="wave", nx=nx, chi=chi, h0=h0, t_run=t_run, thermo=thermo, rng=rng_seed, T=T, t_eq=T_EQ, v=1)
+    if pressure_filter != "none":
+        key["pressure_filter"] = pressure_filter
     f = _file(cache, key)
     if f.exists():
         return json.loads(str(np.load(f)["res"]))
-    sc = scene(nx, chi)
+    sc = scene(nx, chi, pressure_filter)
     st = sc.state
     x0 = np.asarray(st.x, np.float64)
     lower = x0[:, 1] < NY / 2
@@ -472,6 +475,7 @@ def main():
     ap.add_argument("--runs", nargs="*", default=DEFAULT_RUNS, help="NX:CHI:H0:T_RUN:THERMO:RNG[:T], CHI a number or none")
     ap.add_argument("--temp", type=float, default=3e-4, help="T of the runs that do not name one")
     ap.add_argument("--out", type=pathlib.Path, default=OUT)
+    ap.add_argument("--pressure-filter", default="none", help="the scene's pressure_filter (none or compensated)")
     args = ap.parse_args()
     args.cache.mkdir(parents=True, exist_ok=True)
     res = dict(command="python benchmarks/thermal_capillary.py " + " ".join(sys.argv[1:]),
@@ -480,7 +484,8 @@ def main():
     for spec in args.runs:
         nx, chi, h0, t_run, thermo, rng, *T = spec.split(":")
         thermostat_interval(thermo)
-        r = run(args.cache, int(nx), None if chi == "none" else float(chi), float(h0), float(t_run), thermo, int(rng), float(T[0]) if T else args.temp)
+        r = run(args.cache, int(nx), None if chi == "none" else float(chi), float(h0), float(t_run), thermo, int(rng), float(T[0]) if T else args.temp,
+                args.pressure_filter)
         raw.append(r)
         res["runs"].append(run_facts(r))
         print("done", spec, round(r["wall_s"]), flush=True)

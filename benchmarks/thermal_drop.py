@@ -37,7 +37,8 @@ labels (the scene's ``species`` is None) and is the reference.
 Units: cells Δ, c_s, Δ/c_s; pressure (particles/cell) c_s²; σ (particles/cell) c_s² Δ.
 
 Usage: ``python benchmarks/thermal_drop.py [--radii 6 10] [--temps 3e-4] [--chis 2 0] [--t-eq 10]
-[--t-avg 20] [--cache DIR]``; writes ``benchmarks/results/thermal_drop.{md,json}``. Runs are cached
+[--t-avg 20] [--cache DIR] [--pressure-filter compensated]``; writes
+``benchmarks/results/thermal_drop.{md,json}`` (``thermal_drop_filtered.*`` with the filter). Runs are cached
 (``.npz`` per key). Box: 4R + 16 cells square.
 """
 
@@ -92,6 +93,9 @@ def hex_drop_loader(grid, rho_in, rho_out, radius, width, centre):
     return np.concatenate([outer[ro >= radius], inner[ri < radius]])
 
 
+PRESSURE_FILTER = "none"  # the scene's pressure_filter (``--pressure-filter``; docs/sweeps-and-fits.md #liquid-heating)
+
+
 def scene(radius, chi, dtype="float64"):
     from jaxpic.scenes import surface_tension as sts
 
@@ -101,7 +105,7 @@ def scene(radius, chi, dtype="float64"):
     sts.drop_loader = hex_drop_loader
     try:
         return sts.laplace_drop(nx=n, ny=n, radius=float(radius), width=0.5, rho_in=RHO_IN, rho_out=5,
-                                shape="tsc", dtype=dtype, dt=0.05, **law)
+                                shape="tsc", dtype=dtype, dt=0.05, pressure_filter=PRESSURE_FILTER, **law)
     finally:
         sts.drop_loader = old
 
@@ -206,6 +210,8 @@ def run(cache, radius, chi, T, t_eq, t_avg, rng_seed=0):
     import jaxpic
 
     key = dict(kind="drop", R=radius, chi=chi, T=T, t_eq=t_eq, t_avg=t_avg, rng=rng_seed, every=EVERY, v=6)
+    if PRESSURE_FILTER != "none":
+        key["pressure_filter"] = PRESSURE_FILTER
     f = _file(cache, key)
     if f.exists():
         z = np.load(f, allow_pickle=True)
@@ -343,7 +349,11 @@ def main():
     ap.add_argument("--chis", type=float, nargs="*", default=[2.0, 0.0])
     ap.add_argument("--t-eq", type=float, default=T_EQ)
     ap.add_argument("--t-avg", type=float, default=T_AVG)
+    ap.add_argument("--pressure-filter", default="none", help="the scene's pressure_filter (outputs tagged _filtered)")
     args = ap.parse_args()
+    global PRESSURE_FILTER
+    PRESSURE_FILTER = args.pressure_filter
+    tag = "" if PRESSURE_FILTER == "none" else "_filtered"
     args.cache.mkdir(parents=True, exist_ok=True)
     res = dict(command="python benchmarks/thermal_drop.py " + " ".join(sys.argv[1:]),
                loadavg=" ".join(f"{v:.2f}" for v in os.getloadavg()), t_eq=args.t_eq, t_avg=args.t_avg, runs=[], sigma=[], fits=[])
@@ -375,9 +385,9 @@ def main():
                         sg, c = two_radius_fit(p1, p2, R1, R2)
                         res["fits"].append(dict(T=T, regions=reg, which=which, sigma=sg, c=c))
     OUT.mkdir(exist_ok=True)
-    (OUT / "thermal_drop.json").write_text(json.dumps(res, indent=1))
-    write_md(res, OUT / "thermal_drop.md")
-    print((OUT / "thermal_drop.md").read_text())
+    (OUT / f"thermal_drop{tag}.json").write_text(json.dumps(res, indent=1))
+    write_md(res, OUT / f"thermal_drop{tag}.md")
+    print((OUT / f"thermal_drop{tag}.md").read_text())
 
 
 if __name__ == "__main__":

@@ -37,7 +37,7 @@ interface's own smaller σ? Two readings of σ at each T:
 Units: cells Δ, c_s, Δ/c_s; T in c_s² (per component); σ in (particles/cell) c_s² Δ.
 
 Usage: ``python benchmarks/thermal_tension.py [--cache DIR] [--temps 1e-4 3e-4 1e-3] [--g 1e-6] [--g-check 0.1] [--check-temps 3e-4] [--check-phys law chi0]
-[--t-avg 30] [--draws 0 1 2 3 4] [--growth-temps 3e-4 1e-3]``; writes
+[--t-avg 30] [--draws 0 1 2 3 4] [--growth-temps 3e-4 1e-3] [--pressure-filter compensated]``; writes
 ``benchmarks/results/thermal_tension.{json,md}``. Runs cached per key (``.npz``, the growth runs in
 ``liquid_start``'s cache; ``--cached-only`` uses only the draws already there). On two shared cores
 (load ≈ 9) each 40-unit thermostatted virial run of the 7648-particle scene took 27–103 s, and each
@@ -372,7 +372,12 @@ def main():
     ap.add_argument("--growth-temps", type=float, nargs="*", default=[3e-4, 1e-3])
     ap.add_argument("--cached-only", action="store_true", help="growth: use only the draws already in the cache")
     ap.add_argument("--only", choices=["virial", "growth"], default=None)
+    ap.add_argument("--pressure-filter", default="none",
+                    help="the scene's pressure_filter for every run (docs/sweeps-and-fits.md #liquid-heating); "
+                         "not 'none': give its own --cache (the keys do not name it), outputs tagged _filtered")
     args = ap.parse_args()
+    if args.pressure_filter != "none":
+        qh.SCENE["pressure_filter"] = args.pressure_filter  # every scene of qh.kw, so of liquid_start's runs
     args.cache.mkdir(parents=True, exist_ok=True)
     cfg = qh.CFG
     res = dict(command="python benchmarks/thermal_tension.py " + " ".join(sys.argv[1:]),
@@ -404,7 +409,7 @@ def main():
             res["growth"].append(growth_summary(args.cache, T, args.draws, cached_only=args.cached_only))
             print("growth", T, res["growth"][-1]["sigma_weighted"], flush=True)
     OUT.mkdir(exist_ok=True)
-    tag = "" if args.only is None else f"_{args.only}"
+    tag = ("" if args.only is None else f"_{args.only}") + ("" if args.pressure_filter == "none" else "_filtered")
     (OUT / f"thermal_tension{tag}.json").write_text(json.dumps(res, indent=1, default=float))
     write_md(res, OUT / f"thermal_tension{tag}.md")
     print((OUT / f"thermal_tension{tag}.md").read_text())

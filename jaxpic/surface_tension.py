@@ -47,6 +47,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .forces import short_range as sr
+from .forces.pressure import pressure_density_host
 
 
 def _u_and_du(law: str, p, r):
@@ -231,7 +232,8 @@ def _virials_fn(config):
 def drop_pressure_jump(scene, state, r_in: float | None = None, r_out: float | None = None) -> dict:
     """The Laplace drop's pressure jump, inside minus outside, measured on ``state``.
 
-    The pressure is what holds the fluid: the grid's gas pressure p(ρ) plus B_z²/8π (node mean
+    The pressure is what holds the fluid: the grid's gas pressure p(ρ) (of ρ filtered as the
+    scheme's ``pressure_filter`` says) plus B_z²/8π (node mean
     over the inner disc r < ``r_in`` and the annulus ``r_out`` < r < ``r_out`` + 4, default
     R ∓ 4; centred on the box), **plus the pair (virial) pressure** where a pair law acts:
     P_pair = (1/2A) Σ_pairs a_pq r F(r), taken per particle as (ρ̄/4) ⟨Σ_q a_pq r F⟩ over the
@@ -254,8 +256,9 @@ def drop_pressure_jump(scene, state, r_in: float | None = None, r_out: float | N
     r_out = R + 4.0 if r_out is None else r_out
     c = np.asarray(scene.equilibrium["centre"], float)
     rho = np.asarray(density(grid, jnp.asarray(state.x), scene.config.shape))
+    rho_p = pressure_density_host(rho, scene.config.pressure_filter)  # the step's gas pressure
     pr = scene.params
-    total = float(pr.p0) * (rho / float(pr.rho0)) ** float(pr.gamma) + np.asarray(state.b[0]) ** 2 / (8 * math.pi)
+    total = float(pr.p0) * (rho_p / float(pr.rho0)) ** float(pr.gamma) + np.asarray(state.b[0]) ** 2 / (8 * math.pi)
     x, y = (np.asarray(v) for v in grid.node_coordinates())
     r = np.hypot(x - c[0], y - c[1])
     disc, ring = r < r_in, (r > r_out) & (r < r_out + 4)

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import jax
 import jax.numpy as jnp
+import numpy as np
 
 from ..grid import EVEN, ODD, ddx, ddy, pad_y
 
@@ -30,6 +32,13 @@ def pressure_density(rho, kind: str):
         g = pad_y(rho, EVEN)
         rho = c * (g[:, 2:] + g[:, :-2]) + (1.0 - 2.0 * c) * rho
     return rho
+
+
+def pressure_density_host(rho, kind: str) -> np.ndarray:
+    """``pressure_density`` of a host array, in float64 whatever the process's
+    ``jax_enable_x64`` (a scene's balance at build)."""
+    with jax.enable_x64(True):
+        return np.asarray(pressure_density(jnp.asarray(rho, jnp.float64), kind))
 
 
 def pressure_acceleration(p, rho):

@@ -22,13 +22,12 @@ import dataclasses
 import math
 import warnings
 
-import jax
 import jax.numpy as jnp
 import numpy as np
 
 from .. import theory
 from ..balance import total_pressure_rows_host
-from ..forces.pressure import pressure_density
+from ..forces.pressure import pressure_density_host
 from ..grid import Grid
 from ..interp import Shape, density
 from ..schemes import Physics, Start
@@ -531,8 +530,7 @@ def rayleigh_taylor(
 
     def balance(x, force_rows=None):
         rho = np.asarray(density(grid, x, config.shape), np.float64)
-        with jax.enable_x64(True):  # the step's p (eq. 1), in float64 at build
-            rho_p = np.asarray(pressure_density(rho, config.pressure_filter))
+        rho_p = pressure_density_host(rho, config.pressure_filter)  # the step's p (eq. 1)
         p = (rho_mean / gamma) * (rho_p / rho_mean) ** gamma
         return rho, p, magnetohydrostatic_bz(rho, p, g, pm_top, force_rows)
 

@@ -28,6 +28,7 @@ import numpy as np
 from .. import surface_tension as pair_tension
 from ..theory import surface_tension as st_theory
 from ..grid import Grid
+from ..forces.pressure import pressure_density_host
 from ..interp import density
 from ..schemes import Physics, Start
 from ..stability import check_time_step
@@ -178,6 +179,7 @@ def laplace_drop(
     shape: str = "cic",
     dtype: str = "float32",
     force: bool = False,
+    pressure_filter: str = "none",
 ) -> Scene:
     """A static heavy drop at the box centre: the Laplace pressure test of CSF, or of a pair law.
 
@@ -202,6 +204,10 @@ def laplace_drop(
             centre, and the row means in the outer fluid's wall layers: ``ring_pressure``).
         pm_min: the smallest magnetic pressure B_z²/8π anywhere (sets the field level).
         dt, gamma, nu, shape, dtype, force: as for ``rayleigh_taylor``.
+        pressure_filter: ``"none"`` (the paper's) or ``"compensated"``: the adiabatic scheme's
+            gas pressure from ρ filtered at the grid scale (``jaxpic.forces.pressure.pressure_density``;
+            a pair liquid's self-heating, docs/sweeps-and-fits.md #liquid-heating); B_z
+            balances the filtered pressure.
 
     The theory holds ``pressure_jump`` σ/R and ``capillary_velocity`` (σ/(⟨ρ⟩R))^{1/2}, the scale
     of parasitic currents, at ``sigma`` = CSF's σ plus, with a pair law, its static σ
@@ -238,10 +244,10 @@ def laplace_drop(
                              mean_density=mean_density_across(rho_in, rho_out), dt=dt, force=force)
     physics = Physics(grid=grid, shape=shape, field="z", dt=dt, g=0.0, nu=nu,
                       eos=(gamma, rho_mean / gamma, rho_mean), csf=csf, pairs=pairs if pairs.on else None)
-    config, params = select_scheme().create(physics, dt_)
+    config, params = select_scheme().create(physics, dt_, pressure_filter=pressure_filter)
     x = jnp.asarray(x0, dt_)
     rho = np.asarray(density(grid, x, config.shape), np.float64)
-    p = (rho_mean / gamma) * (rho / rho_mean) ** gamma
+    p = (rho_mean / gamma) * (pressure_density_host(rho, pressure_filter) / rho_mean) ** gamma
     jump = sigma / radius
     P = jump * (rho - rho_out) / (rho_in - rho_out)  # + P_out below
     if pairs.on and sr_start == "balanced":
@@ -262,7 +268,7 @@ def laplace_drop(
                     **csf_settings(sigma, epsilon, csf_iteration, csf_smoothing),
                     **pairs.settings, sr_start=sr_start, pm_min=pm_min,
                     dt=dt, gamma=gamma, nu=nu, shape=config.shape.value, dtype=dtype,
-                    n_particles=len(x0), **limits)
+                    pressure_filter=pressure_filter, n_particles=len(x0), **limits)
     equilibrium = {"density": rho, "pressure": p, "bz": bz, "total_pressure": p + pm,
                    "centre": np.asarray(centre)}
     return Scene("laplace-drop", config, params, state, settings, theory, equilibrium)
