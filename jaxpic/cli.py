@@ -487,7 +487,12 @@ def _plot(args) -> int:
     from .plot import plot_run
 
     out = args.out or os.path.splitext(args.file)[0] + ".png"
-    print(plot_run(io.read_run(args.file), out))
+    try:
+        run = io.read_run(args.file)
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    print(plot_run(run, out))
     return 0
 
 

@@ -142,7 +142,15 @@ def _flatten(tree: dict, prefix: str = "") -> dict:
 
 
 def read_run(path) -> dict:
-    """Read a run file back: ``{"attrs", "diagnostics", "equilibrium", "snapshots"}`` as NumPy."""
+    """Read a run file back: ``{"attrs", "diagnostics", "equilibrium", "snapshots"}`` as NumPy.
+
+    Raises:
+        ValueError: naming ``path``, when there is no such file or it is not HDF5.
+    """
+    if not os.path.isfile(path):
+        raise ValueError(f"{path!r}: no such run file.")
+    if not h5py.is_hdf5(path):
+        raise ValueError(f"{path!r} is not an HDF5 run file.")
     with h5py.File(path, "r") as f:
         out = {"attrs": dict(f.attrs),
                "diagnostics": {k: v[()] for k, v in f["diagnostics"].items()},

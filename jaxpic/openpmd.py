@@ -335,10 +335,12 @@ def convert(path, out=None) -> str:
     Writes the ``.pmd`` beside it too. Returns the path written (``out``, default ``path``).
 
     Raises:
-        ValueError: ``path`` is not a jaxpic run file (no ``/snapshots``).
+        ValueError: ``path`` is not an HDF5 file, or not a jaxpic run file (no ``/snapshots``).
     """
     path = os.fspath(path)
     out = os.fspath(out or path)
+    if not (os.path.isfile(path) and h5py.is_hdf5(path)):
+        raise ValueError(f"{path!r}: no such HDF5 run file.")
     with h5py.File(path, "r") as f:
         if "snapshots" not in f or "settings" not in f.attrs:
             raise ValueError(f"{path} is not a jaxpic run file (no /snapshots and settings); "

@@ -29,6 +29,18 @@ def test_no_figure_and_figure_together_are_refused(capsys):
     assert "--no-figure and --figure" in capsys.readouterr().err
 
 
+def test_a_missing_or_foreign_file_is_refused_by_name(tmp_path, capsys):
+    # plot, convert and a restart of a file that is not there, or not HDF5, say so in one line
+    # (rc 2), not in a traceback
+    missing, text = str(tmp_path / "none.h5"), tmp_path / "notes.txt"
+    text.write_text("not a run")
+    for argv in (["plot", missing], ["convert", missing],
+                 ["run", "rayleigh-taylor", "--restart", missing, "--no-progress"], ["plot", str(text)]):
+        assert cli.main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("error: ") and ("no such" in err or "not an HDF5" in err), (argv, err)
+
+
 def test_run_writes_the_file_contract(tmp_path, capsys):
     out = tmp_path / "rt.h5"
     # to t = 30 (dt = 0.1): the seeded mode grows by e^1.6, a measurable exponential phase
