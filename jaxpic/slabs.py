@@ -75,6 +75,7 @@ from .diagnostics import diagnose
 from .grid import Grid, owned, with_ghosts
 from .record import Result, snapshot
 from .schemes.adiabatic import Adiabatic
+from .schemes.energy import EnergyConserving, EnergyState
 from .schemes.incompressible import Incompressible, IncompressibleState
 from .schemes.kernels import grid_acceleration_reach
 from .schemes.particle import PICState
@@ -84,8 +85,9 @@ log = logging.getLogger("jaxpic")
 AXIS = "slabs"
 # the schemes the slabs run, and their states: their particle operations are local (the energy
 # scheme's grid follows the centre of mass, a mean over all particles, which no slab sees)
-SCHEMES = {Adiabatic: PICState, Incompressible: IncompressibleState}
-PER_PARTICLE = ("x", "v", "species")  # a state's fields split over the slabs; the others but
+SCHEMES = {Adiabatic: PICState, Incompressible: IncompressibleState, EnergyConserving: EnergyState}
+PER_PARTICLE = ("x", "v", "species", "flux")  # a state's fields split over the slabs (the labels
+# after x and v travel with a particle when it migrates and in the halo); the others but
 # the list and the slot masses (B, t, the step, the θ-scheme's pressure …) are replicated, but
 # for B on owned columns, split along its x axis
 # flag bits, OR-ed over a chunk's steps and devices
@@ -159,7 +161,7 @@ class Slabs:
             raise ValueError("slabs run the θ-scheme with solver='sor': lineax's conjugate "
                              "gradients cannot be traced inside shard_map (its closure conversion "
                              "loses the mesh axis); set solver='sor'.")
-        if scheme.sr_substeps != 1:
+        if getattr(scheme, "sr_substeps", 1) != 1:
             raise ValueError(f"slabs kick with the pair force once per step; got sr_substeps="
                              f"{scheme.sr_substeps} (the halo copies would need forces of their own).")
         grid = scheme.grid
@@ -176,7 +178,8 @@ class Slabs:
                              f"more than twice the halo (r_cut + skin = {self.reach:g}): use fewer "
                              "devices or a wider grid.")
         self.scheme = scheme
-        self.ghosts = ghost_columns(scheme) if type(scheme) is Adiabatic and self.n > 1 else 0
+        owns_columns = type(scheme) in (Adiabatic, EnergyConserving)  # their particle operations are local
+        self.ghosts = ghost_columns(scheme) if owns_columns and self.n > 1 else 0
         if self.ghosts:  # owned columns: a block of the slab's w and G ghosts a side
             w = grid.nx // self.n
             if grid.nx % self.n:
@@ -193,11 +196,12 @@ class Slabs:
             local = Grid(grid.nx, grid.ny, device_axis=AXIS if self.n > 1 else None)
         self.local = dataclasses.replace(scheme, grid=local)
         self.state_class = SCHEMES[type(scheme)]
+        fields = tuple(f.name for f in dataclasses.fields(self.state_class))
+        self.labels = tuple(name for name in PER_PARTICLE[2:] if name in fields)  # species, flux
         # the state's fields not per particle: B, t, the step count, and a scheme's own grid
         # state (the θ-scheme's pressure, solver residual and iteration count); every device
         # holds them whole but B on owned columns (``columns``), split along x
-        grid_state = tuple(f.name for f in dataclasses.fields(self.state_class)
-                           if f.name not in PER_PARTICLE + ("neighbors", "mass"))
+        grid_state = tuple(name for name in fields if name not in PER_PARTICLE + ("neighbors", "mass"))
         self.columns = ("b",) if self.ghosts else ()
         self.replicated = tuple(name for name in grid_state if name not in self.columns)
 
@@ -238,16 +242,18 @@ class Slabs:
         bx = np.zeros((self.n * c, 2), x.dtype)  # empty slots parked at their slab's centre
         bx[:, 0], bx[:, 1] = np.repeat((np.arange(self.n) + 0.5) * self.width, c), 0.5 * self.scheme.grid.ly
         bv = np.zeros((self.n * c, 2), v.dtype)
-        species = None if state.species is None else np.zeros(self.n * c, x.dtype)
+        labels = {name: None if getattr(state, name) is None else np.zeros(self.n * c, x.dtype)
+                  for name in self.labels}
         for d in range(self.n):
             mine = np.flatnonzero(k == d)
             if len(mine) > c:
                 raise ValueError(f"slab {d} holds {len(mine)} particles, more than its {c} slots.")
             slots = d * c + np.arange(len(mine))
             ids[slots], bx[slots], bv[slots] = mine, x[mine], v[mine]
-            if species is not None:
-                species[slots] = np.asarray(state.species)[mine]
-        carry = {"x": bx, "v": bv, "species": species, "ids": ids, "flags": np.zeros(self.n, np.int32),
+            for name, a in labels.items():
+                if a is not None:
+                    a[slots] = np.asarray(getattr(state, name))[mine]
+        carry = {"x": bx, "v": bv, **labels, "ids": ids, "flags": np.zeros(self.n, np.int32),
                  **{name: None if getattr(state, name) is None else np.asarray(getattr(state, name))
                     for name in self.replicated + self.columns}}
         if self.pairs:  # no halo picked and no list yet: the reference far off forces a rebuild
@@ -272,9 +278,8 @@ class Slabs:
         """The one-device state of the buffers: live slots in id order (jit-safe)."""
         ids = carry["ids"]
         order = jnp.argsort(jnp.where(ids >= 0, ids, jnp.iinfo(jnp.int32).max))[:n_particles]
-        species = None if carry["species"] is None else carry["species"][order]
-        return self.state_class(x=carry["x"][order], v=carry["v"][order], neighbors=nbrs,
-                                species=species,
+        labels = {name: None if carry[name] is None else carry[name][order] for name in self.labels}
+        return self.state_class(x=carry["x"][order], v=carry["v"][order], neighbors=nbrs, **labels,
                                 **{name: carry[name] for name in self.replicated + self.columns})
 
     # -- device side: one step on one slab --------------------------------------------------
@@ -295,18 +300,21 @@ class Slabs:
         k = jax.lax.axis_index(AXIS)
         if not self.pairs:
             c = self._migrate(c, k, cap) if self.n > 1 else c
-            x, v, species, mass, nbrs = c["x"], c["v"], c["species"], (c["ids"] >= 0).astype(c["x"].dtype), None
+            x, v, mass, nbrs = c["x"], c["v"], (c["ids"] >= 0).astype(c["x"].dtype), None
+            labels = {name: c[name] for name in self.labels}
         else:
             halo = self._forward(c, cap)  # positions of the halo picked at the last rebuild
             x = jnp.concatenate([c["x"], halo["x"]]) if self.n > 1 else c["x"]
             c, halo = jax.lax.cond(self._moved_past_skin(c, x, halo),
                                    lambda c: self._rebuild(c, k, cap), lambda c: (c, halo), c)
             own = c["ids"] >= 0
-            x, v, species, mass = c["x"], c["v"], c["species"], own.astype(c["x"].dtype)
+            x, v, mass = c["x"], c["v"], own.astype(c["x"].dtype)
+            labels = {name: c[name] for name in self.labels}
             if self.n > 1:
                 x = jnp.concatenate([x, halo["x"]])
                 v = jnp.concatenate([v, jnp.zeros_like(halo["x"])])
-                species = None if species is None else jnp.concatenate([species, halo["species"]])
+                labels = {name: None if a is None else jnp.concatenate([a, halo[name]])
+                          for name, a in labels.items()}
                 mass = jnp.concatenate([mass, jnp.zeros(2 * cap.halo, x.dtype)])
         n_own, lx = cap.particles, self.scheme.grid.lx
         if self.ghosts:  # in the block's frame (its column 0 at x = 0): a translation, mod L
@@ -320,7 +328,7 @@ class Slabs:
         grid_state = {name: c[name] for name in self.replicated}
         if self.ghosts:  # B on owned columns: its block, the ghosts from the neighbours
             grid_state["b"] = None if c["b"] is None else with_ghosts(self.local.grid, c["b"])
-        state = self.state_class(x=x, v=v, neighbors=nbrs, species=species, mass=mass, **grid_state)
+        state = self.state_class(x=x, v=v, neighbors=nbrs, mass=mass, **labels, **grid_state)
         new = self.local.step(state, params)  # the scheme's own step
         x_new = new.x[:n_own]
         flags = c["flags"]
@@ -342,7 +350,7 @@ class Slabs:
         labels now of the slots each picked at the last rebuild (``send_left``, ``send_right``)."""
         if self.n == 1:
             return {}
-        part = {"x": c["x"], "species": c["species"], "ids": c["ids"]}
+        part = {"x": c["x"], "ids": c["ids"], **{name: c[name] for name in self.labels}}
         take = lambda idx: {name: None if a is None else jnp.take(a, idx, axis=0, mode="fill",  # noqa: E731
                                                                    fill_value=-1 if name == "ids" else 0)
                             for name, a in part.items()}
@@ -399,7 +407,7 @@ class Slabs:
         go_left = own & (where != k) & (where == left)
         go_right = own & (where != k) & (where == right) & ~go_left
         flags = c["flags"] | jnp.where(jnp.any(own & (where != k) & ~go_left & ~go_right), JUMPED, 0)
-        part = {"x": c["x"], "v": c["v"], "species": c["species"], "ids": c["ids"]}
+        part = {"x": c["x"], "v": c["v"], "ids": c["ids"], **{name: c[name] for name in self.labels}}
         from_right, full_l = self._send(part, go_left, cap.migration, -1)
         from_left, full_r = self._send(part, go_right, cap.migration, +1)
         flags = flags | jnp.where(full_l | full_r, MIGRATION, 0)
@@ -411,7 +419,7 @@ class Slabs:
         target = jnp.where(arriving, free[jnp.clip(rank, 0, 2 * cap.migration - 1)], cap.particles)
         flags = flags | jnp.where(jnp.sum(arriving) > jnp.sum(ids < 0), PARTICLES, 0)
         out = {**c, "ids": ids.at[target].set(incoming["ids"], mode="drop"), "flags": flags}
-        for name in ("x", "v", "species"):
+        for name in ("x", "v") + self.labels:
             if c[name] is not None:
                 out[name] = c[name].at[target].set(incoming[name], mode="drop")
         gone = out["ids"] < 0  # empty slots sit still at the slab's centre

@@ -65,6 +65,7 @@ import numpy as np
 from jaxtyping import Array, Float, Int
 
 from .. import neighbors
+from ..grid import owned
 from ..interp import Shape, deposit, stencil
 from .base import register
 from .kernels import pair_accelerations, reflect_and_wrap, relaxation, with_neighbors
@@ -94,6 +95,8 @@ class EnergyState(eqx.Module):
             scalar).
         neighbors: the short-range force's neighbour list, or ``None``.
         species: each particle's fluid label ``[n]`` for a two-fluid pair law, or ``None``.
+        mass: each slot's mass ``[n]``, 1 or 0 (``jaxpic.slabs``: halo copies and empty slots
+            carry no energy), or ``None``: every particle 1.
     """
 
     x: Float[Array, "n 2"]
@@ -106,6 +109,7 @@ class EnergyState(eqx.Module):
     grid_shift: Float[Array, ""] | None = None
     neighbors: neighbors.Neighbors | None = None
     species: Float[Array, " n"] | None = None
+    mass: Float[Array, " n"] | None = None
 
 
 def internal_energy(rho, params: AdiabaticParams):
@@ -118,7 +122,24 @@ def grid_positions(x, shift):
     return x if shift is None else jnp.concatenate([x[:, :1] - shift, x[:, 1:]], axis=1)
 
 
-def energy_terms(config, params: AdiabaticParams, x, flux=None, shift=None) -> dict:
+def particle_sum(grid, a, mass=None):
+    """Σ of ``a`` ``[n, …]`` over every particle (and its other axes): with ``mass``, over the
+    slots of mass 1, on ``jaxpic.slabs``' devices (``grid.device_axis``) summed over them (a
+    ``psum``, never differentiated through)."""
+    if mass is None:
+        return jnp.sum(a)
+    total = jnp.sum(a * mass.reshape(mass.shape + (1,) * (a.ndim - 1)))
+    return total if grid.device_axis is None else jax.lax.psum(total, grid.device_axis)
+
+
+def particle_mean(grid, a, mass=None):
+    """The mean of ``a`` ``[n]`` over every particle (``particle_sum``)."""
+    if mass is None:
+        return jnp.mean(a)
+    return particle_sum(grid, a, mass) / particle_sum(grid, mass, mass)
+
+
+def energy_terms(config, params: AdiabaticParams, x, flux=None, shift=None, mass=None) -> dict:
     """The terms of E(x) as a dict of scalars, named as ``diagnose`` names its energies.
 
     Args:
@@ -126,57 +147,68 @@ def energy_terms(config, params: AdiabaticParams, x, flux=None, shift=None) -> d
         flux: per-particle magnetic flux φ_p = B_z/ρ ``[n]`` (Gaussian units × cell area per
             particle), or ``None`` for a hydrodynamic scene.
         shift: the grid's offset X along x, cells (``EnergyState.grid_shift``; ``None``: 0).
+        mass: each slot's mass ``[n]`` (``EnergyState.mass``), or ``None``: every particle 1.
 
     Returns:
         ``thermal_energy`` (Σ w e(ρ)), ``potential_energy`` (g Σ y_p) and, with B_z,
         ``magnetic_energy`` (Σ w B_z²/8π of the deposited field); code units of paper §III.
+        On a device's block of columns (``Grid.ghosts``, ``jaxpic.slabs``) they are its part of
+        E: its own nodes and its own particles, so that the parts sum to E with each node
+        counted once; the deposits are the totals (``grid.summed``, no ``psum``), and
+        ``jax.grad`` of a part, through the transposes of the ghost exchanges, hands each device
+        the derivative of the whole E by its own positions.
     """
     grid = config.grid
-    st = stencil(grid, grid_positions(x, shift), config.shape)
+    st = stencil(grid, grid_positions(x, shift), config.shape, mass)
+    node_sum = lambda f: jnp.sum(owned(grid, w * f))  # noqa: E731
     w = grid.trapezoid_weights(x.dtype)
+    y = x[:, 1] if mass is None else mass * x[:, 1]
     terms = {
-        "thermal_energy": jnp.sum(w * internal_energy(deposit(grid, st), params)),
-        "potential_energy": params.g * jnp.sum(x[:, 1]),
+        "thermal_energy": node_sum(internal_energy(deposit(grid, st), params)),
+        "potential_energy": params.g * jnp.sum(y),
     }
     if config.field:
-        terms["magnetic_energy"] = jnp.sum(w * deposit(grid, st, flux) ** 2) / (8.0 * math.pi)
+        terms["magnetic_energy"] = node_sum(deposit(grid, st, flux) ** 2) / (8.0 * math.pi)
     return terms
 
 
-def _energy_and_terms(x, config, params, flux, shift):
-    terms = energy_terms(config, params, x, flux, shift)
+def _energy_and_terms(x, config, params, flux, shift, mass):
+    terms = energy_terms(config, params, x, flux, shift, mass)
     return sum(terms.values()), terms
 
 
-def acceleration(config, params: AdiabaticParams, x, flux=None, shift=None):
+def acceleration(config, params: AdiabaticParams, x, flux=None, shift=None, mass=None):
     """a_p = −dE/dx_p ``[n, 2]`` (particle mass 1), and the terms of E at ``x``.
 
     The grid moves with the centre of mass, X(x) = X_0 + (1/N) Σ_q (x_q − x_q(0)) along x, so E
     depends on x only through x_p − X in x: E is invariant under every shift along x, not only
     whole cells. The total derivative is dE/dx_p = ∂E/∂x_p + (1/N) ∂E/∂X with ∂E/∂X =
     −Σ_q ∂E/∂x_q, i.e. the partial gradient with its mean over the particles removed along x.
-    So Σ_p a_x = 0 exactly (Noether: x-momentum is conserved to round-off).
+    So Σ_p a_x = 0 exactly (Noether: x-momentum is conserved to round-off). With ``mass`` the
+    mean is over the slots of mass 1 (on slabs, of every device: ``particle_mean``).
     """
-    grad, terms = jax.grad(_energy_and_terms, has_aux=True)(x, config, params, flux, shift)
-    grad = jnp.concatenate([grad[:, :1] - jnp.mean(grad[:, 0]), grad[:, 1:]], axis=1)
+    grad, terms = jax.grad(_energy_and_terms, has_aux=True)(x, config, params, flux, shift, mass)
+    mean = particle_mean(config.grid, grad[:, 0], mass)
+    grad = jnp.concatenate([grad[:, :1] - mean, grad[:, 1:]], axis=1)
     return -grad, terms
 
 
 def total_acceleration(config, params: AdiabaticParams, x, flux=None, shift=None,
-                       nbrs=None, species=None):
+                       nbrs=None, species=None, mass=None):
     """−dE/dx_p ``[n, 2]`` of the whole E, and the grid terms of E: the grid part as in
     ``acceleration`` and, with a short-range force, the pair forces −∂E_sr/∂x_p on the list
     ``nbrs`` (valid at ``x``; ``species`` the two-fluid labels or ``None``). The pair forces sum
     to zero (Newton's third law), so Σ_p a_x = 0 still holds."""
-    a, terms = acceleration(config, params, x, flux, shift)
+    a, terms = acceleration(config, params, x, flux, shift, mass)
     if config.has_short_range:
         a = a + pair_accelerations(config, params, x, nbrs, species)
     return a, terms
 
 
-def magnetic_field(config, x, flux, shift=None):
+def magnetic_field(config, x, flux, shift=None, mass=None):
     """B_z on the nodes deposited from the particle fluxes: ``[1, nx, ny + 1]``."""
-    return deposit(config.grid, stencil(config.grid, grid_positions(x, shift), config.shape), flux)[None]
+    st = stencil(config.grid, grid_positions(x, shift), config.shape, mass)
+    return deposit(config.grid, st, flux)[None]
 
 
 def books(config, params: AdiabaticParams, state: EnergyState) -> dict:
@@ -347,22 +379,24 @@ class EnergyConserving(AbstractParticleScheme):
         nbrs = state.neighbors
         if config.has_short_range:
             nbrs = neighbors.update(config.sr_neighbors, nbrs, state.x)
+        mass = state.mass
         a, _ = total_acceleration(config, params, state.x, state.flux, state.grid_shift, nbrs,
-                                  state.species)
+                                  state.species, mass)
         v_n = state.v + 0.5 * dt * a  # synchronous v^n
         dissipated = state.dissipated
         if config.relax:  # eq. 6 (of order config.nu_order), at t^n, on the synchronous velocity
-            st = stencil(grid, grid_positions(state.x, state.grid_shift), config.shape)
+            st = stencil(grid, grid_positions(state.x, state.grid_shift), config.shape, mass)
             relaxed = v_n - params.nu * relaxation(config, st, v_n, deposit(grid, st))
-            dissipated = dissipated + 0.5 * jnp.sum(v_n**2 - relaxed**2)
+            dissipated = dissipated + 0.5 * particle_sum(grid, v_n**2 - relaxed**2, mass)
             v_n = relaxed
         v_new = v_n + 0.5 * dt * a
         x_new, v_new = reflect_and_wrap(grid, state.x + dt * v_new, v_new)
-        shift = state.grid_shift + dt * jnp.mean(v_new[:, 0])  # X follows the centre of mass
-        b = magnetic_field(config, x_new, state.flux, shift) if config.field else None
+        # X follows the centre of mass
+        shift = state.grid_shift + dt * particle_mean(grid, v_new[:, 0], mass)
+        b = magnetic_field(config, x_new, state.flux, shift, mass) if config.field else None
         return EnergyState(x=x_new, v=v_new, b=b, t=state.t + dt, step=state.step + 1,
                            flux=state.flux, dissipated=dissipated, grid_shift=shift, neighbors=nbrs,
-                           species=state.species)
+                           species=state.species, mass=mass)
 
     def energies(self, params, state) -> dict:
         """The terms of E (``books``): the kinetic energy of the synchronous v^n."""
