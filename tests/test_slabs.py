@@ -6,7 +6,9 @@ starts). The adiabatic runs own grid columns (B split along x, ghost columns exc
 and each list's pairs, and the owned columns translate positions into a device's block and
 back, so the runs agree to rounding, not bit for bit; 1e-10 relative is the issue's bar, and what was
 measured (32 x 16, 200 steps) was 1e-15 to 1e-13 relative; the θ-scheme with the pair law
-on four slabs (16 x 16, 200 steps) 1e-15 to 3e-11, the largest its solver residual.
+on four slabs (16 x 16, 200 steps) 1e-15 to 3e-11, the largest its solver residual; the
+energy-conserving scheme on four slabs (16 x 16, 200 steps) at most 7e-15, positions 4e-14 cells,
+its books (total energy + relaxation dissipation) 3e-16.
 """
 
 from __future__ import annotations
@@ -91,6 +93,15 @@ _RUNS = textwrap.dedent("""
     out["theta_pressure"] = float(np.max(np.abs(np.asarray(res.state.pressure) - np.asarray(ref.state.pressure)))
                                   / np.max(np.abs(np.asarray(ref.state.pressure))))
 
+    # the energy-conserving scheme (TSC, ν 0.5 of order 3) on four slabs of owned columns: each
+    # device's part of E over its own nodes, its forces by jax.grad through the ghost exchanges
+    scene = rayleigh_taylor(**{small}, forces="energy")
+    ref = simulate(scene, 200, save_every=20, chunk=200, progress=False)
+    res = run_slabs(scene, 200, save_every=20, devices=devices)
+    out["energy_4"] = compare(ref, res)
+    books = lambda r: r.diagnostics["total_energy"] + r.diagnostics["relaxation_dissipation"]  # noqa: E731
+    out["energy_books"] = float(np.max(np.abs(books(res) - books(ref))) / np.max(np.abs(books(ref))))
+
     # a noisy gas (Poisson load, random velocities) across four slabs for 500 steps, the
     # migration buffers 2 a side
     gas = uniform_gas(nx=16, ny=8, ppc_side=2, load="random", dtype="float64")
@@ -132,6 +143,9 @@ def test_slabs_equal_one_device(runs):
     # of rounding (the solve's sums in another order), within the same 1e-10
     _within(runs["theta_pairs_4"])
     assert runs["theta_pressure"] < 1e-10, runs["theta_pressure"]
+    # the energy scheme: its books (total energy + relaxation dissipation) as well
+    _within(runs["energy_4"])
+    assert runs["energy_books"] < 1e-10, runs["energy_books"]
 
 
 def test_slabs_refuse_what_they_cannot_run():
@@ -140,8 +154,8 @@ def test_slabs_refuse_what_they_cannot_run():
 
     with pytest.raises(ValueError, match="solver='sor'"):
         Slabs(rayleigh_taylor(**SMALL, scheme="incompressible").config, 2)  # CG, the default
-    with pytest.raises(ValueError, match="'energy'"):
-        Slabs(rayleigh_taylor(**SMALL, forces="energy", shape="tsc", nu=0.5, nu_order=3).config, 2)
+    with pytest.raises(ValueError, match="multiple"):  # owned columns: 16 not in 3 slabs
+        Slabs(rayleigh_taylor(**SMALL, forces="energy", shape="tsc", nu=0.5, nu_order=3).config, 3)
 
 
 def test_a_slab_run_restarts_on_one_device_and_on_slabs(runs):
