@@ -23,7 +23,8 @@ state, −1 where the slot is empty. With a pair force, one step on device k:
 
 Without a pair force there is no halo and no list, and migration runs every step.
 
-The grid. The paper's scheme (``"adiabatic"``) on N > 1 devices owns grid columns: nx must be
+The grid. The paper's scheme (``"adiabatic"``) and its energy-conserving variant (``"energy"``)
+on N > 1 devices own grid columns: nx must be
 a multiple of N, and device k holds the w = nx/N columns of B of its slab (the carry's B split
 along x). It steps on a block of w + 2G columns, its own and G ghost columns a side
 (``ghost_columns``: enough for the step's x-stencils between a deposit and a gather, and for
@@ -35,7 +36,12 @@ the ghost columns of B are copied from the neighbours (``grid.with_ghosts``, two
 neighbours' columns they copy and the ghosts then refreshed (``grid.summed``, four
 ``ppermute`` calls of G columns), so that every node of the block holds the total, and the
 roll-based grid operations run unchanged on it (what wraps around the block stays in its outer
-ghost columns). Only the owned columns of the new B are kept. An own particle outside the
+ghost columns). Only the owned columns of the new B are kept. The energy scheme's E is on each
+device its part over its own nodes and particles (``energy.energy_terms``): ``jax.grad`` of it,
+back through each ``ppermute``'s transpose, gives every device ∂E/∂x of the whole E at its own
+particles, with no ``psum`` differentiated through; its means over all particles (the grid's
+offset, the x-gradient's mean, the relaxation's dissipation) are ``psum``s outside the
+gradient, and each particle's flux travels with it. An own particle outside the
 block's exact window at a step's start or end is an error (dt far too large). Slabs narrower
 than G are refused. The θ-scheme (``"incompressible"``) keeps the grid whole on every device:
 its projection is a global solve, so each deposit is summed over all devices (a ``psum`` of
@@ -52,11 +58,12 @@ is an error (dt far too large). Between chunks the state is the ordinary one-dev
 
 The same code runs on one host's devices (on a CPU, ``XLA_FLAGS=
 --xla_force_host_platform_device_count=N``) or on the devices of several ``jax.distributed``
-processes. The paper's scheme (``"adiabatic"``) and the θ-scheme (``"incompressible"``) run
-this way (``SCHEMES``), with one pair-force kick per step (``sr_substeps`` = 1) and the
-``"sorted"`` list builder (``sr_format="ordered"``). The θ-scheme runs with ``solver="sor"``
-(lineax's CG does not trace inside ``shard_map``). The energy-conserving scheme is not run:
-its grid follows the centre of mass, a mean over every particle.
+processes. The paper's scheme (``"adiabatic"``), its energy-conserving variant (``"energy"``,
+B_z only, the pair force direct) and the θ-scheme (``"incompressible"``) run this way
+(``SCHEMES``), with one pair-force kick per step (``sr_substeps`` = 1) and the ``"sorted"``
+list builder (``sr_format="ordered"``). The θ-scheme runs with ``solver="sor"`` (lineax's CG
+does not trace inside ``shard_map``). Each equals the one-device run to rounding
+(``tests/test_slabs.py``).
 """
 
 from __future__ import annotations
@@ -84,7 +91,7 @@ log = logging.getLogger("jaxpic")
 
 AXIS = "slabs"
 # the schemes the slabs run, and their states: their particle operations are local (the energy
-# scheme's grid follows the centre of mass, a mean over all particles, which no slab sees)
+# scheme's means over all particles are psums outside its gradient)
 SCHEMES = {Adiabatic: PICState, Incompressible: IncompressibleState, EnergyConserving: EnergyState}
 PER_PARTICLE = ("x", "v", "species", "flux")  # a state's fields split over the slabs (the labels
 # after x and v travel with a particle when it migrates and in the halo); the others but
@@ -96,8 +103,8 @@ STRAY = 1.0  # cells a particle may move in one step: the ghost columns' margin 
 
 
 def ghost_columns(scheme) -> int:
-    """G, the ghost columns each side of a device's block for the adiabatic scheme on owned
-    columns (``Slabs``): enough that the step is exact on the owned columns.
+    """G, the ghost columns each side of a device's block for the adiabatic and energy schemes
+    on owned columns (``Slabs``): enough that the step is exact on the owned columns.
 
     Every deposit is summed into the whole block (``grid.summed``), so what the ghosts must
     cover is what the step reads between a deposit and a gather: the grid acceleration reads
@@ -106,7 +113,8 @@ def ghost_columns(scheme) -> int:
     ``STRAY``, and the skin with a pair force: between rebuilds an own particle strays by less,
     without one migration puts it back every step), whose shape reaches W/2 further (W the
     shape's width): G > s + r + W/2. The induction's two half steps read two columns each
-    side: G ≥ 2."""
+    side: G ≥ 2. The energy scheme's force, ∂E/∂x_p, reads only the nodes of p's shape (r = 1
+    is a margin), and its B_z is a deposit."""
     s = STRAY + (scheme.sr_neighbors.skin if scheme.has_short_range else 0.0)
     g = math.floor(s + grid_acceleration_reach(scheme) + scheme.shape.width / 2) + 1
     return max(g, 2 if scheme.field else 0)
@@ -139,7 +147,7 @@ class Capacity:
 class Slabs:
     """The slab decomposition of one scene's scheme over ``n_devices`` (static geometry).
 
-    The adiabatic scheme on more than one device owns grid columns: device k holds the w =
+    The adiabatic and energy schemes on more than one device own grid columns: device k holds the w =
     nx/N columns of its slab of B, and steps on its block of w + 2G columns (G =
     ``ghost_columns``), the ghosts exchanged with the neighbours (``grid.with_ghosts``,
     ``grid.summed``). The θ-scheme's projection is a global solve: its grid stays whole on
@@ -149,7 +157,7 @@ class Slabs:
     Raises:
         ValueError: a scheme not in ``SCHEMES``, the θ-scheme with ``solver="cg"``,
             ``sr_substeps`` > 1, a pair force on jax-md's list builder, slabs narrower than
-            two halo widths, or, for the adiabatic scheme, nx not a multiple of the devices
+            two halo widths, or, for the adiabatic and energy schemes, nx not a multiple of the devices
             or slabs of fewer columns than G.
     """
 
@@ -178,7 +186,7 @@ class Slabs:
                              f"more than twice the halo (r_cut + skin = {self.reach:g}): use fewer "
                              "devices or a wider grid.")
         self.scheme = scheme
-        owns_columns = type(scheme) in (Adiabatic, EnergyConserving)  # their particle operations are local
+        owns_columns = type(scheme) in (Adiabatic, EnergyConserving)  # not the θ-scheme
         self.ghosts = ghost_columns(scheme) if owns_columns and self.n > 1 else 0
         if self.ghosts:  # owned columns: a block of the slab's w and G ghosts a side
             w = grid.nx // self.n

@@ -99,7 +99,8 @@ _RUNS = textwrap.dedent("""
     ref = simulate(scene, 200, save_every=20, chunk=200, progress=False)
     res = run_slabs(scene, 200, save_every=20, devices=devices)
     out["energy_4"] = compare(ref, res)
-    books = lambda r: r.diagnostics["total_energy"] + r.diagnostics["relaxation_dissipation"]  # noqa: E731
+    books = lambda r: (r.diagnostics["total_energy"]  # noqa: E731
+                       + r.diagnostics["relaxation_dissipation"])
     out["energy_books"] = float(np.max(np.abs(books(res) - books(ref))) / np.max(np.abs(books(ref))))
 
     # a noisy gas (Poisson load, random velocities) across four slabs for 500 steps, the
