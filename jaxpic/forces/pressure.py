@@ -24,7 +24,8 @@ def pressure_density(rho, kind: str):
     (1 − sin⁴(kΔ/2)) per axis: 0.993 at kΔ = 0.59 (m = 3 on 32 cells), 0.979 at 0.79, 0 at the
     grid scale (kΔ = π). The grid-scale part of ρ it removes is what a pair liquid's short-range
     order aliases onto; the unfiltered pressure feeds it back and heats the liquid
-    (docs/sweeps-and-fits.md #liquid-heating). Row sums along x are kept."""
+    (docs/sweeps-and-fits.md #liquid-heating). The x passes keep each row's sum; the y passes
+    mix neighbouring rows, so a scene builds its balance from this filtered pressure itself."""
     if kind == "none":
         return rho
     for c in (0.25, -0.25):
