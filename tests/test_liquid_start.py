@@ -114,6 +114,17 @@ def test_bad_knobs_are_refused_by_name(over, name):
         rayleigh_taylor(**{**SMALL, **over})
 
 
+def test_an_unfiltered_liquid_is_warned_of_its_self_heating(twins):
+    # the paper's pressure lets the liquid heat itself (docs/sweeps-and-fits.md #liquid-heating):
+    # the scene says so among its theory caveats, and not once the filter is on
+    heats = lambda scene: [c for c in scene.theory["caveats"] if "heats itself" in c]  # noqa: E731
+    assert len(heats(twins[0])) == 1 and "pressure_filter='compensated'" in heats(twins[0])[0]
+    with pytest.warns(UserWarning, match="wavelength"):
+        filtered = rayleigh_taylor(**dict(SMALL, sr_melt_time=0.0), amplitude=0.0,
+                                   pressure_filter="compensated")
+    assert heats(filtered) == [] and filtered.settings["pressure_filter"] == "compensated"
+
+
 def test_a_fit_refuses_the_melted_start(twins):
     from jaxpic.growth import balanced_setup
 

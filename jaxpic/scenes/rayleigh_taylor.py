@@ -173,6 +173,11 @@ LIQUID_SIGMA_CAVEAT = (
     "#thermal-capillary). Its thermal noise grows as well: the growth is read on the seeded run less "
     "its unseeded twin (amplitude=0, same sr_melt_seed), as jaxpic run and sweep do "
     "(diagnostics.measure_twin_growth)")
+LIQUID_HEATING_CAVEAT = (
+    "sr_start='liquid' with pressure_filter='none': the pair liquid heats itself through the grid "
+    "(its short-range order aliased onto the gas pressure: T ×50–170 in 90 units at g ≈ 0 with "
+    "TSC, more with CIC; docs/sweeps-and-fits.md #liquid-heating); for a long run at rest set "
+    "pressure_filter='compensated' with shape='tsc'")
 
 
 def perturbation(x, y, *, mode, amplitude, y_int, y_size, lx, ly):
@@ -478,6 +483,8 @@ def rayleigh_taylor(
     caveats = theory_caveats(y_size, mode, nx, Shape.parse(shape).value)
     if sr_start == "liquid":
         caveats.append(LIQUID_SIGMA_CAVEAT)
+        if knobs.get("pressure_filter", "none") == "none":
+            caveats.append(LIQUID_HEATING_CAVEAT)
     caveats = {"caveats": caveats} if caveats else {}
     settings = dict(nx=nx, ny=ny, rho1=rho1, rho2=rho2, y_int=y_int, y_size=y_size, g=g, dt=dt,
                     gamma=gamma, nu=nu, mode=mode, amplitude=amplitude, pm_top=pm_top,
