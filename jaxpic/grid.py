@@ -85,7 +85,7 @@ class Grid:
         return jnp.meshgrid(x, y, indexing="ij")
 
 
-def _from_neighbour(a, axis_name: str, to: int):
+def from_neighbour(a, axis_name: str, to: int):
     """``a`` of each device along ``axis_name`` sent to the device ``to`` = ±1 further on (periodic)."""
     n = jax.lax.axis_size(axis_name)
     return jax.lax.ppermute(a, axis_name, [(i, (i + to) % n) for i in range(n)])
@@ -97,8 +97,8 @@ def with_ghosts(grid: Grid, own: Float[Array, "*k w ny1"]) -> Float[Array, "*k n
     g = grid.ghosts
     if not g:
         return own
-    left = _from_neighbour(own[..., -g:, :], grid.device_axis, +1)
-    right = _from_neighbour(own[..., :g, :], grid.device_axis, -1)
+    left = from_neighbour(own[..., -g:, :], grid.device_axis, +1)
+    right = from_neighbour(own[..., :g, :], grid.device_axis, -1)
     return jnp.concatenate([left, own, right], axis=-2)
 
 
@@ -115,8 +115,8 @@ def summed(grid: Grid, f: Float[Array, "*k nx ny1"]) -> Float[Array, "*k nx ny1"
     if not grid.ghosts:
         return jax.lax.psum(f, grid.device_axis)
     g = grid.ghosts
-    from_left = _from_neighbour(f[..., -g:, :], grid.device_axis, +1)  # its right ghosts: my first g
-    from_right = _from_neighbour(f[..., :g, :], grid.device_axis, -1)  # its left ghosts: my last g
+    from_left = from_neighbour(f[..., -g:, :], grid.device_axis, +1)  # its right ghosts: my first g
+    from_right = from_neighbour(f[..., :g, :], grid.device_axis, -1)  # its left ghosts: my last g
     own = owned(grid, f)
     return with_ghosts(grid, own.at[..., :g, :].add(from_left).at[..., -g:, :].add(from_right))
 

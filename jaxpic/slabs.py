@@ -79,7 +79,7 @@ from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
 from . import neighbors
 from .diagnostics import diagnose
-from .grid import Grid, owned, with_ghosts
+from .grid import Grid, from_neighbour, owned, with_ghosts
 from .record import Result, snapshot
 from .schemes.adiabatic import Adiabatic
 from .schemes.energy import EnergyConserving, EnergyState
@@ -299,9 +299,7 @@ class Slabs:
         out = {name: None if a is None else jnp.take(a, idx, axis=0, mode="fill",
                                                      fill_value=-1 if name == "ids" else 0)
                for name, a in arrays.items()}
-        perm = [(i, (i + to) % self.n) for i in range(self.n)]
-        return (jax.tree_util.tree_map(lambda a: jax.lax.ppermute(a, AXIS, perm), out),
-                jnp.sum(mask) > size)
+        return jax.tree_util.tree_map(lambda a: from_neighbour(a, AXIS, to), out), jnp.sum(mask) > size
 
     def step(self, c: dict, params, cap: Capacity) -> dict:
         """One step of device ``lax.axis_index("slabs")``'s buffers ``c`` (inside ``shard_map``)."""
@@ -362,8 +360,7 @@ class Slabs:
         take = lambda idx: {name: None if a is None else jnp.take(a, idx, axis=0, mode="fill",  # noqa: E731
                                                                    fill_value=-1 if name == "ids" else 0)
                             for name, a in part.items()}
-        shift = lambda tree, to: jax.tree_util.tree_map(  # noqa: E731
-            lambda a: jax.lax.ppermute(a, AXIS, [(i, (i + to) % self.n) for i in range(self.n)]), tree)
+        shift = lambda tree, to: jax.tree_util.tree_map(lambda a: from_neighbour(a, AXIS, to), tree)  # noqa: E731
         from_right, from_left = shift(take(c["send_left"]), -1), shift(take(c["send_right"]), +1)
         return jax.tree_util.tree_map(lambda a, b: jnp.concatenate([a, b]), from_left, from_right)
 
