@@ -87,5 +87,5 @@ nav:
       - io and plot: api/io.md
       - sweep, shard and slabs: api/sweep.md
       - growth and fit: api/fit.md
-      - surface_tension: api/surface_tension.md
+      - surface_tension and liquid_tension: api/surface_tension.md
       - grid, interpolation, solvers: api/numerics.md

@@ -636,6 +636,8 @@ def _fit(args) -> int:
         print(f"error: unknown scene {args.scene!r}; choose from {', '.join(SCENES)}.", file=sys.stderr)
         return 2
     fn = SCENES[args.scene]
+    if args.law == "liquid":
+        return _fit_liquid(args, fn)
     try:
         base = parse_sets(args.scene, fn, args.set)
         if args.law != "none":
@@ -693,6 +695,67 @@ def _fit(args) -> int:
     print("  fitted: " + ", ".join(f"{n} = {v:.5g}" for n, v in result.fitted.items()))
     print(f"  wall time {wall:.1f} s; wrote {path} and {figure}")
     return 0
+
+
+def _fit_liquid(args, fn) -> int:
+    """``jaxpic fit --law liquid`` (the default): the recommended liquid's χ fitted so that its
+    running interface's σ (the virial route) is the target; writes the fit file and its figure."""
+    from . import io, liquid_tension as lt
+    from .plot import plot_cross_fit
+
+    t0 = time.perf_counter()
+    try:
+        if args.scene != "rayleigh-taylor":
+            raise ValueError(f"--law liquid fits on the rayleigh-taylor scene's flat interface; got "
+                             f"{args.scene!r} (apply the fitted law to other scenes with --law-from).")
+        unused = [opt for opt, value, default in (("--modes", args.modes, "1,2,3"), ("--steps", args.steps, None),
+                                                  ("--method", args.method, "gauss-newton"))
+                  if value != default]
+        if unused:
+            raise ValueError(f"{', '.join(unused)}: the growth-rate fit's, not the liquid's (it fits "
+                             "sr_cross to the virial sigma of a flat interface); use --law NAME for a "
+                             "growth-rate fit.")
+        if args.fit and _parse_list(args.fit, str, "--fit") != ["sr_cross"]:
+            raise ValueError(f"--fit {args.fit}: --law liquid fits sr_cross only (the unlike excess χ "
+                             "sets the tension; the law's other knobs are the recommended liquid's).")
+        sets = parse_sets(args.scene, fn, args.set)
+        start = None
+        for item in args.start or []:
+            name, _, text = item.partition("=")
+            if name.strip() != "sr_cross":
+                raise ValueError(f"--start {item}: --law liquid fits sr_cross only.")
+            start = _parse_list(text, float, "--start")[0]
+        if float(sets.get("amplitude", 0.0)) != 0.0:
+            raise ValueError("--set amplitude: the virial route needs a flat, unseeded interface (0).")
+        base = lt.LIQUID_SCENE | lt.LIQUID_LAW | sets
+        chi0 = start if start is not None else float(base.get("sr_cross", lt.CHI_START))
+        out = args.out or os.path.join("runs", f"{args.scene}-fit.h5")
+        figure = args.figure or os.path.splitext(out)[0] + ".png"
+        print(f"{args.scene}: fitting sr_cross of the recommended liquid ({base['short_range']} r_eq "
+              f"{base['r_eq']:g}, A {base['sr_amplitude']:g}, T {base['sr_temperature']:g}, pressure "
+              f"filter {base['pressure_filter']}) so that its flat running interface has sigma = "
+              f"{args.sigma_target:g} (virial route, {args.t_avg:g} units per run after a "
+              f"{base['sr_melt_time']:g}-unit melt; {base['nx']}x{base['ny']}, g = {base['g']:g})")
+        result = lt.fit_liquid(fn, sigma_target=args.sigma_target, base=sets, start=chi0,
+                               t_avg=args.t_avg, max_evals=args.iterations,
+                               progress=lambda i, chi, r: print(
+                                   f"  {i:3d}  sr_cross = {chi:.5g}  sigma = {r['sigma']:.5f} ± "
+                                   f"{r['sigma_err']:.5f}  (T {r['temperature']:.3g})", flush=True))
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    wall = time.perf_counter() - t0
+    settings = {k: v for k, v in base.items() if k != "sr_cross"}
+    path = io.write_cross_fit(out, result, {"scene": args.scene, "law": base["short_range"],
+                                            "wall_time_s": wall, "settings": json.dumps(settings)})
+    plot_cross_fit(io.read_fit(path), figure)
+    i = min(range(len(result.history)), key=lambda j: abs(result.history[j] - result.fitted))
+    print(f"  fitted: sr_cross = {result.fitted:.5g}, sigma {result.sigma[i]:.5f} ± {result.sigma_err[i]:.5f} "
+          f"against {result.sigma_target:g}" + ("" if result.converged else
+                                                  f" (NOT converged in {len(result.history)} runs)"))
+    print(f"  wall time {wall:.1f} s; wrote {path} and {figure}; apply it with "
+          f"jaxpic run SCENE --law-from {path}")
+    return 0 if result.converged else 1
 
 
 def main(argv=None) -> int:
@@ -754,9 +817,12 @@ def main(argv=None) -> int:
     sw.add_argument("--devices", type=int, help="on a CPU, host devices to shard the members over, "
                     "one stream each (default: every core this process may use, from the command "
                     "line; a caller's own devices from Python)")
-    ft = sub.add_parser("fit", help="fit params by gradient so growth rates match a surface tension")
+    ft = sub.add_parser("fit", help="fit a pair law to a surface tension: the recommended liquid's χ by "
+                        "its interface's virial sigma (default), or params by gradient to growth rates")
     ft.add_argument("scene")
-    ft.add_argument("--law", default="none", help="short-range law (none: fit g as a stand-in)")
+    ft.add_argument("--law", default="liquid", help="liquid (default): the recommended pair liquid's "
+                    "sr_cross fitted to the virial sigma of its running interface; a short-range law "
+                    "name: a growth-rate fit by gradient; none: g fitted as a stand-in")
     ft.add_argument("--sigma-target", type=float, required=True, help="target surface tension")
     ft.add_argument("--modes", default="1,2,3", help="modes m to match (default 1,2,3)")
     ft.add_argument("--fit", help="params to fit, comma-separated (default: sr_cross for two fluids, "
@@ -768,7 +834,9 @@ def main(argv=None) -> int:
                     "exponential phase)")
     ft.add_argument("--save-every", type=int, default=10, help="steps between samples")
     ft.add_argument("--seeds", type=int, default=2, help="loading seeds averaged per mode (default 2)")
-    ft.add_argument("--iterations", type=int, default=20, help="steps (default 20)")
+    ft.add_argument("--iterations", type=int, default=20, help="steps (default 20; --law liquid: runs at most)")
+    ft.add_argument("--t-avg", type=float, default=30.0, help="--law liquid: averaging time of each "
+                    "run after its melt, Δ/c_s (default 30)")
     ft.add_argument("--method", default="gauss-newton", choices=["gauss-newton", "sgd"],
                     help="gauss-newton (default: Levenberg-Marquardt on the forward-mode Jacobian, a "
                     "handful of params) or sgd (optax gradient steps, reverse mode, any number)")

@@ -390,6 +390,10 @@ def _gradient_steps(derivative, u, data, names, n_iter, tol, learning_rate, clip
 # fit set is refused. The start's and the list's knobs (sr_start, sr_relax_steps, sr_skin,
 # sr_format) go along where the scene takes them and are left out, and named, where it does not.
 LAW_KNOBS = ("short_range", "r_eq", "sr_amplitude", "sr_cut", "sr_cross", "sr_coupling")
+# not the law's, but what its measured σ depends on (the particles' shape and the pressure the
+# grid computes: docs/sweeps-and-fits.md #liquid-heating): carried where the fit set them and the
+# scene takes them, skipped where it does not
+COUPLING_KNOBS = ("shape", "pressure_filter")
 
 
 def _is_law_knob(name: str) -> bool:
@@ -399,8 +403,8 @@ def _is_law_knob(name: str) -> bool:
 @dataclasses.dataclass(frozen=True)
 class LawFrom:
     """What ``law_from_file`` read: ``knobs`` to pass to the scene (``{"short_range": "soft",
-    "sr_cross": 0.826, …}``), ``fitted`` (the fitted names among them), ``skipped`` (start or
-    list knobs the scene does not take, left out), ``ignored`` (fitted params that are not the
+    "sr_cross": 0.826, …}``), ``fitted`` (the fitted names among them), ``skipped`` (start, list or
+    coupling knobs the scene does not take, left out), ``ignored`` (fitted params that are not the
     law's, e.g. ``g``, not applied), the fit's ``path``, ``scene`` and ``sigma_target``."""
 
     path: str
@@ -478,7 +482,8 @@ def law_from_file(path, scene=None) -> LawFrom:
         defaults = {k: v for k, v in scene_parameters(SCENES[fit_scene]).items()
                     if k in LAW_KNOBS + ("sr_start",)}
     fitted = {n: v for n, v in data["fitted"].items() if _is_law_knob(n)}
-    knobs = defaults | {k: v for k, v in settings.items() if _is_law_knob(k)} | {"short_range": law} | fitted
+    knobs = (defaults | {k: v for k, v in settings.items() if _is_law_knob(k) or k in COUPLING_KNOBS}
+             | {"short_range": law} | fitted)
     ignored = tuple(n for n in data["fitted"] if n not in fitted)
     skipped = ()
     scene_name = fit_scene

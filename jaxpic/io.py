@@ -270,6 +270,42 @@ def write_fit(path, result, attrs: dict | None = None, curves: dict | None = Non
     return os.fspath(path)
 
 
+def write_cross_fit(path, result, attrs: dict | None = None) -> str:
+    """Write a ``jaxpic.liquid_tension.CrossFit`` (the virial-route fit of a liquid's χ)
+    atomically, in the fit layout that ``read_fit`` and ``--law-from`` read; returns the path.
+
+    Layout::
+
+        /                    attrs: kind = "fit", route = "virial", names, method, sigma_target,
+                             converged, temperature, …
+        /fit/loss            [evals] (σ/σ_target − 1)² of each run
+        /fit/sigma, sigma_err [evals] the measured σ of each run and its standard error
+        /fit/params/<name>   [evals] χ of each run (attrs start, fitted)
+        /curves              empty (no growth-rate curves on this route)
+    """
+    from . import __version__
+
+    with atomic_h5(path) as f:
+        f.attrs["kind"] = "fit"
+        f.attrs["route"] = "virial"
+        f.attrs["jaxpic_version"] = __version__
+        f.attrs["names"] = json.dumps([result.name])
+        f.attrs["method"] = "root find on the running interface's virial sigma"
+        f.attrs["sigma_target"] = result.sigma_target
+        f.attrs["converged"] = result.converged
+        f.attrs["temperature"] = result.temperature
+        for key, value in (attrs or {}).items():
+            f.attrs[key] = value
+        g = f.create_group("fit")
+        g.create_dataset("loss", data=(result.sigma / result.sigma_target - 1.0) ** 2)
+        g.create_dataset("sigma", data=result.sigma)
+        g.create_dataset("sigma_err", data=result.sigma_err)
+        d = g.create_group("params").create_dataset(result.name, data=result.history)
+        d.attrs["start"], d.attrs["fitted"] = result.start, result.fitted
+        f.create_group("curves")
+    return os.fspath(path)
+
+
 def read_fit(path) -> dict:
     """Read a fit file back: ``{"attrs", "fit", "params", "fitted", "curves"}`` as NumPy."""
     with h5py.File(path, "r") as f:

@@ -130,6 +130,32 @@ def plot_sweep(sweep_file: dict, path) -> str:
     return str(path)
 
 
+def plot_cross_fit(fit_file: dict, path) -> str:
+    """Draw a virial-route fit (``jaxpic.io.write_cross_fit``): the measured σ of each run against
+    its χ, with its standard error, the target and the fitted χ."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    f, attrs = fit_file["fit"], fit_file["attrs"]
+    (name, chi), = fit_file["params"].items()
+    fitted = fit_file["fitted"][name]
+    fig, ax = plt.subplots(figsize=(6.0, 4.2), constrained_layout=True)
+    ax.errorbar(chi, f["sigma"], yerr=f["sigma_err"], fmt="C0o", capsize=3, label="runs (± block s.e.)")
+    for i, (c, s) in enumerate(zip(chi, f["sigma"], strict=True)):
+        ax.annotate(str(i), (c, s), textcoords="offset points", xytext=(5, 4), fontsize=8)
+    ax.axhline(attrs["sigma_target"], color="C2", lw=1, label=f"target σ = {attrs['sigma_target']:g}")
+    ax.axvline(fitted, color="C3", ls="--", lw=1, label=f"fitted {name} = {fitted:.4g}")
+    ax.set_xlabel(name)
+    ax.set_ylabel(r"$\sigma$ of the running interface [(particles/cell) $c_s^2 \Delta$]")
+    ax.set_title(f"virial route at T = {attrs['temperature']:.3g}" + ("" if attrs["converged"] else " (not converged)"))
+    ax.legend(fontsize=8)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)
+
+
 def plot_fit(fit_file: dict, path) -> str:
     """Draw a fit: the loss history, and the growth rates against k — the target theory γ_σ(k)
     (and σ = 0), the start and the fitted simulation.

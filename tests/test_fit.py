@@ -71,7 +71,7 @@ def test_sgd_steps_lower_the_loss():
 def test_cli_fit_writes_the_file_contract(tmp_path, capsys):
     # The same setup as the two-start test (its compiled Jacobian is reused), two steps only.
     out = tmp_path / "fit.h5"
-    args = ["fit", "rayleigh-taylor", "--fit", "g", "--sigma-target", "0.1", "--modes", "2",
+    args = ["fit", "rayleigh-taylor", "--law", "none", "--fit", "g", "--sigma-target", "0.1", "--modes", "2",
             "--seeds", "1", "--steps", str(FIT_STEPS), "--iterations", "2", "--start", "g=0.03",
             "--out", str(out)]
     for k, v in (SMALL | FIT_RUN).items():

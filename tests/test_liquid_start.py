@@ -177,3 +177,32 @@ def test_jaxpic_run_and_a_sweep_read_a_thermal_start_on_its_unseeded_twin(twins,
     member = r.diagnostics[0]
     np.testing.assert_allclose(member["twin_mode_projection"], d["twin_mode_projection"], rtol=0, atol=1e-12)
     assert r.groups == [[0]] and r.growth[0]["growth_rate"] == pytest.approx(attrs["growth_rate"], rel=1e-9)
+
+
+def test_running_sigma_reads_the_melted_interfaces_tension(twins):
+    # Route (a) on the running interface (jaxpic.liquid_tension): the fixture's flat liquid (χ 2,
+    # T 1e-3, g 0.1) under the melt's thermostat for 10 units. On the 32 × 32 scene at this T the
+    # labels' part is 0.049 ± 0.003 and the label-free interface's own −0.007, so σ ≈ 0.042
+    # (docs/sweeps-and-fits.md #thermal-tension); this 16 × 16 run read 0.041 ± 0.005 (and 0.043
+    # from another draw). 0.025–0.06 leaves room for the small scene's noise and tells apart both
+    # failures: no labels (−0.009 … −0.011 measured) and the cold mean field (0.11).
+    from jaxpic.liquid_tension import running_sigma
+
+    r = running_sigma(twins[1], t_avg=10.0, half_width=3.0)
+    assert 0.025 < r["sigma"] < 0.06, r["sigma"]
+    assert r["n_blocks"] == 2 and r["sigma_err"] < 0.3 * r["sigma"]
+    assert abs(r["temperature"] / T - 1) < 0.1  # the thermostat held (measured 1.000 T)
+    assert r["sigma"] == pytest.approx(r["pair"] + r["kinetic"], rel=1e-12)
+    # a liquid's bulk has no anisotropy: the same sum over a bulk slab is a fraction of σ
+    assert all(abs(b) < 0.5 * r["sigma"] for b in r["bulk"].values()), r["bulk"]
+
+
+def test_running_sigma_refuses_what_it_cannot_measure(twins):
+    from jaxpic.liquid_tension import running_sigma
+
+    with pytest.raises(ValueError, match="amplitude=0"):
+        running_sigma(twins[0])  # the seeded twin: not a flat interface
+    with pytest.raises(ValueError, match="half_width"):
+        running_sigma(twins[1], half_width=5.0)  # y_int 8: the bulk slabs would reach past the wall
+    with pytest.raises(ValueError, match="t_avg"):
+        running_sigma(twins[1], t_avg=4.0, half_width=3.0)
