@@ -91,6 +91,14 @@ def from_neighbour(a, axis_name: str, to: int):
     return jax.lax.ppermute(a, axis_name, [(i, (i + to) % n) for i in range(n)])
 
 
+def first_column(grid: Grid):
+    """The index in the whole grid of a block's column 0 (``Grid.ghosts``: G columns left of
+    its device's slab, the slabs ``nx − 2G`` columns wide); 0 on a whole grid."""
+    if not grid.ghosts:
+        return 0
+    return jax.lax.axis_index(grid.device_axis) * (grid.nx - 2 * grid.ghosts) - grid.ghosts
+
+
 def with_ghosts(grid: Grid, own: Float[Array, "*k w ny1"]) -> Float[Array, "*k nx ny1"]:
     """A device's owned columns ``[..., nx − 2G, ny + 1]`` padded to its block: G ghost columns
     each side, the left neighbour's last G owned columns and the right neighbour's first G."""

@@ -83,7 +83,7 @@ from .grid import Grid, from_neighbour, owned, with_ghosts
 from .record import Result, snapshot
 from .schemes.adiabatic import Adiabatic
 from .schemes.energy import EnergyConserving, EnergyState
-from .schemes.incompressible import Incompressible, IncompressibleState
+from .schemes.incompressible import Incompressible, IncompressibleState, grid_velocity_reach
 from .schemes.kernels import grid_acceleration_reach
 from .schemes.particle import PICState
 
@@ -99,25 +99,44 @@ PER_PARTICLE = ("x", "v", "species", "flux")  # a state's fields split over the 
 # for B on owned columns, split along its x axis
 # flag bits, OR-ed over a chunk's steps and devices
 PARTICLES, HALO, MIGRATION, PAIRS, JUMPED, REBUILT, STRAYED = 1, 2, 4, 8, 16, 32, 64
+# the grid fields on owned columns, and their x axis: B [c, nx, ny + 1], the θ-scheme's carried
+# grid velocity U [2, nx, ny + 1] and its cell-centre pressure [nx, ny]
+COLUMNS = {"b": 1, "u": 1, "pressure": 0}
 STRAY = 1.0  # cells a particle may move in one step: the ghost columns' margin for the drift
 
 
+def gathered_reach(scheme) -> int:
+    """r, the columns each side of a node that the grid field a step gathers at its particles
+    reads of the deposits and B: the grid acceleration's (``kernels.grid_acceleration_reach``)
+    or, for the θ-scheme, its grid velocity's (``incompressible.grid_velocity_reach``: the
+    projection's ψ is solved on the owned centres and its ghosts copied, so it is exact on the
+    whole block)."""
+    if isinstance(scheme, Incompressible):
+        return grid_velocity_reach(scheme)
+    return grid_acceleration_reach(scheme)
+
+
 def ghost_columns(scheme) -> int:
-    """G, the ghost columns each side of a device's block for the adiabatic and energy schemes
-    on owned columns (``Slabs``): enough that the step is exact on the owned columns.
+    """G, the ghost columns each side of a device's block on owned columns (``Slabs``): enough
+    that the step is exact on the owned columns.
 
     Every deposit is summed into the whole block (``grid.summed``), so what the ghosts must
-    cover is what the step reads between a deposit and a gather: the grid acceleration reads
-    r columns each side of a node (``kernels.grid_acceleration_reach``: 1, or CSF's filter
-    passes), and it is gathered at own particles up to s cells past the slab's edges (s =
-    ``STRAY``, and the skin with a pair force: between rebuilds an own particle strays by less,
-    without one migration puts it back every step), whose shape reaches W/2 further (W the
-    shape's width): G > s + r + W/2. The induction's two half steps read two columns each
-    side: G ≥ 2. The energy scheme's force, ∂E/∂x_p, reads only the nodes of p's shape (r = 1
-    is a margin), and its B_z is a deposit."""
+    cover is what the step reads between a deposit and a gather: the gathered field reads r
+    columns each side of a node (``gathered_reach``: 1, CSF's filter passes, or the θ-scheme's
+    smoothing of the projection's density), and it is gathered at own particles up to s cells
+    past the slab's edges (s = ``STRAY``, and the skin with a pair force: between rebuilds an
+    own particle strays by less, without one migration puts it back every step), whose shape
+    reaches W/2 further (W the shape's width): G > s + r + W/2. The induction's two half steps
+    read two columns each side of the velocity's exact ones: G ≥ 2 (the adiabatic and energy
+    schemes', exact on the whole block), G ≥ r + 2 (the θ-scheme's U). The energy scheme's
+    force, ∂E/∂x_p, reads only the nodes of p's shape (r = 1 is a margin), and its B_z is a
+    deposit. The θ-scheme's solve reads the right-hand side and K one node past the owned
+    centres: G > r covers it."""
     s = STRAY + (scheme.sr_neighbors.skin if scheme.has_short_range else 0.0)
-    g = math.floor(s + grid_acceleration_reach(scheme) + scheme.shape.width / 2) + 1
-    return max(g, 2 if scheme.field else 0)
+    r = gathered_reach(scheme)
+    g = math.floor(s + r + scheme.shape.width / 2) + 1
+    induction = 2 + (r if isinstance(scheme, Incompressible) else 0)
+    return max(g, induction if scheme.field else 0)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -186,8 +205,7 @@ class Slabs:
                              f"more than twice the halo (r_cut + skin = {self.reach:g}): use fewer "
                              "devices or a wider grid.")
         self.scheme = scheme
-        owns_columns = type(scheme) in (Adiabatic, EnergyConserving)  # not the θ-scheme
-        self.ghosts = ghost_columns(scheme) if owns_columns and self.n > 1 else 0
+        self.ghosts = ghost_columns(scheme) if self.n > 1 else 0
         if self.ghosts:  # owned columns: a block of the slab's w and G ghosts a side
             w = grid.nx // self.n
             if grid.nx % self.n:
@@ -198,19 +216,20 @@ class Slabs:
                                  f"the {self.ghosts} ghost columns a side that this scheme's step "
                                  "reads (jaxpic.slabs.ghost_columns): use fewer devices or a wider grid.")
             local = Grid(w + 2 * self.ghosts, grid.ny, device_axis=AXIS, ghosts=self.ghosts)
-            r, half = grid_acceleration_reach(scheme), scheme.shape.width / 2
+            r, half = gathered_reach(scheme), scheme.shape.width / 2
             self.window = (r + half - 1.0, local.nx - r - half)  # where an own particle's gather is exact
         else:
-            local = Grid(grid.nx, grid.ny, device_axis=AXIS if self.n > 1 else None)
+            local = grid
         self.local = dataclasses.replace(scheme, grid=local)
         self.state_class = SCHEMES[type(scheme)]
         fields = tuple(f.name for f in dataclasses.fields(self.state_class))
         self.labels = tuple(name for name in PER_PARTICLE[2:] if name in fields)  # species, flux
         # the state's fields not per particle: B, t, the step count, and a scheme's own grid
-        # state (the θ-scheme's pressure, solver residual and iteration count); every device
-        # holds them whole but B on owned columns (``columns``), split along x
+        # state (the θ-scheme's pressure, grid velocity, solver residual and iteration count);
+        # every device holds them whole but the grid fields on owned columns (``columns``),
+        # split along x
         grid_state = tuple(name for name in fields if name not in PER_PARTICLE + ("neighbors", "mass"))
-        self.columns = ("b",) if self.ghosts else ()
+        self.columns = tuple(name for name in COLUMNS if name in grid_state) if self.ghosts else ()
         self.replicated = tuple(name for name in grid_state if name not in self.columns)
 
     # -- host side: the one-device state <-> the devices' buffers ---------------------------
@@ -279,8 +298,8 @@ class Slabs:
         """Each buffer's ``PartitionSpec``: split over the slabs, B on owned columns along its x
         axis, the replicated fields whole."""
         return {name: PartitionSpec() if name in self.replicated else
-                PartitionSpec(None, AXIS) if name in self.columns else PartitionSpec(AXIS)
-                for name in carry}
+                PartitionSpec(*(None,) * COLUMNS[name], AXIS) if name in self.columns else
+                PartitionSpec(AXIS) for name in carry}
 
     def gathered(self, carry, n_particles: int, nbrs=None):
         """The one-device state of the buffers: live slots in id order (jit-safe)."""
@@ -332,8 +351,8 @@ class Slabs:
             nbrs = neighbors.Neighbors(idx=c["idx"], reference=x, error=jnp.zeros((), jnp.uint8),
                                        rebuilds=jnp.zeros((), jnp.int32))
         grid_state = {name: c[name] for name in self.replicated}
-        if self.ghosts:  # B on owned columns: its block, the ghosts from the neighbours
-            grid_state["b"] = None if c["b"] is None else with_ghosts(self.local.grid, c["b"])
+        for name in self.columns:  # owned columns: the block's, the ghosts from the neighbours
+            grid_state[name] = None if c[name] is None else with_ghosts(self.local.grid, c[name])
         state = self.state_class(x=x, v=v, neighbors=nbrs, mass=mass, **labels, **grid_state)
         new = self.local.step(state, params)  # the scheme's own step
         x_new = new.x[:n_own]
@@ -347,8 +366,8 @@ class Slabs:
             x_new = x_new.at[:, 0].set(jnp.mod(x_new[:, 0] + x0, lx))
         out = {**c, "x": x_new, "v": new.v[:n_own], "flags": flags,
                **{name: getattr(new, name) for name in self.replicated}}
-        if self.ghosts and c["b"] is not None:
-            out["b"] = owned(self.local.grid, new.b)
+        for name in self.columns:  # only the owned columns of the new fields
+            out[name] = None if c[name] is None else owned(self.local.grid, getattr(new, name))
         return out
 
     def _forward(self, c: dict, cap: Capacity) -> dict:

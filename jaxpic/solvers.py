@@ -33,6 +33,15 @@ Solvers (``solve``):
 
 Both are differentiated implicitly (``lax.custom_linear_solve`` for SOR, ``lineax`` for CG):
 the derivative of ψ solves the same system again, it never backpropagates through iterations.
+
+On one device's block of columns (``Grid.ghosts``, ``jaxpic.slabs``) SOR is distributed: k, b
+and ψ are the block's, its sweeps update every cell of the block and the ghost columns of ψ are
+then refreshed from the neighbours' owned ones (``grid.with_ghosts``) after each half sweep
+(the colours i even, then i odd, i the column's index in the whole grid: a cell's update reads
+ψ one column each side, of the other parity), so that the owned cells see what one device's
+sweep sees. The stopping test's max|b − Aψ| and ψ's mean are taken over the owned cells of
+all devices (``pmax``, ``psum``): every device sweeps as often, and the owned ψ is the
+one-device solve's to rounding (its mean is summed in another order). CG is not distributed.
 """
 
 from __future__ import annotations
@@ -46,6 +55,7 @@ import lineax as lx
 from jaxtyping import Array, Float
 
 from .forces.pressure import inverse_density
+from .grid import Grid, first_column, owned, with_ghosts
 
 
 
@@ -108,19 +118,50 @@ def _mean_density_inverse(k):
     return inverse
 
 
-def _colours(nx, ny, dtype):
+def _colours(nx, ny, dtype, grid: Grid | None = None):
+    """The four colours (i mod 2, j mod 2) of the centres, in sweep order; i the column's index
+    in the whole grid (on a block of columns, ``grid.first_column`` on)."""
     i, j = jnp.meshgrid(jnp.arange(nx), jnp.arange(ny), indexing="ij")
+    if _on_block(grid):
+        i = i + first_column(grid)
     return [((i % 2 == a) & (j % 2 == c)).astype(dtype) for a in (0, 1) for c in (0, 1)]
 
 
-def _sor(k, b, psi0, omega, tol, max_iter):
-    """Four-colour SOR on A ψ = b until max|b − Aψ| ≤ tol or ``max_iter`` sweeps."""
+def _on_block(grid: Grid | None) -> bool:
+    return grid is not None and grid.ghosts > 0
+
+
+def _largest(grid: Grid | None, a):
+    """max a over the cells (a block's owned cells of every device)."""
+    if not _on_block(grid):
+        return jnp.max(a)
+    return jax.lax.pmax(jnp.max(owned(grid, a)), grid.device_axis)
+
+
+def _mean(grid: Grid | None, psi):
+    """ψ's mean over the cells (a block's owned cells of every device)."""
+    if not _on_block(grid):
+        return psi.mean()
+    own = owned(grid, psi)
+    return jax.lax.psum(jnp.sum(own), grid.device_axis) / (own.size * jax.lax.axis_size(grid.device_axis))
+
+
+def _refreshed(grid: Grid | None, psi):
+    """ψ with a block's ghost columns copied from the neighbours (a whole grid's as it is)."""
+    return with_ghosts(grid, owned(grid, psi)) if _on_block(grid) else psi
+
+
+def _sor(k, b, psi0, omega, tol, max_iter, grid: Grid | None = None):
+    """Four-colour SOR on A ψ = b until max|b − Aψ| ≤ tol or ``max_iter`` sweeps (on a block
+    of columns distributed: module docstring)."""
     inv_diag = 1.0 / _diagonal(k)
-    colours = _colours(b.shape[0], b.shape[1], b.dtype)
+    colours = _colours(b.shape[0], b.shape[1], b.dtype, grid)
 
     def sweep(psi):
-        for c in colours:
-            psi = psi + (omega * c) * inv_diag * (b - apply(k, psi))
+        for half in (colours[:2], colours[2:]):  # i even, then i odd
+            for c in half:
+                psi = psi + (omega * c) * inv_diag * (b - apply(k, psi))
+            psi = _refreshed(grid, psi)
         return psi
 
     def cond(c):
@@ -128,16 +169,17 @@ def _sor(k, b, psi0, omega, tol, max_iter):
 
     def body(c):
         psi = sweep(c[0])
-        return psi, jnp.max(jnp.abs(b - apply(k, psi))), c[2] + 1
+        return psi, _largest(grid, jnp.abs(b - apply(k, psi))), c[2] + 1
 
-    start = (psi0, jnp.max(jnp.abs(b - apply(k, psi0))), jnp.asarray(0, jnp.int32))
+    start = (psi0, _largest(grid, jnp.abs(b - apply(k, psi0))), jnp.asarray(0, jnp.int32))
     psi, _, it = jax.lax.while_loop(cond, body, start)
-    return psi - psi.mean(), it
+    return psi - _mean(grid, psi), it
 
 
 class AbstractProjectionSolver(eqx.Module):
     """A solver of A ψ = b (``A = D K Dᵀ``): a new one is a subclass with ``solve`` and one
-    ``register_solver`` line; ``solver=NAME`` then reaches it."""
+    ``register_solver`` line; ``solver=NAME`` then reaches it. One that runs on a device's
+    block of columns (``jaxpic.slabs``) takes the block's ``grid`` too."""
 
     @abc.abstractmethod
     def solve(self, k, b, psi0, *, tol: float, max_iter: int, omega):
@@ -146,13 +188,13 @@ class AbstractProjectionSolver(eqx.Module):
 
 class SOR(AbstractProjectionSolver):
     """The paper's four-colour SOR (needs an even nx), differentiated by
-    ``lax.custom_linear_solve``."""
+    ``lax.custom_linear_solve``; distributed on a block of columns (``grid``, module docstring)."""
 
-    def solve(self, k, b, psi0, *, tol, max_iter, omega):
-        matvec = lambda p: apply(k, p)  # noqa: E731
+    def solve(self, k, b, psi0, *, tol, max_iter, omega, grid: Grid | None = None):
+        matvec = lambda p: apply(k, _refreshed(grid, p))  # noqa: E731
 
         def sor_solve(_, rhs):
-            return _sor(k, rhs, psi0, omega, tol, max_iter)
+            return _sor(k, rhs, psi0, omega, tol, max_iter, grid)
 
         return jax.lax.custom_linear_solve(matvec, b, sor_solve, symmetric=True, has_aux=True)
 
@@ -185,7 +227,7 @@ register_solver("sor", SOR())
 register_solver("cg", CG())
 
 
-def solve(method: str, k, b, psi0, *, tol: float, max_iter: int, omega=1.0):
+def solve(method: str, k, b, psi0, *, tol: float, max_iter: int, omega=1.0, grid: Grid | None = None):
     """ψ with A ψ = b (``A = D K Dᵀ``), warm-started from ``psi0``.
 
     Args:
@@ -196,11 +238,21 @@ def solve(method: str, k, b, psi0, *, tol: float, max_iter: int, omega=1.0):
         tol: stop when max|b − Aψ| ≤ tol (the divergence of the projected U).
         max_iter: iteration cap (SOR sweeps, or CG steps).
         omega: SOR over-relaxation (0, 2); ignored by CG.
+        grid: a device's block of columns (``Grid.ghosts`` > 0, ``jaxpic.slabs``): k, b and ψ
+            are the block's, the solve distributed over ``grid.device_axis`` (SOR only);
+            ``None`` or a whole grid: one device's solve.
 
     Returns:
-        (ψ ``[nx, ny]`` with zero mean, max|b − Aψ|, iterations).
+        (ψ ``[nx, ny]`` with zero mean, max|b − Aψ|, iterations); on a block ψ of the block,
+        its ghost columns the neighbours', and the max over every device's owned cells.
     """
     if method not in SOLVERS:
         raise ValueError(f"solver must be one of {', '.join(SOLVERS)}; got {method!r}.")
-    psi, it = SOLVERS[method].solve(k, b, psi0, tol=tol, max_iter=max_iter, omega=omega)
-    return psi, jnp.max(jnp.abs(b - apply(k, psi))), it
+    if not _on_block(grid):
+        psi, it = SOLVERS[method].solve(k, b, psi0, tol=tol, max_iter=max_iter, omega=omega)
+        return psi, jnp.max(jnp.abs(b - apply(k, psi))), it
+    if not isinstance(SOLVERS[method], SOR):
+        raise ValueError(f"on a device's block of columns (jaxpic.slabs) the projection runs with "
+                         f"solver='sor', distributed; got solver={method!r}.")
+    psi, it = SOLVERS[method].solve(k, b, psi0, tol=tol, max_iter=max_iter, omega=omega, grid=grid)
+    return psi, _largest(grid, jnp.abs(b - apply(k, psi))), it

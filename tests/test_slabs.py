@@ -85,13 +85,20 @@ _RUNS = textwrap.dedent("""
     out["b_shards"] = sorted({{tuple(s.data.shape) for s in carry["b"].addressable_shards}})
     out["rebuilds"] = [int(res.diagnostics["slab_rebuilds"][-1]), int(ref.diagnostics["neighbor_rebuilds"][-1])]
 
-    # the θ-scheme (SOR) with the same pair law on four slabs: its pressure is replicated
-    scene = rayleigh_taylor(**{small}, **{pairs}, scheme="incompressible", solver="sor")
+    # the θ-scheme (SOR) with the same pair law on four slabs of owned columns, 20/4 = 5 each
+    # (its G: the projection's density smoothing reads two columns more), its projection a
+    # distributed SOR
+    scene = rayleigh_taylor(**dict({small}, nx=20), **{pairs}, scheme="incompressible", solver="sor")
     ref = simulate(scene, 200, save_every=20, chunk=200, progress=False)
     res = run_slabs(scene, 200, save_every=20, devices=devices)
     out["theta_pairs_4"] = compare(ref, res)
     out["theta_pressure"] = float(np.max(np.abs(np.asarray(res.state.pressure) - np.asarray(ref.state.pressure)))
                                   / np.max(np.abs(np.asarray(ref.state.pressure))))
+    out["theta_iterations"] = bool(np.array_equal(res.diagnostics["solver_iterations"],
+                                                  ref.diagnostics["solver_iterations"]))
+    carry = Slabs(scene.config, 4).pack(scene.state, Slabs(scene.config, 4).capacity(scene.state),
+                                        slab_mesh(devices))
+    out["theta_shards"] = sorted({{tuple(s.data.shape) for s in carry["pressure"].addressable_shards}})
 
     # the energy-conserving scheme (TSC, ν 0.5 of order 3) on four slabs of owned columns: each
     # device's part of E over its own nodes, its forces by jax.grad through the ghost exchanges
@@ -141,9 +148,14 @@ def test_slabs_equal_one_device(runs):
     _within(runs["pairs_4"])  # two-fluid pair law, four slabs
     assert runs["b_shards"] == [[1, 4, 17]], runs["b_shards"]  # B_z: each device its 16/4 columns
     # the θ-scheme with the law: its solver residual (max|∇·U| ~ 1e-7) reads 3e-11 relative
-    # of rounding (the solve's sums in another order), within the same 1e-10
+    # of rounding (ψ's mean summed in another order), within the same 1e-10; the distributed
+    # SOR sweeps as often as one device's
     _within(runs["theta_pairs_4"])
     assert runs["theta_pressure"] < 1e-10, runs["theta_pressure"]
+    assert runs["theta_iterations"]
+    # each device its 20/4 columns of the cell-centre pressure (the warm start); its RT has no
+    # B (the alfven-wave's θ-scheme with B_x, B_y was checked on slabs by hand)
+    assert runs["theta_shards"] == [[5, 16]], runs["theta_shards"]
     # the energy scheme: its books (total energy + relaxation dissipation) as well
     _within(runs["energy_4"])
     assert runs["energy_books"] < 1e-10, runs["energy_books"]
@@ -157,6 +169,8 @@ def test_slabs_refuse_what_they_cannot_run():
         Slabs(rayleigh_taylor(**SMALL, scheme="incompressible").config, 2)  # CG, the default
     with pytest.raises(ValueError, match="multiple"):  # owned columns: 16 not in 3 slabs
         Slabs(rayleigh_taylor(**SMALL, forces="energy", shape="tsc", nu=0.5, nu_order=3).config, 3)
+    with pytest.raises(ValueError, match="5 ghost columns"):  # the θ-scheme's G: 4 columns too few
+        Slabs(rayleigh_taylor(**SMALL, scheme="incompressible", solver="sor").config, 4)
 
 
 def test_a_slab_run_restarts_on_one_device_and_on_slabs(runs):

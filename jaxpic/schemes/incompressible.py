@@ -59,6 +59,7 @@ from .. import induction, neighbors, solvers
 from ..forces import lorentz_acceleration
 from ..forces import short_range as sr
 from ..forces.csf import CSFConfig, CSFParams, csf_acceleration, csf_force
+from ..forces.csf import reach as csf_reach
 from ..forces.csf import smooth as csf_smooth
 from ..forces.pressure import PARITY as VECTOR_PARITY
 from ..forces.pressure import inverse_density
@@ -132,7 +133,7 @@ class Incompressible(AbstractScheme):
             raise ValueError(f"shape must be a jaxpic.Shape; got {self.shape!r} (use Shape.parse).")
         if self.solver not in solvers.SOLVERS:
             raise ValueError(f"solver must be one of {', '.join(solvers.SOLVERS)}; got {self.solver!r}.")
-        if self.solver == "sor" and self.grid.nx % 2:
+        if self.solver == "sor" and self.grid.nx % 2 and not self.grid.ghosts:  # a block: the whole grid's
             raise ValueError(f"the four-colour SOR needs an even nx; got nx = {self.grid.nx}.")
         if not (isinstance(self.tol, float) and self.tol > 0):
             raise ValueError(f"tol must be a float > 0; got {self.tol!r}.")
@@ -304,7 +305,7 @@ class Incompressible(AbstractScheme):
         psi0 = state.pressure * (theta * dt)
         psi, residual, iterations = solvers.solve(  # (4), eqs. 13-14
             config.solver, k, -solvers.divergence(u_tilde), psi0,
-            tol=config.tol, max_iter=config.max_iter, omega=params.omega)
+            tol=config.tol, max_iter=config.max_iter, omega=params.omega, grid=grid)
         u_n = u_tilde + k * solvers.divergence_adjoint(psi)  # eq. 15
         b = state.b
         if config.field:
@@ -437,6 +438,22 @@ def implicit_csf_velocity(config, params, rho, u_old, a):
         u_next = _wall_normal_zero(u_old + (a + a_s) * tau)
         u_star = params.csf_relax * u_next + (1.0 - params.csf_relax) * u_star
     return u_star
+
+
+def grid_velocity_reach(config) -> int:
+    """Columns each side of a node that U^n and U^{n+1−θ} (eqs. 15, 17) read of the deposits
+    and B, given ψ (the projection's global solve, ``jaxpic.solvers``): the larger of Ũ's, the
+    grid acceleration's (one for the Lorentz force, CSF's ``reach`` for the explicit force)
+    and, with the implicit CSF, one more and CSF's reach for each of its passes (continuity's
+    ∂_x, then the force at the advected density); and ρ⁻¹'s, the smoothing's passes (and the
+    compensating one); at least one (Dᵀψ reads the centres either side of a node)."""
+    csf = config.csf
+    accel = max(1 if config.field else 0,
+                csf_reach(csf) if csf is not None and csf.iteration == "explicit" else 0)
+    if csf is not None and csf.iteration == "implicit":
+        accel += config.csf_iterations * (1 + csf_reach(csf))
+    density = config.smooth + (1 if config.compensate and config.smooth else 0)
+    return max(accel, density, 1)
 
 
 def smooth(rho, passes: int, compensate: bool = False):
