@@ -110,6 +110,19 @@ def with_ghosts(grid: Grid, own: Float[Array, "*k w ny1"]) -> Float[Array, "*k n
     return jnp.concatenate([left, own, right], axis=-2)
 
 
+def refreshed(grid: Grid, f: Float[Array, "*k nx ny1"], width: int, left: bool = True,
+              right: bool = True) -> Float[Array, "*k nx ny1"]:
+    """A block ``f`` with its ``width`` ghost columns next to the owned ones on the ``left``
+    and ``right`` copied from the neighbours' owned columns (``with_ghosts`` of them, ``width``
+    = G); the others as they are."""
+    g, n, axis = grid.ghosts, grid.nx, grid.device_axis
+    if left:
+        f = f.at[..., g - width : g, :].set(from_neighbour(f[..., n - g - width : n - g, :], axis, +1))
+    if right:
+        f = f.at[..., n - g : n - g + width, :].set(from_neighbour(f[..., g : g + width, :], axis, -1))
+    return f
+
+
 def owned(grid: Grid, f: Float[Array, "*k nx ny1"]) -> Float[Array, "*k w ny1"]:
     """The columns of a block that its device owns (all of a whole grid)."""
     return f[..., grid.ghosts : grid.nx - grid.ghosts, :]

@@ -23,10 +23,10 @@ state, −1 where the slot is empty. With a pair force, one step on device k:
 
 Without a pair force there is no halo and no list, and migration runs every step.
 
-The grid. The paper's scheme (``"adiabatic"``) and its energy-conserving variant (``"energy"``)
-on N > 1 devices own grid columns: nx must be
-a multiple of N, and device k holds the w = nx/N columns of B of its slab (the carry's B split
-along x). It steps on a block of w + 2G columns, its own and G ghost columns a side
+The grid. Every scheme on N > 1 devices owns grid columns: nx must be a multiple of N, and
+device k holds the w = nx/N columns of B of its slab (the carry's B split along x; the
+θ-scheme's cell-centre pressure and carried grid velocity alike: ``COLUMNS``). It steps on a
+block of w + 2G columns, its own and G ghost columns a side
 (``ghost_columns``: enough for the step's x-stencils between a deposit and a gather, and for
 own particles straying past the edge by the skin and one cell of drift), on a ``Grid`` of
 those columns (``Grid.ghosts``), with the positions translated into the block's frame (column
@@ -36,17 +36,19 @@ the ghost columns of B are copied from the neighbours (``grid.with_ghosts``, two
 neighbours' columns they copy and the ghosts then refreshed (``grid.summed``, four
 ``ppermute`` calls of G columns), so that every node of the block holds the total, and the
 roll-based grid operations run unchanged on it (what wraps around the block stays in its outer
-ghost columns). Only the owned columns of the new B are kept. The energy scheme's E is on each
+ghost columns). Only the owned columns of the new B are kept. The θ-scheme's projection is a
+global solve, made on the blocks: a distributed four-colour SOR (``jaxpic.solvers``: ψ's
+ghost columns refreshed from the neighbours after each half sweep, the colours by the global
+column, the stopping test's max|∇·U| a ``pmax`` over the owned cells, so that every device
+sweeps as often as one device would); its G covers, besides, the smoothing of the
+projection's density and the grid forces' reach into U (``gathered_reach``). The energy scheme's E is on each
 device its part over its own nodes and particles (``energy.energy_terms``): ``jax.grad`` of it,
 back through each ``ppermute``'s transpose, gives every device ∂E/∂x of the whole E at its own
 particles, with no ``psum`` differentiated through; its means over all particles (the grid's
 offset, the x-gradient's mean, the relaxation's dissipation) are ``psum``s outside the
 gradient, and each particle's flux travels with it. An own particle outside the
 block's exact window at a step's start or end is an error (dt far too large). Slabs narrower
-than G are refused. The θ-scheme (``"incompressible"``) keeps the grid whole on every device:
-its projection is a global solve, so each deposit is summed over all devices (a ``psum`` of
-``[nx, ny + 1]``), and every device holds all of B and the pressure and solves the whole grid.
-One device (N = 1) holds the whole grid and exchanges nothing.
+than G are refused. One device (N = 1) holds the whole grid and exchanges nothing.
 
 A full buffer (particles, halo, migration or the neighbour list) sets a flag instead of
 dropping anything; the host then enlarges what overflowed and reruns the chunk from its start,
@@ -62,8 +64,8 @@ processes. The paper's scheme (``"adiabatic"``), its energy-conserving variant (
 B_z only, the pair force direct) and the θ-scheme (``"incompressible"``) run this way
 (``SCHEMES``), with one pair-force kick per step (``sr_substeps`` = 1) and the ``"sorted"``
 list builder (``sr_format="ordered"``). The θ-scheme runs with ``solver="sor"`` (lineax's CG
-does not trace inside ``shard_map``). Each equals the one-device run to rounding
-(``tests/test_slabs.py``).
+does not trace inside ``shard_map``, and its FFT preconditioner is global in x). Each equals
+the one-device run to rounding (``tests/test_slabs.py``).
 """
 
 from __future__ import annotations
@@ -95,8 +97,8 @@ AXIS = "slabs"
 SCHEMES = {Adiabatic: PICState, Incompressible: IncompressibleState, EnergyConserving: EnergyState}
 PER_PARTICLE = ("x", "v", "species", "flux")  # a state's fields split over the slabs (the labels
 # after x and v travel with a particle when it migrates and in the halo); the others but
-# the list and the slot masses (B, t, the step, the θ-scheme's pressure …) are replicated, but
-# for B on owned columns, split along its x axis
+# the list and the slot masses (t, the step, the θ-scheme's residual …) are replicated, but
+# for the grid fields on owned columns, split along their x axis
 # flag bits, OR-ed over a chunk's steps and devices
 PARTICLES, HALO, MIGRATION, PAIRS, JUMPED, REBUILT, STRAYED = 1, 2, 4, 8, 16, 32, 64
 # the grid fields on owned columns, and their x axis: B [c, nx, ny + 1], the θ-scheme's carried
@@ -166,18 +168,16 @@ class Capacity:
 class Slabs:
     """The slab decomposition of one scene's scheme over ``n_devices`` (static geometry).
 
-    The adiabatic and energy schemes on more than one device own grid columns: device k holds the w =
-    nx/N columns of its slab of B, and steps on its block of w + 2G columns (G =
-    ``ghost_columns``), the ghosts exchanged with the neighbours (``grid.with_ghosts``,
-    ``grid.summed``). The θ-scheme's projection is a global solve: its grid stays whole on
-    every device, each deposit summed over all of them (a ``psum``). One device: the whole
-    grid, no exchange.
+    On more than one device every scheme owns grid columns: device k holds the w = nx/N
+    columns of its slab of B (and of the θ-scheme's pressure and carried U), and steps on its
+    block of w + 2G columns (G = ``ghost_columns``), the ghosts exchanged with the neighbours
+    (``grid.with_ghosts``, ``grid.summed``; the θ-scheme's projection a distributed SOR). One
+    device: the whole grid, no exchange.
 
     Raises:
         ValueError: a scheme not in ``SCHEMES``, the θ-scheme with ``solver="cg"``,
             ``sr_substeps`` > 1, a pair force on jax-md's list builder, slabs narrower than
-            two halo widths, or, for the adiabatic and energy schemes, nx not a multiple of the devices
-            or slabs of fewer columns than G.
+            two halo widths, nx not a multiple of the devices or slabs of fewer columns than G.
     """
 
     def __init__(self, scheme, n_devices: int):

@@ -35,13 +35,14 @@ Both are differentiated implicitly (``lax.custom_linear_solve`` for SOR, ``linea
 the derivative of ψ solves the same system again, it never backpropagates through iterations.
 
 On one device's block of columns (``Grid.ghosts``, ``jaxpic.slabs``) SOR is distributed: k, b
-and ψ are the block's, its sweeps update every cell of the block and the ghost columns of ψ are
-then refreshed from the neighbours' owned ones (``grid.with_ghosts``) after each half sweep
-(the colours i even, then i odd, i the column's index in the whole grid: a cell's update reads
-ψ one column each side, of the other parity), so that the owned cells see what one device's
-sweep sees. The stopping test's max|b − Aψ| and ψ's mean are taken over the owned cells of
-all devices (``pmax``, ``psum``): every device sweeps as often, and the owned ψ is the
-one-device solve's to rounding (its mean is summed in another order). CG is not distributed.
+and ψ are the block's, its sweeps update every cell of the block, and after each half sweep
+(the colours i even, then i odd, i the column's index in the whole grid) the ghost column next
+to the owned ones that it updated is copied from the neighbour (``grid.refreshed``; a cell's
+update reads ψ one column each side, of the other parity), so that the owned cells see what
+one device's sweep sees; after the last sweep all G ghost columns are. The stopping
+test's max|b − Aψ| and ψ's mean are taken over the owned cells of all devices (``pmax``,
+``psum``): every device sweeps as often, and the owned ψ is the one-device solve's to rounding
+(its mean is summed in another order). CG is not distributed.
 """
 
 from __future__ import annotations
@@ -55,7 +56,7 @@ import lineax as lx
 from jaxtyping import Array, Float
 
 from .forces.pressure import inverse_density
-from .grid import Grid, first_column, owned, with_ghosts
+from .grid import Grid, first_column, owned, refreshed
 
 
 
@@ -128,6 +129,7 @@ def _colours(nx, ny, dtype, grid: Grid | None = None):
 
 
 def _on_block(grid: Grid | None) -> bool:
+    """Whether ``grid`` is one device's block of columns (``Grid.ghosts``)."""
     return grid is not None and grid.ghosts > 0
 
 
@@ -146,9 +148,10 @@ def _mean(grid: Grid | None, psi):
     return jax.lax.psum(jnp.sum(own), grid.device_axis) / (own.size * jax.lax.axis_size(grid.device_axis))
 
 
-def _refreshed(grid: Grid | None, psi):
-    """ψ with a block's ghost columns copied from the neighbours (a whole grid's as it is)."""
-    return with_ghosts(grid, owned(grid, psi)) if _on_block(grid) else psi
+def _refreshed(grid: Grid | None, psi, width: int | None = None, left: bool = True, right: bool = True):
+    """ψ with a block's ``width`` (default all G) ghost columns on the ``left`` and ``right``
+    copied from the neighbours (a whole grid's as it is)."""
+    return refreshed(grid, psi, width or grid.ghosts, left, right) if _on_block(grid) else psi
 
 
 def _sor(k, b, psi0, omega, tol, max_iter, grid: Grid | None = None):
@@ -157,11 +160,16 @@ def _sor(k, b, psi0, omega, tol, max_iter, grid: Grid | None = None):
     inv_diag = 1.0 / _diagonal(k)
     colours = _colours(b.shape[0], b.shape[1], b.dtype, grid)
 
+    # a block's ghost column next to its owned ones each side, i = kw − 1 and (k + 1)w: on
+    # slabs of even w the right one is even and the left odd; of odd w both of one parity
+    odd = _on_block(grid) and (grid.nx - 2 * grid.ghosts) % 2 == 1
+
     def sweep(psi):
-        for half in (colours[:2], colours[2:]):  # i even, then i odd
+        for parity, half in enumerate((colours[:2], colours[2:])):  # i even, then i odd
             for c in half:
                 psi = psi + (omega * c) * inv_diag * (b - apply(k, psi))
-            psi = _refreshed(grid, psi)
+            # the ghost columns this half updated, which the next reads
+            psi = _refreshed(grid, psi, 1, left=odd or parity == 1, right=odd or parity == 0)
         return psi
 
     def cond(c):
@@ -173,6 +181,7 @@ def _sor(k, b, psi0, omega, tol, max_iter, grid: Grid | None = None):
 
     start = (psi0, _largest(grid, jnp.abs(b - apply(k, psi0))), jnp.asarray(0, jnp.int32))
     psi, _, it = jax.lax.while_loop(cond, body, start)
+    psi = _refreshed(grid, psi)  # all the block's ghosts: U = Ũ + K Dᵀψ reads them
     return psi - _mean(grid, psi), it
 
 
