@@ -1,12 +1,13 @@
 """The slab decomposition (``jaxpic.slabs``) against the one-device run, on forced host devices.
 
 Everything runs in one subprocess with four host devices (the device count is fixed when JAX
-starts). The adiabatic runs own grid columns (B split along x, ghost columns exchanged); the
-θ-scheme's grid is whole on every device. The slabs reorder each deposit's sum across devices
+starts). Every scheme runs on owned grid columns (B split along x, ghost columns exchanged;
+the θ-scheme's pressure too, its projection a distributed SOR). The slabs reorder each deposit's sum across devices
 and each list's pairs, and the owned columns translate positions into a device's block and
 back, so the runs agree to rounding, not bit for bit; 1e-10 relative is the issue's bar, and what was
 measured (32 x 16, 200 steps) was 1e-15 to 1e-13 relative; the θ-scheme with the pair law
-on four slabs (16 x 16, 200 steps) 1e-15 to 3e-11, the largest its solver residual; the
+on four slabs of owned columns (20 x 16, 200 steps) 2e-16 to 1.3e-14, 1.9e-11 its solver
+residual (max|∇·U| ~ 1e-7, ψ's mean summed in another order); the
 energy-conserving scheme on four slabs (16 x 16, 200 steps) at most 7e-15, positions 4e-14 cells,
 its books (total energy + relaxation dissipation) 3e-16.
 """
@@ -147,7 +148,7 @@ def test_slabs_equal_one_device(runs):
     _within(runs["plain_2"])  # no pair force, two slabs (with a restart at step 100)
     _within(runs["pairs_4"])  # two-fluid pair law, four slabs
     assert runs["b_shards"] == [[1, 4, 17]], runs["b_shards"]  # B_z: each device its 16/4 columns
-    # the θ-scheme with the law: its solver residual (max|∇·U| ~ 1e-7) reads 3e-11 relative
+    # the θ-scheme with the law: its solver residual (max|∇·U| ~ 1e-7) reads 2e-11 relative
     # of rounding (ψ's mean summed in another order), within the same 1e-10; the distributed
     # SOR sweeps as often as one device's
     _within(runs["theta_pairs_4"])
