@@ -41,13 +41,13 @@ global solve, made on the blocks: a distributed four-colour SOR (``jaxpic.solver
 ghost columns refreshed from the neighbours after each half sweep, the colours by the global
 column, the stopping test's max|∇·U| a ``pmax`` over the owned cells, so that every device
 sweeps as often as one device would); its G covers, besides, the smoothing of the
-projection's density and the grid forces' reach into U (``gathered_reach``). The energy scheme's E is on each
-device its part over its own nodes and particles (``energy.energy_terms``): ``jax.grad`` of it,
-back through each ``ppermute``'s transpose, gives every device ∂E/∂x of the whole E at its own
-particles, with no ``psum`` differentiated through; its means over all particles (the grid's
-offset, the x-gradient's mean, the relaxation's dissipation) are ``psum``s outside the
-gradient, and each particle's flux travels with it. An own particle outside the
-block's exact window at a step's start or end is an error (dt far too large). Slabs narrower
+projection's density and the grid forces' reach into U (``gathered_reach``). The energy
+scheme's E is on each device its part over its own nodes and particles
+(``energy.energy_terms``): ``jax.grad`` of it, back through each ``ppermute``'s transpose,
+gives every device ∂E/∂x of the whole E at its own particles, with no ``psum`` differentiated
+through; its means over all particles (the grid's offset, the x-gradient's mean, the
+relaxation's dissipation) are ``psum``s outside the gradient, and each particle's flux
+travels with it. An own particle outside the block's exact window at a step's start or end is an error (dt far too large). Slabs narrower
 than G are refused. One device (N = 1) holds the whole grid and exchanges nothing.
 
 A full buffer (particles, halo, migration or the neighbour list) sets a flag instead of
@@ -295,8 +295,8 @@ class Slabs:
                 for name, a in carry.items()}
 
     def specs(self, carry: dict) -> dict:
-        """Each buffer's ``PartitionSpec``: split over the slabs, B on owned columns along its x
-        axis, the replicated fields whole."""
+        """Each buffer's ``PartitionSpec``: split over the slabs, the grid fields on owned
+        columns along their x axis (``COLUMNS``), the replicated fields whole."""
         return {name: PartitionSpec() if name in self.replicated else
                 PartitionSpec(*(None,) * COLUMNS[name], AXIS) if name in self.columns else
                 PartitionSpec(AXIS) for name in carry}
@@ -612,4 +612,4 @@ def run_slabs(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int 
     return Result(diagnostics=so_far(), snapshots=snaps, state=state, reallocations=reallocations)
 
 
-__all__ = ["AXIS", "Capacity", "Slabs", "ghost_columns", "one_device_counters", "run_slabs", "slab_mesh"]
+__all__ = ["AXIS", "Capacity", "Slabs", "gathered_reach", "ghost_columns", "one_device_counters", "run_slabs", "slab_mesh"]
