@@ -2,14 +2,14 @@
 
 Everything runs in one subprocess with four host devices (the device count is fixed when JAX
 starts). Every scheme runs on owned grid columns (B split along x, ghost columns exchanged;
-the θ-scheme's pressure too, its projection a distributed SOR). The slabs reorder each deposit's sum across devices
-and each list's pairs, and the owned columns translate positions into a device's block and
-back, so the runs agree to rounding, not bit for bit; 1e-10 relative is the issue's bar, and what was
-measured (32 x 16, 200 steps) was 1e-15 to 1e-13 relative; the θ-scheme with the pair law
-on four slabs of owned columns (20 x 16, 200 steps) 2e-16 to 1.3e-14, 1.9e-11 its solver
-residual (max|∇·U| ~ 1e-7, ψ's mean summed in another order); the
-energy-conserving scheme on four slabs (16 x 16, 200 steps) at most 7e-15, positions 4e-14 cells,
-its books (total energy + relaxation dissipation) 3e-16.
+the θ-scheme's pressure too, its projection a distributed SOR). The slabs reorder each
+deposit's sum across devices and each list's pairs, and the owned columns translate positions
+into a device's block and back, so the runs agree to rounding, not bit for bit; 1e-10 relative
+is the issue's bar, and what was measured (32 x 16, 200 steps) was 1e-15 to 1e-13 relative;
+the θ-scheme with the pair law on four slabs of owned columns (20 x 16, 200 steps) 2e-16 to
+1.3e-14, 1.9e-11 its solver residual (max|∇·U| ~ 1e-7, ψ's mean summed in another order); the
+energy-conserving scheme on four slabs (16 x 16, 200 steps) at most 7e-15, positions 4e-14
+cells, its books (total energy + relaxation dissipation) 3e-16.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ PAIRS = dict(short_range="soft", sr_cross=0.5)  # two fluids: labels and an unli
 _RUNS = textwrap.dedent("""
     import dataclasses, json
     import jax, numpy as np
-    from jaxpic.scenes import rayleigh_taylor, uniform_gas
+    from jaxpic.scenes import alfven_wave, rayleigh_taylor, uniform_gas
     from jaxpic.simulate import simulate
     from jaxpic.slabs import Slabs, run_slabs, slab_mesh
 
@@ -100,6 +100,11 @@ _RUNS = textwrap.dedent("""
     carry = Slabs(scene.config, 4).pack(scene.state, Slabs(scene.config, 4).capacity(scene.state),
                                         slab_mesh(devices))
     out["theta_shards"] = sorted({{tuple(s.data.shape) for s in carry["pressure"].addressable_shards}})
+    # its RT has no B: the θ-scheme's Alfvén wave (B_x, B_y) packed on two slabs (not run)
+    wave = alfven_wave(nx=16, ny=8, scheme="incompressible", solver="sor", dtype="float64")
+    carry = Slabs(wave.config, 2).pack(wave.state, Slabs(wave.config, 2).capacity(wave.state),
+                                       slab_mesh(devices[:2]))
+    out["theta_b_shards"] = sorted({{tuple(s.data.shape) for s in carry["b"].addressable_shards}})
 
     # the energy-conserving scheme (TSC, ν 0.5 of order 3) on four slabs of owned columns: each
     # device's part of E over its own nodes, its forces by jax.grad through the ghost exchanges
@@ -155,8 +160,9 @@ def test_slabs_equal_one_device(runs):
     assert runs["theta_pressure"] < 1e-10, runs["theta_pressure"]
     assert runs["theta_iterations"]
     # each device its 20/4 columns of the cell-centre pressure (the warm start); its RT has no
-    # B (the alfven-wave's θ-scheme with B_x, B_y was checked on slabs by hand)
+    # B: the Alfvén wave's B_x, B_y, 16/2 columns a device (its runs on slabs checked by hand)
     assert runs["theta_shards"] == [[5, 16]], runs["theta_shards"]
+    assert runs["theta_b_shards"] == [[2, 8, 9]], runs["theta_b_shards"]
     # the energy scheme: its books (total energy + relaxation dissipation) as well
     _within(runs["energy_4"])
     assert runs["energy_books"] < 1e-10, runs["energy_books"]
