@@ -91,6 +91,14 @@ def from_neighbour(a, axis_name: str, to: int):
     return jax.lax.ppermute(a, axis_name, [(i, (i + to) % n) for i in range(n)])
 
 
+def first_column(grid: Grid):
+    """The index in the whole grid of a block's column 0 (``Grid.ghosts``: G columns left of
+    its device's slab, the slabs ``nx − 2G`` columns wide); 0 on a whole grid."""
+    if not grid.ghosts:
+        return 0
+    return jax.lax.axis_index(grid.device_axis) * (grid.nx - 2 * grid.ghosts) - grid.ghosts
+
+
 def with_ghosts(grid: Grid, own: Float[Array, "*k w ny1"]) -> Float[Array, "*k nx ny1"]:
     """A device's owned columns ``[..., nx − 2G, ny + 1]`` padded to its block: G ghost columns
     each side, the left neighbour's last G owned columns and the right neighbour's first G."""
@@ -100,6 +108,19 @@ def with_ghosts(grid: Grid, own: Float[Array, "*k w ny1"]) -> Float[Array, "*k n
     left = from_neighbour(own[..., -g:, :], grid.device_axis, +1)
     right = from_neighbour(own[..., :g, :], grid.device_axis, -1)
     return jnp.concatenate([left, own, right], axis=-2)
+
+
+def refreshed(grid: Grid, f: Float[Array, "*k nx ny1"], width: int, left: bool = True,
+              right: bool = True) -> Float[Array, "*k nx ny1"]:
+    """A block ``f`` with its ``width`` ghost columns next to the owned ones on the ``left``
+    and ``right`` copied from the neighbours' owned columns (``with_ghosts`` of them, ``width``
+    = G); the others as they are."""
+    g, n, axis = grid.ghosts, grid.nx, grid.device_axis
+    if left:
+        f = f.at[..., g - width : g, :].set(from_neighbour(f[..., n - g - width : n - g, :], axis, +1))
+    if right:
+        f = f.at[..., n - g : n - g + width, :].set(from_neighbour(f[..., g : g + width, :], axis, -1))
+    return f
 
 
 def owned(grid: Grid, f: Float[Array, "*k nx ny1"]) -> Float[Array, "*k w ny1"]:

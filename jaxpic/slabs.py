@@ -23,10 +23,10 @@ state, −1 where the slot is empty. With a pair force, one step on device k:
 
 Without a pair force there is no halo and no list, and migration runs every step.
 
-The grid. The paper's scheme (``"adiabatic"``) and its energy-conserving variant (``"energy"``)
-on N > 1 devices own grid columns: nx must be
-a multiple of N, and device k holds the w = nx/N columns of B of its slab (the carry's B split
-along x). It steps on a block of w + 2G columns, its own and G ghost columns a side
+The grid. Every scheme on N > 1 devices owns grid columns: nx must be a multiple of N, and
+device k holds the w = nx/N columns of B of its slab (the carry's B split along x; the
+θ-scheme's cell-centre pressure and carried grid velocity alike: ``COLUMNS``). It steps on a
+block of w + 2G columns, its own and G ghost columns a side
 (``ghost_columns``: enough for the step's x-stencils between a deposit and a gather, and for
 own particles straying past the edge by the skin and one cell of drift), on a ``Grid`` of
 those columns (``Grid.ghosts``), with the positions translated into the block's frame (column
@@ -36,17 +36,19 @@ the ghost columns of B are copied from the neighbours (``grid.with_ghosts``, two
 neighbours' columns they copy and the ghosts then refreshed (``grid.summed``, four
 ``ppermute`` calls of G columns), so that every node of the block holds the total, and the
 roll-based grid operations run unchanged on it (what wraps around the block stays in its outer
-ghost columns). Only the owned columns of the new B are kept. The energy scheme's E is on each
-device its part over its own nodes and particles (``energy.energy_terms``): ``jax.grad`` of it,
-back through each ``ppermute``'s transpose, gives every device ∂E/∂x of the whole E at its own
-particles, with no ``psum`` differentiated through; its means over all particles (the grid's
-offset, the x-gradient's mean, the relaxation's dissipation) are ``psum``s outside the
-gradient, and each particle's flux travels with it. An own particle outside the
-block's exact window at a step's start or end is an error (dt far too large). Slabs narrower
-than G are refused. The θ-scheme (``"incompressible"``) keeps the grid whole on every device:
-its projection is a global solve, so each deposit is summed over all devices (a ``psum`` of
-``[nx, ny + 1]``), and every device holds all of B and the pressure and solves the whole grid.
-One device (N = 1) holds the whole grid and exchanges nothing.
+ghost columns). Only the owned columns of the new B are kept. The θ-scheme's projection is a
+global solve, made on the blocks: a distributed four-colour SOR (``jaxpic.solvers``: ψ's
+ghost columns refreshed from the neighbours after each half sweep, the colours by the global
+column, the stopping test's max|∇·U| a ``pmax`` over the owned cells, so that every device
+sweeps as often as one device would); its G covers, besides, the smoothing of the
+projection's density and the grid forces' reach into U (``gathered_reach``). The energy
+scheme's E is on each device its part over its own nodes and particles
+(``energy.energy_terms``): ``jax.grad`` of it, back through each ``ppermute``'s transpose,
+gives every device ∂E/∂x of the whole E at its own particles, with no ``psum`` differentiated
+through; its means over all particles (the grid's offset, the x-gradient's mean, the
+relaxation's dissipation) are ``psum``s outside the gradient, and each particle's flux
+travels with it. An own particle outside the block's exact window at a step's start or end is an error (dt far too large). Slabs narrower
+than G are refused. One device (N = 1) holds the whole grid and exchanges nothing.
 
 A full buffer (particles, halo, migration or the neighbour list) sets a flag instead of
 dropping anything; the host then enlarges what overflowed and reruns the chunk from its start,
@@ -62,8 +64,8 @@ processes. The paper's scheme (``"adiabatic"``), its energy-conserving variant (
 B_z only, the pair force direct) and the θ-scheme (``"incompressible"``) run this way
 (``SCHEMES``), with one pair-force kick per step (``sr_substeps`` = 1) and the ``"sorted"``
 list builder (``sr_format="ordered"``). The θ-scheme runs with ``solver="sor"`` (lineax's CG
-does not trace inside ``shard_map``). Each equals the one-device run to rounding
-(``tests/test_slabs.py``).
+does not trace inside ``shard_map``, and its FFT preconditioner is global in x). Each equals
+the one-device run to rounding (``tests/test_slabs.py``).
 """
 
 from __future__ import annotations
@@ -83,7 +85,7 @@ from .grid import Grid, from_neighbour, owned, with_ghosts
 from .record import Result, snapshot
 from .schemes.adiabatic import Adiabatic
 from .schemes.energy import EnergyConserving, EnergyState
-from .schemes.incompressible import Incompressible, IncompressibleState
+from .schemes.incompressible import Incompressible, IncompressibleState, grid_velocity_reach
 from .schemes.kernels import grid_acceleration_reach
 from .schemes.particle import PICState
 
@@ -95,29 +97,48 @@ AXIS = "slabs"
 SCHEMES = {Adiabatic: PICState, Incompressible: IncompressibleState, EnergyConserving: EnergyState}
 PER_PARTICLE = ("x", "v", "species", "flux")  # a state's fields split over the slabs (the labels
 # after x and v travel with a particle when it migrates and in the halo); the others but
-# the list and the slot masses (B, t, the step, the θ-scheme's pressure …) are replicated, but
-# for B on owned columns, split along its x axis
+# the list and the slot masses (t, the step, the θ-scheme's residual …) are replicated, but
+# for the grid fields on owned columns, split along their x axis
 # flag bits, OR-ed over a chunk's steps and devices
 PARTICLES, HALO, MIGRATION, PAIRS, JUMPED, REBUILT, STRAYED = 1, 2, 4, 8, 16, 32, 64
+# the grid fields on owned columns, and their x axis: B [c, nx, ny + 1], the θ-scheme's carried
+# grid velocity U [2, nx, ny + 1] and its cell-centre pressure [nx, ny]
+COLUMNS = {"b": 1, "u": 1, "pressure": 0}
 STRAY = 1.0  # cells a particle may move in one step: the ghost columns' margin for the drift
 
 
+def gathered_reach(scheme) -> int:
+    """r, the columns each side of a node that the grid field a step gathers at its particles
+    reads of the deposits and B: the grid acceleration's (``kernels.grid_acceleration_reach``)
+    or, for the θ-scheme, its grid velocity's (``incompressible.grid_velocity_reach``: the
+    projection's ψ is solved on the owned centres and its ghosts copied, so it is exact on the
+    whole block)."""
+    if isinstance(scheme, Incompressible):
+        return grid_velocity_reach(scheme)
+    return grid_acceleration_reach(scheme)
+
+
 def ghost_columns(scheme) -> int:
-    """G, the ghost columns each side of a device's block for the adiabatic and energy schemes
-    on owned columns (``Slabs``): enough that the step is exact on the owned columns.
+    """G, the ghost columns each side of a device's block on owned columns (``Slabs``): enough
+    that the step is exact on the owned columns.
 
     Every deposit is summed into the whole block (``grid.summed``), so what the ghosts must
-    cover is what the step reads between a deposit and a gather: the grid acceleration reads
-    r columns each side of a node (``kernels.grid_acceleration_reach``: 1, or CSF's filter
-    passes), and it is gathered at own particles up to s cells past the slab's edges (s =
-    ``STRAY``, and the skin with a pair force: between rebuilds an own particle strays by less,
-    without one migration puts it back every step), whose shape reaches W/2 further (W the
-    shape's width): G > s + r + W/2. The induction's two half steps read two columns each
-    side: G ≥ 2. The energy scheme's force, ∂E/∂x_p, reads only the nodes of p's shape (r = 1
-    is a margin), and its B_z is a deposit."""
+    cover is what the step reads between a deposit and a gather: the gathered field reads r
+    columns each side of a node (``gathered_reach``: 1, CSF's filter passes, or the θ-scheme's
+    smoothing of the projection's density), and it is gathered at own particles up to s cells
+    past the slab's edges (s = ``STRAY``, and the skin with a pair force: between rebuilds an
+    own particle strays by less, without one migration puts it back every step), whose shape
+    reaches W/2 further (W the shape's width): G > s + r + W/2. The induction's two half steps
+    read two columns each side of the velocity's exact ones: G ≥ 2 (the adiabatic and energy
+    schemes', exact on the whole block), G ≥ r + 2 (the θ-scheme's U). The energy scheme's
+    force, ∂E/∂x_p, reads only the nodes of p's shape (r = 1 is a margin), and its B_z is a
+    deposit. The θ-scheme's solve reads the right-hand side and K one node past the owned
+    centres: G > r covers it."""
     s = STRAY + (scheme.sr_neighbors.skin if scheme.has_short_range else 0.0)
-    g = math.floor(s + grid_acceleration_reach(scheme) + scheme.shape.width / 2) + 1
-    return max(g, 2 if scheme.field else 0)
+    r = gathered_reach(scheme)
+    g = math.floor(s + r + scheme.shape.width / 2) + 1
+    induction = 2 + (r if isinstance(scheme, Incompressible) else 0)
+    return max(g, induction if scheme.field else 0)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -147,18 +168,16 @@ class Capacity:
 class Slabs:
     """The slab decomposition of one scene's scheme over ``n_devices`` (static geometry).
 
-    The adiabatic and energy schemes on more than one device own grid columns: device k holds the w =
-    nx/N columns of its slab of B, and steps on its block of w + 2G columns (G =
-    ``ghost_columns``), the ghosts exchanged with the neighbours (``grid.with_ghosts``,
-    ``grid.summed``). The θ-scheme's projection is a global solve: its grid stays whole on
-    every device, each deposit summed over all of them (a ``psum``). One device: the whole
-    grid, no exchange.
+    On more than one device every scheme owns grid columns: device k holds the w = nx/N
+    columns of its slab of B (and of the θ-scheme's pressure and carried U), and steps on its
+    block of w + 2G columns (G = ``ghost_columns``), the ghosts exchanged with the neighbours
+    (``grid.with_ghosts``, ``grid.summed``; the θ-scheme's projection a distributed SOR). One
+    device: the whole grid, no exchange.
 
     Raises:
         ValueError: a scheme not in ``SCHEMES``, the θ-scheme with ``solver="cg"``,
             ``sr_substeps`` > 1, a pair force on jax-md's list builder, slabs narrower than
-            two halo widths, or, for the adiabatic and energy schemes, nx not a multiple of the devices
-            or slabs of fewer columns than G.
+            two halo widths, nx not a multiple of the devices or slabs of fewer columns than G.
     """
 
     def __init__(self, scheme, n_devices: int):
@@ -186,8 +205,7 @@ class Slabs:
                              f"more than twice the halo (r_cut + skin = {self.reach:g}): use fewer "
                              "devices or a wider grid.")
         self.scheme = scheme
-        owns_columns = type(scheme) in (Adiabatic, EnergyConserving)  # not the θ-scheme
-        self.ghosts = ghost_columns(scheme) if owns_columns and self.n > 1 else 0
+        self.ghosts = ghost_columns(scheme) if self.n > 1 else 0
         if self.ghosts:  # owned columns: a block of the slab's w and G ghosts a side
             w = grid.nx // self.n
             if grid.nx % self.n:
@@ -198,19 +216,20 @@ class Slabs:
                                  f"the {self.ghosts} ghost columns a side that this scheme's step "
                                  "reads (jaxpic.slabs.ghost_columns): use fewer devices or a wider grid.")
             local = Grid(w + 2 * self.ghosts, grid.ny, device_axis=AXIS, ghosts=self.ghosts)
-            r, half = grid_acceleration_reach(scheme), scheme.shape.width / 2
+            r, half = gathered_reach(scheme), scheme.shape.width / 2
             self.window = (r + half - 1.0, local.nx - r - half)  # where an own particle's gather is exact
         else:
-            local = Grid(grid.nx, grid.ny, device_axis=AXIS if self.n > 1 else None)
+            local = grid
         self.local = dataclasses.replace(scheme, grid=local)
         self.state_class = SCHEMES[type(scheme)]
         fields = tuple(f.name for f in dataclasses.fields(self.state_class))
         self.labels = tuple(name for name in PER_PARTICLE[2:] if name in fields)  # species, flux
         # the state's fields not per particle: B, t, the step count, and a scheme's own grid
-        # state (the θ-scheme's pressure, solver residual and iteration count); every device
-        # holds them whole but B on owned columns (``columns``), split along x
+        # state (the θ-scheme's pressure, grid velocity, solver residual and iteration count);
+        # every device holds them whole but the grid fields on owned columns (``columns``),
+        # split along x
         grid_state = tuple(name for name in fields if name not in PER_PARTICLE + ("neighbors", "mass"))
-        self.columns = ("b",) if self.ghosts else ()
+        self.columns = tuple(name for name in COLUMNS if name in grid_state) if self.ghosts else ()
         self.replicated = tuple(name for name in grid_state if name not in self.columns)
 
     # -- host side: the one-device state <-> the devices' buffers ---------------------------
@@ -276,11 +295,11 @@ class Slabs:
                 for name, a in carry.items()}
 
     def specs(self, carry: dict) -> dict:
-        """Each buffer's ``PartitionSpec``: split over the slabs, B on owned columns along its x
-        axis, the replicated fields whole."""
+        """Each buffer's ``PartitionSpec``: split over the slabs, the grid fields on owned
+        columns along their x axis (``COLUMNS``), the replicated fields whole."""
         return {name: PartitionSpec() if name in self.replicated else
-                PartitionSpec(None, AXIS) if name in self.columns else PartitionSpec(AXIS)
-                for name in carry}
+                PartitionSpec(*(None,) * COLUMNS[name], AXIS) if name in self.columns else
+                PartitionSpec(AXIS) for name in carry}
 
     def gathered(self, carry, n_particles: int, nbrs=None):
         """The one-device state of the buffers: live slots in id order (jit-safe)."""
@@ -332,8 +351,8 @@ class Slabs:
             nbrs = neighbors.Neighbors(idx=c["idx"], reference=x, error=jnp.zeros((), jnp.uint8),
                                        rebuilds=jnp.zeros((), jnp.int32))
         grid_state = {name: c[name] for name in self.replicated}
-        if self.ghosts:  # B on owned columns: its block, the ghosts from the neighbours
-            grid_state["b"] = None if c["b"] is None else with_ghosts(self.local.grid, c["b"])
+        for name in self.columns:  # owned columns: the block's, the ghosts from the neighbours
+            grid_state[name] = None if c[name] is None else with_ghosts(self.local.grid, c[name])
         state = self.state_class(x=x, v=v, neighbors=nbrs, mass=mass, **labels, **grid_state)
         new = self.local.step(state, params)  # the scheme's own step
         x_new = new.x[:n_own]
@@ -347,8 +366,8 @@ class Slabs:
             x_new = x_new.at[:, 0].set(jnp.mod(x_new[:, 0] + x0, lx))
         out = {**c, "x": x_new, "v": new.v[:n_own], "flags": flags,
                **{name: getattr(new, name) for name in self.replicated}}
-        if self.ghosts and c["b"] is not None:
-            out["b"] = owned(self.local.grid, new.b)
+        for name in self.columns:  # only the owned columns of the new fields
+            out[name] = None if c[name] is None else owned(self.local.grid, getattr(new, name))
         return out
 
     def _forward(self, c: dict, cap: Capacity) -> dict:
@@ -593,4 +612,4 @@ def run_slabs(scene, n_steps: int, *, save_every: int = 10, snapshot_every: int 
     return Result(diagnostics=so_far(), snapshots=snaps, state=state, reallocations=reallocations)
 
 
-__all__ = ["AXIS", "Capacity", "Slabs", "ghost_columns", "one_device_counters", "run_slabs", "slab_mesh"]
+__all__ = ["AXIS", "Capacity", "Slabs", "gathered_reach", "ghost_columns", "one_device_counters", "run_slabs", "slab_mesh"]

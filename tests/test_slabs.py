@@ -1,14 +1,15 @@
 """The slab decomposition (``jaxpic.slabs``) against the one-device run, on forced host devices.
 
 Everything runs in one subprocess with four host devices (the device count is fixed when JAX
-starts). The adiabatic runs own grid columns (B split along x, ghost columns exchanged); the
-θ-scheme's grid is whole on every device. The slabs reorder each deposit's sum across devices
-and each list's pairs, and the owned columns translate positions into a device's block and
-back, so the runs agree to rounding, not bit for bit; 1e-10 relative is the issue's bar, and what was
-measured (32 x 16, 200 steps) was 1e-15 to 1e-13 relative; the θ-scheme with the pair law
-on four slabs (16 x 16, 200 steps) 1e-15 to 3e-11, the largest its solver residual; the
-energy-conserving scheme on four slabs (16 x 16, 200 steps) at most 7e-15, positions 4e-14 cells,
-its books (total energy + relaxation dissipation) 3e-16.
+starts). Every scheme runs on owned grid columns (B split along x, ghost columns exchanged;
+the θ-scheme's pressure too, its projection a distributed SOR). The slabs reorder each
+deposit's sum across devices and each list's pairs, and the owned columns translate positions
+into a device's block and back, so the runs agree to rounding, not bit for bit; 1e-10 relative
+is the issue's bar, and what was measured (32 x 16, 200 steps) was 1e-15 to 1e-13 relative;
+the θ-scheme with the pair law on four slabs of owned columns (20 x 16, 200 steps) 2e-16 to
+1.3e-14, 1.9e-11 its solver residual (max|∇·U| ~ 1e-7, ψ's mean summed in another order); the
+energy-conserving scheme on four slabs (16 x 16, 200 steps) at most 7e-15, positions 4e-14
+cells, its books (total energy + relaxation dissipation) 3e-16.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ PAIRS = dict(short_range="soft", sr_cross=0.5)  # two fluids: labels and an unli
 _RUNS = textwrap.dedent("""
     import dataclasses, json
     import jax, numpy as np
-    from jaxpic.scenes import rayleigh_taylor, uniform_gas
+    from jaxpic.scenes import alfven_wave, rayleigh_taylor, uniform_gas
     from jaxpic.simulate import simulate
     from jaxpic.slabs import Slabs, run_slabs, slab_mesh
 
@@ -85,13 +86,25 @@ _RUNS = textwrap.dedent("""
     out["b_shards"] = sorted({{tuple(s.data.shape) for s in carry["b"].addressable_shards}})
     out["rebuilds"] = [int(res.diagnostics["slab_rebuilds"][-1]), int(ref.diagnostics["neighbor_rebuilds"][-1])]
 
-    # the θ-scheme (SOR) with the same pair law on four slabs: its pressure is replicated
-    scene = rayleigh_taylor(**{small}, **{pairs}, scheme="incompressible", solver="sor")
+    # the θ-scheme (SOR) with the same pair law on four slabs of owned columns, 20/4 = 5 each
+    # (its G: the projection's density smoothing reads two columns more), its projection a
+    # distributed SOR
+    scene = rayleigh_taylor(**dict({small}, nx=20), **{pairs}, scheme="incompressible", solver="sor")
     ref = simulate(scene, 200, save_every=20, chunk=200, progress=False)
     res = run_slabs(scene, 200, save_every=20, devices=devices)
     out["theta_pairs_4"] = compare(ref, res)
     out["theta_pressure"] = float(np.max(np.abs(np.asarray(res.state.pressure) - np.asarray(ref.state.pressure)))
                                   / np.max(np.abs(np.asarray(ref.state.pressure))))
+    out["theta_iterations"] = bool(np.array_equal(res.diagnostics["solver_iterations"],
+                                                  ref.diagnostics["solver_iterations"]))
+    carry = Slabs(scene.config, 4).pack(scene.state, Slabs(scene.config, 4).capacity(scene.state),
+                                        slab_mesh(devices))
+    out["theta_shards"] = sorted({{tuple(s.data.shape) for s in carry["pressure"].addressable_shards}})
+    # its RT has no B: the θ-scheme's Alfvén wave (B_x, B_y) packed on two slabs (not run)
+    wave = alfven_wave(nx=16, ny=8, scheme="incompressible", solver="sor", dtype="float64")
+    carry = Slabs(wave.config, 2).pack(wave.state, Slabs(wave.config, 2).capacity(wave.state),
+                                       slab_mesh(devices[:2]))
+    out["theta_b_shards"] = sorted({{tuple(s.data.shape) for s in carry["b"].addressable_shards}})
 
     # the energy-conserving scheme (TSC, ν 0.5 of order 3) on four slabs of owned columns: each
     # device's part of E over its own nodes, its forces by jax.grad through the ghost exchanges
@@ -140,10 +153,16 @@ def test_slabs_equal_one_device(runs):
     _within(runs["plain_2"])  # no pair force, two slabs (with a restart at step 100)
     _within(runs["pairs_4"])  # two-fluid pair law, four slabs
     assert runs["b_shards"] == [[1, 4, 17]], runs["b_shards"]  # B_z: each device its 16/4 columns
-    # the θ-scheme with the law: its solver residual (max|∇·U| ~ 1e-7) reads 3e-11 relative
-    # of rounding (the solve's sums in another order), within the same 1e-10
+    # the θ-scheme with the law: its solver residual (max|∇·U| ~ 1e-7) reads 2e-11 relative
+    # of rounding (ψ's mean summed in another order), within the same 1e-10; the distributed
+    # SOR sweeps as often as one device's
     _within(runs["theta_pairs_4"])
     assert runs["theta_pressure"] < 1e-10, runs["theta_pressure"]
+    assert runs["theta_iterations"]
+    # each device its 20/4 columns of the cell-centre pressure (the warm start); its RT has no
+    # B: the Alfvén wave's B_x, B_y, 16/2 columns a device (its runs on slabs checked by hand)
+    assert runs["theta_shards"] == [[5, 16]], runs["theta_shards"]
+    assert runs["theta_b_shards"] == [[2, 8, 9]], runs["theta_b_shards"]
     # the energy scheme: its books (total energy + relaxation dissipation) as well
     _within(runs["energy_4"])
     assert runs["energy_books"] < 1e-10, runs["energy_books"]
@@ -157,6 +176,8 @@ def test_slabs_refuse_what_they_cannot_run():
         Slabs(rayleigh_taylor(**SMALL, scheme="incompressible").config, 2)  # CG, the default
     with pytest.raises(ValueError, match="multiple"):  # owned columns: 16 not in 3 slabs
         Slabs(rayleigh_taylor(**SMALL, forces="energy", shape="tsc", nu=0.5, nu_order=3).config, 3)
+    with pytest.raises(ValueError, match="5 ghost columns"):  # the θ-scheme's G: 4 columns too few
+        Slabs(rayleigh_taylor(**SMALL, scheme="incompressible", solver="sor").config, 4)
 
 
 def test_a_slab_run_restarts_on_one_device_and_on_slabs(runs):
