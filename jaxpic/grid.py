@@ -32,13 +32,13 @@ class Grid:
     Args:
         nx: number of periodic cells (and nodes) in x.
         ny: number of cells between the walls; there are ``ny + 1`` node rows.
-        device_axis: the name of a ``shard_map`` mesh axis over which every deposit is summed
-            (``jaxpic.slabs``: each device deposits its own particles, the nodes hold the
-            total, ``summed``); ``None`` (default): one device holds every particle.
-        ghosts: 0 (default): the grid is whole (on every device of ``device_axis``). G > 0: it
-            is one device's block of columns along ``device_axis``, the ``nx − 2G`` columns of
-            its slab with G ghost columns each side, copies of the neighbours' edge columns
-            (``with_ghosts``); x positions are then the block's, column 0 at x = 0.
+        device_axis: the name of the ``shard_map`` mesh axis of ``jaxpic.slabs`` (each device
+            deposits its own particles on its block, and the nodes hold the total, ``summed``);
+            ``None`` (default): the whole grid, one device holding every particle.
+        ghosts: G, the ghost columns a side of a device's block (> 0 with a ``device_axis``, 0
+            without): the block is the ``nx − 2G`` columns of the device's slab with G columns
+            each side, copies of the neighbours' edge columns (``with_ghosts``); x positions
+            are then the block's, column 0 at x = 0.
     """
 
     nx: int
@@ -52,8 +52,9 @@ class Grid:
             if not isinstance(n, int) or isinstance(n, bool) or n < 4:
                 raise ValueError(f"Grid.{name} must be an integer >= 4, got {n!r}.")
         g = self.ghosts
-        if not isinstance(g, int) or isinstance(g, bool) or g < 0 or (g and self.device_axis is None):
-            raise ValueError(f"Grid.ghosts must be an integer >= 0, and 0 without a device_axis; got {g!r}.")
+        if not isinstance(g, int) or isinstance(g, bool) or g < 0 or bool(g) != (self.device_axis is not None):
+            raise ValueError(f"Grid.ghosts must be an integer, > 0 with a device_axis and 0 without; got "
+                             f"{g!r} (device_axis {self.device_axis!r}).")
         if 3 * g > self.nx:
             raise ValueError(f"Grid.ghosts={g} a side needs a block of nx >= {3 * g} columns (no "
                              f"fewer owned columns than ghosts); got nx={self.nx}.")
@@ -129,12 +130,10 @@ def owned(grid: Grid, f: Float[Array, "*k nx ny1"]) -> Float[Array, "*k w ny1"]:
 
 
 def summed(grid: Grid, f: Float[Array, "*k nx ny1"]) -> Float[Array, "*k nx ny1"]:
-    """The total over the devices of ``grid.device_axis`` of each one's deposit ``f``: a ``psum``
-    of the whole grid, or on a block each ghost strip added to the neighbour's columns it
-    copies, then the ghosts refreshed from the totals (``with_ghosts``). Exact on the whole
-    block where every device's deposits lie inside its own block and G ≤ its owned columns."""
-    if not grid.ghosts:
-        return jax.lax.psum(f, grid.device_axis)
+    """The total over the devices of ``grid.device_axis`` of each one's deposit ``f`` on its
+    block: each ghost strip added to the neighbour's columns it copies, then the ghosts
+    refreshed from the totals (``with_ghosts``). Exact on the whole block where every device's
+    deposits lie inside its own block and G ≤ its owned columns."""
     g = grid.ghosts
     from_left = from_neighbour(f[..., -g:, :], grid.device_axis, +1)  # its right ghosts: my first g
     from_right = from_neighbour(f[..., :g, :], grid.device_axis, -1)  # its left ghosts: my last g
