@@ -363,10 +363,11 @@ def ensembles(raw):
 
 
 def labels(ens):
-    """σ(χ 2) − σ(χ 0) per (T, nx, |h0|, thermostat) and signal, from the draws' mean series' fits."""
+    """σ(χ) − σ(χ 0) of each labelled χ per (T, nx, |h0|, thermostat) and signal, from the draws'
+    mean series' fits."""
     out = []
     for e in ens:
-        if e["chi"] != 2.0:
+        if e["chi"] is None or e["chi"] == 0.0:
             continue
         ref = [f for f in ens if f["chi"] == 0.0 and f["T"] == e["T"] and f["nx"] == e["nx"] and f["thermo"] == e["thermo"]]
         if not ref:
@@ -376,7 +377,7 @@ def labels(ens):
             a, b = e["mean_fit"][name], ref["mean_fit"][name]
             if "sigma" in a and "sigma" in b:
                 da, db = e.get(f"sigma_draws_{name}"), ref.get(f"sigma_draws_{name}")
-                out.append(dict(T=e["T"], nx=e["nx"], h0=e["h0"], h0_ref=ref["h0"], thermo=e["thermo"], signal=name,
+                out.append(dict(T=e["T"], nx=e["nx"], chi=e["chi"], h0=e["h0"], h0_ref=ref["h0"], thermo=e["thermo"], signal=name,
                                 sigma=a["sigma"] - b["sigma"], err=math.hypot(a["err_sigma"], b["err_sigma"]),
                                 err_draws=math.hypot(da[1], db[1]) if da and db else None,
                                 sigma_chi2=a["sigma"], sigma_chi0=b["sigma"]))
@@ -420,13 +421,13 @@ def write_md(res, path):
         L.append(f"| {e['T']:g} | {e['nx']} | {chi_name(e['chi'])} | {e['h0']:g} | {e['thermo']} | " + (
             f"{q['t_peak']:.0f} | {q['t_zero']:.0f} | {q['frequency']:.4f} | {q['damping']:.4f} | "
             f"{math.sqrt(q['omega0_2']):.4f} | {q['sigma']:+.4f} |" if q else "— | no zero crossing | | | | |"))
-    L += ["", "**Labels' σ_c** = σ_c(χ 2) − σ_c(χ 0) (mean series; errors: the fits' in quadrature, and the draws' standard errors in quadrature), against routes (a) and (d) "
-          "(`thermal_tension.md`):", "",
-          "| T | nx | h0 (χ 0's) | thermostat | signal | σ_c χ 2 | σ_c χ 0 | labels | ± draws | route (a) | route (d) |",
-          "|---|---|---|---|---|---|---|---|---|---|---|"]
+    L += ["", "**Labels' σ_c** = σ_c(χ) − σ_c(χ 0) (mean series; errors: the fits' in quadrature, and the draws' standard errors in quadrature), against routes (a) and (d) "
+          "at χ 2 (`thermal_tension.md`):", "",
+          "| T | nx | χ | h0 (χ 0's) | thermostat | signal | σ_c χ | σ_c χ 0 | labels | ± draws | route (a) | route (d) |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     rt = lambda name, T: "{:.4f} ± {:.4f}".format(*ROUTES[name][T]) if T in ROUTES[name] else "—"  # noqa: E731
     for q in res["labels"]:
-        L.append(f"| {q['T']:g} | {q['nx']} | {q['h0']:g} ({q['h0_ref']:g}) | {q['thermo']} | {q['signal']} | {q['sigma_chi2']:+.4f} | "
+        L.append(f"| {q['T']:g} | {q['nx']} | {q['chi']:g} | {q['h0']:g} ({q['h0_ref']:g}) | {q['thermo']} | {q['signal']} | {q['sigma_chi2']:+.4f} | "
                  f"{q['sigma_chi0']:+.4f} | {q['sigma']:+.4f} ± {q['err']:.4f} | "
                  + (f"{q['err_draws']:.4f}" if q["err_draws"] is not None else "—") + f" | {rt('a (virial)', q['T'])} | {rt('d (RT growth)', q['T'])} |")
     L += ["", "Run facts (h_1 extremes; rms of the unseeded sin component h_s1; mean T of the lower, upper fluid over the run "

@@ -34,8 +34,8 @@ on what the grid sees, read from ``liquid_start``'s cache (no new runs):
 Units: cells Δ, c_s, Δ/c_s; ρ particles/cell; T and pressures c_s² (per unit mass) and
 (particles/cell) c_s²; γ in c_s/Δ; σ in (particles/cell) c_s² Δ.
 
-Usage: ``python benchmarks/thermal_growth_profile.py [--cache /tmp/liquid_start]``; writes
-``benchmarks/results/thermal_growth_profile.{md,json,png}``. Needs the cache that
+Usage: ``python benchmarks/thermal_growth_profile.py [--cache /tmp/liquid_start] [--pressure-filter
+compensated] [--law-chi X]``; writes ``benchmarks/results/thermal_growth_profile{,_filtered}{,_chiX}.{md,json,png}``. Needs the cache that
 ``python benchmarks/thermal_tension.py --only growth`` (via ``liquid_start.production``) fills, and
 ``benchmarks/results/thermal_tension.json``. About 25 min on two shared cores (load 5–7), nearly all of
 it in the 1140 deposited profiles (t = 0–37 of 30 runs).
@@ -63,6 +63,7 @@ from jaxpic.theory import TabulatedProfile, TanhProfile, diffuse_compressible  #
 
 OUT = pathlib.Path(__file__).parent / "results"
 TEMPS, PHYS, DRAWS, MODES = (3e-4, 1e-3), ("none", "chi0", "law"), (0, 1, 2, 3, 4), (2, 3, 4)
+LAW_SOURCE = "law"  # the cached physics read as "law" (``--law-chi X``: ``chiX``, thermal_tension's)
 TIMES = tuple(range(0, 21))  # unseeded snapshots averaged (every unit; the growth windows start at 0)
 CORR_TIMES = tuple(range(0, 36, 5))  # the draws' mean profile's instantaneous correction, for its drift
 T_ALL = 37  # the latest end of thermal_tension's fit windows: ρ_dep(t) kept to here, for the window-weighted variant
@@ -80,24 +81,28 @@ CACHE_HINT = ("python benchmarks/liquid_start.py && python benchmarks/thermal_te
               "(liquid_start's equilibrated states and unseeded runs, draws 0–4 at T 3e-4 and 1e-3)")
 
 
+def _source(phys):
+    return LAW_SOURCE if phys == "law" else phys
+
+
 def _run_key(phys, T, rng):
-    return dict(kind="run", phys=phys, T=T, t_eq=ls.T_EQ, mode=2, amp=0.0, t_run=ls.T_RUN, every=ls.EVERY,
+    return dict(kind="run", phys=_source(phys), T=T, t_eq=ls.T_EQ, mode=2, amp=0.0, t_run=ls.T_RUN, every=ls.EVERY,
                 **({"rng": rng} if rng else {}))
 
 
 def _eq_key(phys, T, rng):
-    return dict(kind="eq", phys=phys, T=T, t_eq=ls.T_EQ, rng=rng, every=ls.EVERY, band=ls.BAND)
+    return dict(kind="eq", phys=_source(phys), T=T, t_eq=ls.T_EQ, rng=rng, every=ls.EVERY, band=ls.BAND)
 
 
-def need(cache):
+def need(cache, temps, tension):
     """Fail with the cache and the command that fills it if any needed run is absent."""
-    missing = [f for T in TEMPS for w in PHYS for n in DRAWS
+    missing = [f for T in temps for w in PHYS for n in DRAWS
                for f in (ls._file(cache, _run_key(w, T, n)), ls._file(cache, _eq_key(w, T, n))) if not f.exists()]
     if missing:
         raise SystemExit(f"{len(missing)} cached runs missing from {cache} (first: {missing[0].name}); "
                          f"fill it with: {CACHE_HINT}")
-    if not (OUT / "thermal_tension.json").exists():
-        raise SystemExit(f"{OUT / 'thermal_tension.json'} missing; write it with: python benchmarks/thermal_tension.py")
+    if not (OUT / tension).exists():
+        raise SystemExit(f"{OUT / tension} missing; write it with: python benchmarks/thermal_tension.py")
 
 
 def temperature_profile(x, v):
@@ -118,7 +123,7 @@ def pair_pressure(phys, x):
 
     if phys == "none":
         return {k: 0.0 for k in BULK}
-    sc = ls.scene(phys)
+    sc = ls.scene(_source(phys))
     sp = None if sc.state.species is None else np.asarray(sc.state.species)
     vir = st.particle_virials(sc.config, sc.params, x, sp)
     out = {}
@@ -212,7 +217,7 @@ def first_order_slope(md, weight_cdf):
 def tension_weight(virial, T, y_label_runs):
     """Cumulative share of the labels' tension below y (the virial profiles law − χ 0 at g 1e-6 and T,
     summed over |y − y_L| ≤ 5, shifted so that their y_L sits at the runs' label crossing)."""
-    got = {v["phys"]: v for v in virial if v["T"] == T and v["g"] == 1e-6}
+    got = {("law" if v["phys"] == LAW_SOURCE else v["phys"]): v for v in virial if v["T"] == T and v["g"] == 1e-6}
     y = np.asarray(got["law"]["profile"]["y"])
     s = np.asarray(got["law"]["profile"]["aniso"]) - np.asarray(got["chi0"]["profile"]["aniso"])
     y_l = got["law"]["y_label"]
@@ -447,19 +452,38 @@ def write_md(res, path):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cache", type=pathlib.Path, default=pathlib.Path("/tmp/liquid_start"))
+    ap.add_argument("--pressure-filter", default="none",
+                    help="the scene's pressure_filter of the cached runs (thermal_tension's --pressure-filter and its "
+                         "cache): reads thermal_tension_filtered.json, the temperatures it has growth for, and "
+                         "writes thermal_growth_profile_filtered.*")
+    ap.add_argument("--law-chi", type=float, default=None,
+                    help="read the law at this χ (thermal_tension's --law-chi runs: its _virial and _growth "
+                         "results files) in place of χ 2; outputs tagged _chiX")
     args = ap.parse_args()
-    need(args.cache)
-    tt = json.loads((OUT / "thermal_tension.json").read_text())
+    tag = "" if args.pressure_filter == "none" else "_filtered"
+    if tag:
+        qh.SCENE["pressure_filter"] = args.pressure_filter  # the scenes of ls.scene (bulk pair pressures)
+    if args.law_chi is None:
+        tt = json.loads((OUT / f"thermal_tension{tag}.json").read_text()) if (OUT / f"thermal_tension{tag}.json").exists() else None
+    else:
+        global LAW_SOURCE
+        LAW_SOURCE = f"chi{args.law_chi:g}"
+        ls.PHYS[LAW_SOURCE] = dict(law=True, over=dict(sr_cross=args.law_chi))
+        parts = [json.loads((OUT / f"thermal_tension_{only}{tag}_{LAW_SOURCE}.json").read_text()) for only in ("virial", "growth")]
+        tt = dict(virial=parts[0]["virial"], growth=parts[1]["growth"])
+        tag += f"_{LAW_SOURCE}"
+    temps = TEMPS if not tag or tt is None else tuple(g["T"] for g in tt["growth"])
+    need(args.cache, temps, f"thermal_tension{tag}.json" if args.law_chi is None else f"thermal_tension_growth{tag.replace('_' + LAW_SOURCE, '')}_{LAW_SOURCE}.json")
     res = dict(command="python benchmarks/thermal_growth_profile.py " + " ".join(sys.argv[1:]),
                loadavg=" ".join(f"{v:.2f}" for v in os.getloadavg()), temps=[])
-    for T in TEMPS:
+    for T in temps:
         growth = next(g for g in tt["growth"] if g["T"] == T)
         res["temps"].append(analyse(args.cache, T, tt["virial"], growth))
         print("T", T, {k: round(v["mean"], 4) for k, v in res["temps"][-1]["summary"].items()}, flush=True)
-    (OUT / "thermal_growth_profile.json").write_text(json.dumps(res, indent=1, default=float))
-    write_md(res, OUT / "thermal_growth_profile.md")
-    plot(res["temps"], OUT / "thermal_growth_profile.png")
-    print((OUT / "thermal_growth_profile.md").read_text())
+    (OUT / f"thermal_growth_profile{tag}.json").write_text(json.dumps(res, indent=1, default=float))
+    write_md(res, OUT / f"thermal_growth_profile{tag}.md")
+    plot(res["temps"], OUT / f"thermal_growth_profile{tag}.png")
+    print((OUT / f"thermal_growth_profile{tag}.md").read_text())
 
 
 if __name__ == "__main__":

@@ -37,7 +37,7 @@ interface's own smaller σ? Two readings of σ at each T:
 Units: cells Δ, c_s, Δ/c_s; T in c_s² (per component); σ in (particles/cell) c_s² Δ.
 
 Usage: ``python benchmarks/thermal_tension.py [--cache DIR] [--temps 1e-4 3e-4 1e-3] [--g 1e-6] [--g-check 0.1] [--check-temps 3e-4] [--check-phys law chi0]
-[--t-avg 30] [--draws 0 1 2 3 4] [--growth-temps 3e-4 1e-3] [--pressure-filter compensated]``; writes
+[--t-avg 30] [--draws 0 1 2 3 4] [--growth-temps 3e-4 1e-3] [--pressure-filter compensated] [--law-chi X]``; writes
 ``benchmarks/results/thermal_tension.{json,md}``. Runs cached per key (``.npz``, the growth runs in
 ``liquid_start``'s cache; ``--cached-only`` uses only the draws already there). On two shared cores
 (load ≈ 9) each 40-unit thermostatted virial run of the 7648-particle scene took 27–103 s, and each
@@ -67,6 +67,7 @@ import quiet_hex as qh  # noqa: E402
 OUT = pathlib.Path(__file__).parent / "results"
 ls.PHYS.setdefault("chi1", dict(law=True, over=dict(sr_cross=1.0)))
 T_EQ, T_AVG, BIN, BLOCK, T_HEAT = 10.0, 30.0, 0.25, 5.0, 30.0
+LAW_PHYS = "law"  # the labelled physics of the growth route (``--law-chi X``: ``chiX``, the law at χ = X)
 HALF = (3.0, 5.0, 7.0)
 BULK = {"light": (4.5, 10.5), "heavy": (21.5, 27.5)}
 LX, LY, YI = float(qh.SCENE["nx"]), float(qh.SCENE["ny"]), float(qh.SCENE["y_int"])
@@ -241,7 +242,7 @@ def on_disk(cache, T, m, rng):
     def key(w, mode, amp):
         return dict(kind="run", phys=w, T=T, t_eq=ls.T_EQ, mode=mode, amp=amp, t_run=ls.T_RUN, every=ls.EVERY,
                     **({"rng": rng} if rng else {}))
-    return all(ls._file(cache, key(w, md, a)).exists() for w in ("none", "chi0", "law") for md, a in ((m, 1e-2), (2, 0.0)))
+    return all(ls._file(cache, key(w, md, a)).exists() for w in ("none", "chi0", LAW_PHYS) for md, a in ((m, 1e-2), (2, 0.0)))
 
 
 def growth_summary(cache, T, draws, modes=(2, 3, 4), cached_only=False):
@@ -255,7 +256,7 @@ def growth_summary(cache, T, draws, modes=(2, 3, 4), cached_only=False):
         for n in draws:
             if cached_only and not on_disk(cache, T, m, n):
                 continue
-            ser = {w: diff_series(cache, w, T, m, n) for w in ("none", "chi0", "law")}
+            ser = {w: diff_series(cache, w if w != "law" else LAW_PHYS, T, m, n) for w in ("none", "chi0", "law")}
             t, a_none = ser["none"]
             try:
                 mg = measure_growth(t, a_none, a_none**2)
@@ -375,7 +376,14 @@ def main():
     ap.add_argument("--pressure-filter", default="none",
                     help="the scene's pressure_filter for every run (docs/sweeps-and-fits.md #liquid-heating); "
                          "not 'none': give its own --cache (the keys do not name it), outputs tagged _filtered")
+    ap.add_argument("--law-chi", type=float, default=None,
+                    help="growth: the labelled runs at this χ (physics 'chiX', cached beside the others) in "
+                         "place of the law's χ 2; outputs tagged _chiX")
     args = ap.parse_args()
+    if args.law_chi is not None:
+        global LAW_PHYS
+        LAW_PHYS = f"chi{args.law_chi:g}"
+        ls.PHYS[LAW_PHYS] = dict(law=True, over=dict(sr_cross=args.law_chi))
     if args.pressure_filter != "none":
         qh.SCENE["pressure_filter"] = args.pressure_filter  # every scene of qh.kw, so of liquid_start's runs
     args.cache.mkdir(parents=True, exist_ok=True)
@@ -409,7 +417,8 @@ def main():
             res["growth"].append(growth_summary(args.cache, T, args.draws, cached_only=args.cached_only))
             print("growth", T, res["growth"][-1]["sigma_weighted"], flush=True)
     OUT.mkdir(exist_ok=True)
-    tag = ("" if args.only is None else f"_{args.only}") + ("" if args.pressure_filter == "none" else "_filtered")
+    tag = (("" if args.only is None else f"_{args.only}") + ("" if args.pressure_filter == "none" else "_filtered")
+           + ("" if args.law_chi is None else f"_chi{args.law_chi:g}"))
     (OUT / f"thermal_tension{tag}.json").write_text(json.dumps(res, indent=1, default=float))
     write_md(res, OUT / f"thermal_tension{tag}.md")
     print((OUT / f"thermal_tension{tag}.md").read_text())
