@@ -170,7 +170,9 @@ LIQUID_SIGMA_CAVEAT = (
     "profile's mean field; the running thermal interface's own σ measured about 0.4 of it for "
     "the quiet-hex law (the labels' σ 0.039–0.055 by the virial, growth and capillary-wave routes "
     "at T = 3e-4 and 1e-3, against their static 0.1195: docs/sweeps-and-fits.md #thermal-tension, "
-    "#thermal-capillary). Its thermal noise grows as well: the growth is read on the seeded run less "
+    "#thermal-capillary); measure it with liquid_tension.running_sigma on the flat interface, or "
+    "set χ for a target σ with jaxpic fit (docs #liquid-fit). Its thermal noise grows as well: the "
+    "growth is read on the seeded run less "
     "its unseeded twin (amplitude=0, same sr_melt_seed), as jaxpic run and sweep do "
     "(diagnostics.measure_twin_growth)")
 LIQUID_HEATING_CAVEAT = (
