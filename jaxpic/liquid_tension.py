@@ -26,7 +26,10 @@ decorrelate within ~30 units, so a gradient taken through one run is not the ens
 is therefore a root find on the measured σ(χ) (secant steps in χ, bracketed once the target is
 crossed), each evaluation one thermostatted run from the same thermal draw, stopped when the
 measured σ is within ``rtol`` of the target or within its standard error. The growth,
-the capillary wave and the drop then check the fitted law (``benchmarks/liquid_fit.py``).
+the capillary wave and the drop then check the fitted law (``benchmarks/liquid_fit.py``,
+``benchmarks/liquid_routes.py``): its σ holds on other widths, thermal draws and g, not on other
+layer heights (the hex loader's gap between the lattices at the interface follows the height, and
+this liquid keeps it) or other fluids (docs/sweeps-and-fits.md #liquid-fit).
 
 Units: cells Δ, c_s, Δ/c_s; T in c_s² per component; σ in (particles/cell) c_s² Δ.
 """
