@@ -728,7 +728,6 @@ def _fit_liquid(args, fn) -> int:
         if float(sets.get("amplitude", 0.0)) != 0.0:
             raise ValueError("--set amplitude: the virial route needs a flat, unseeded interface (0).")
         base = lt.LIQUID_SCENE | lt.LIQUID_LAW | sets
-        chi0 = start if start is not None else float(base.get("sr_cross", lt.CHI_START))
         out = args.out or os.path.join("runs", f"{args.scene}-fit.h5")
         figure = args.figure or os.path.splitext(out)[0] + ".png"
         print(f"{args.scene}: fitting sr_cross of the recommended liquid ({base['short_range']} r_eq "
@@ -736,7 +735,7 @@ def _fit_liquid(args, fn) -> int:
               f"filter {base['pressure_filter']}) so that its flat running interface has sigma = "
               f"{args.sigma_target:g} (virial route, {args.t_avg:g} units per run after a "
               f"{base['sr_melt_time']:g}-unit melt; {base['nx']}x{base['ny']}, g = {base['g']:g})")
-        result = lt.fit_liquid(fn, sigma_target=args.sigma_target, base=sets, start=chi0,
+        result = lt.fit_liquid(fn, sigma_target=args.sigma_target, base=sets, start=start,
                                t_avg=args.t_avg, max_evals=args.iterations,
                                progress=lambda i, chi, r: print(
                                    f"  {i:3d}  sr_cross = {chi:.5g}  sigma = {r['sigma']:.5f} ± "

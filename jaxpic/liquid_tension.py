@@ -276,7 +276,7 @@ def fit_liquid(scene_fn: Callable, *, sigma_target: float, base: dict | None = N
     Every run melts the same thermal draw (``sr_melt_seed``), so the runs differ by χ alone.
     """
     kw = LIQUID_SCENE | LIQUID_LAW | dict(base or {})
-    chi0 = float(start if start is not None else kw.pop("sr_cross", CHI_START))
+    chi0 = float(start if start is not None else kw.get("sr_cross", CHI_START))
     kw.pop("sr_cross", None)
 
     def measure(chi):
